@@ -1,0 +1,4 @@
+//! fisx: model-based behavioral cloning with future image similarity learning, as a
+//! terminal-driven experiment manager. See the README for the tour.
+
+pub mod sim;

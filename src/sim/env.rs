@@ -1,0 +1,215 @@
+//! The closed-loop environment every policy is evaluated in: a scenario, the robot's pose,
+//! and the rules that end an episode (success, collision, out of bounds, timeout).
+
+use super::expert::{demonstrate, Demonstration};
+use super::render::{Frame, Renderer};
+use super::world::{MaskId, Pose, Scenario, ROBOT_RADIUS};
+use serde::{Deserialize, Serialize};
+
+/// Success radius: robot centre to the target's surface, metres.
+pub const SUCCESS_DISTANCE: f32 = 0.5;
+/// Pixels of the target that must be in view (of 64x64) to count it as seen.
+pub const MIN_TARGET_PIXELS: usize = 16;
+/// Steps a policy gets before the trial is a timeout.
+pub const MAX_STEPS: usize = 30;
+/// Collision checks along a step happen at least every this many metres.
+const SUBSTEP: f32 = 0.02;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Outcome {
+    Success,
+    Collision,
+    OutOfBounds,
+    Timeout,
+}
+
+/// Distance from the robot centre to the target's surface.
+pub fn target_gap(scn: &Scenario, pose: Pose) -> f32 {
+    scn.target_footprint.distance(pose.x, pose.y)
+}
+
+pub fn in_arena(scn: &Scenario, pose: Pose) -> bool {
+    let [x0, y0, x1, y1] = scn.arena;
+    scn.world.inside(pose.x, pose.y) && pose.x >= x0 && pose.y >= y0 && pose.x <= x1 && pose.y <= y1
+}
+
+/// One trial in progress.
+pub struct Env {
+    pub scenario: Scenario,
+    pose: Pose,
+    steps: usize,
+    outcome: Option<Outcome>,
+    path: Vec<Pose>,
+    renderer: Renderer,
+    frame: Frame,
+}
+
+impl Env {
+    pub fn new(scenario: Scenario) -> Env {
+        let mut renderer = Renderer::new();
+        let frame = renderer.render(&scenario.world, scenario.start, 0);
+        let pose = scenario.start;
+        Env { scenario, pose, steps: 0, outcome: None, path: vec![pose], renderer, frame }
+    }
+
+    pub fn pose(&self) -> Pose {
+        self.pose
+    }
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+    pub fn outcome(&self) -> Option<Outcome> {
+        self.outcome
+    }
+    pub fn path(&self) -> &[Pose] {
+        &self.path
+    }
+
+    /// The current camera frame.
+    pub fn observe(&self) -> &Frame {
+        &self.frame
+    }
+
+    /// Executes an action (dx forward, dy left, dtheta) in the robot frame. Returns the outcome
+    /// once the trial has ended; stepping an ended trial changes nothing.
+    pub fn step(&mut self, action: [f32; 3]) -> Option<Outcome> {
+        if self.outcome.is_some() {
+            return self.outcome;
+        }
+        self.steps += 1;
+        let start = self.pose;
+        let end = start.apply(action);
+        let len = (action[0].powi(2) + action[1].powi(2)).sqrt();
+        let n = ((len / SUBSTEP).ceil() as usize).max(1);
+        let mut outcome = None;
+        for i in 1..=n {
+            let f = i as f32 / n as f32;
+            let p = start.apply([action[0] * f, action[1] * f, action[2] * f]);
+            if !in_arena(&self.scenario, p) {
+                self.pose = p;
+                outcome = Some(Outcome::OutOfBounds);
+                break;
+            }
+            if self.scenario.world.clearance(p.x, p.y, &[]) < ROBOT_RADIUS {
+                self.pose = p;
+                outcome = Some(Outcome::Collision);
+                break;
+            }
+        }
+        if outcome.is_none() {
+            self.pose = end;
+        }
+        self.path.push(self.pose);
+        self.frame = self.renderer.render(&self.scenario.world, self.pose, self.steps as u32);
+        if outcome.is_none() && self.is_success() {
+            outcome = Some(Outcome::Success);
+        }
+        if outcome.is_none() && self.steps >= MAX_STEPS {
+            outcome = Some(Outcome::Timeout);
+        }
+        self.outcome = outcome;
+        outcome
+    }
+
+    fn is_success(&self) -> bool {
+        target_gap(&self.scenario, self.pose) <= SUCCESS_DISTANCE
+            && self.frame.mask_count(MaskId::Target) >= MIN_TARGET_PIXELS
+    }
+}
+
+impl Scenario {
+    /// The expert's demonstration from this scenario's start (for DTW and the goal pose).
+    pub fn expert_rollout(&self) -> Demonstration {
+        demonstrate(self, self.seed, false)
+    }
+
+    /// Where the task is complete: the expert's final pose when it succeeds, otherwise the
+    /// pose facing the target at 0.42 m on the straight line from the start.
+    pub fn goal_pose(&self) -> Pose {
+        let demo = self.expert_rollout();
+        if demo.outcome == Outcome::Success {
+            return *demo.poses.last().unwrap();
+        }
+        let (tx, ty) = self.target_footprint.center();
+        let (sx, sy) = (self.start.x, self.start.y);
+        let d = ((tx - sx).powi(2) + (ty - sy).powi(2)).sqrt();
+        let back = self.target_footprint.bounding_radius() + 0.42;
+        let theta = (ty - sy).atan2(tx - sx);
+        Pose::new(tx - (tx - sx) / d * back, ty - (ty - sy) / d * back, theta)
+    }
+
+    /// The view from the goal pose (the forward-consistency baseline's goal image).
+    pub fn goal_image(&self) -> Frame {
+        Renderer::new().render(&self.world, self.goal_pose(), 0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::world::{Preset, ScenarioSpec};
+
+    #[test]
+    fn driving_into_the_obstacle_is_a_collision() {
+        let scn = Scenario::generate(Preset::Sim, 3, ScenarioSpec::default());
+        let (ox, oy) = scn.obstacle.unwrap().1.center();
+        let mut env = Env::new(scn);
+        let p = env.pose();
+        let heading = (oy - p.y).atan2(ox - p.x) - p.theta;
+        env.step([0.0, 0.0, heading]);
+        let mut outcome = None;
+        for _ in 0..40 {
+            outcome = env.step([0.2, 0.0, 0.0]);
+            if outcome.is_some() {
+                break;
+            }
+        }
+        assert_eq!(outcome, Some(Outcome::Collision));
+        // The robot stopped at the obstacle's surface, not inside it.
+        let q = env.pose();
+        let gap = env.scenario.obstacle.unwrap().1.distance(q.x, q.y);
+        assert!(gap < ROBOT_RADIUS && gap > ROBOT_RADIUS - 0.03, "gap {gap}");
+    }
+
+    #[test]
+    fn standing_still_times_out() {
+        let scn = Scenario::generate(Preset::Lab, 5, ScenarioSpec::default());
+        let mut env = Env::new(scn);
+        let mut last = None;
+        for _ in 0..MAX_STEPS {
+            last = env.step([0.0, 0.0, 0.0]);
+        }
+        assert_eq!(last, Some(Outcome::Timeout));
+        assert_eq!(env.steps(), MAX_STEPS);
+    }
+
+    #[test]
+    fn following_the_expert_path_succeeds() {
+        let scn = Scenario::generate(Preset::Lab, 11, ScenarioSpec::default());
+        let demo = scn.expert_rollout();
+        assert_eq!(demo.outcome, Outcome::Success);
+        let mut env = Env::new(scn);
+        // Replay the demonstration in 0.2 m chunks.
+        let mut last = env.pose();
+        let mut outcome = None;
+        for p in demo.poses.iter().skip(1) {
+            let a = last.action_to(*p);
+            let far = (a[0].powi(2) + a[1].powi(2)).sqrt() >= 0.2;
+            if far || p == demo.poses.last().unwrap() {
+                outcome = env.step(env.pose().action_to(*p));
+                last = *p;
+                if outcome.is_some() {
+                    break;
+                }
+            }
+        }
+        assert_eq!(outcome, Some(Outcome::Success));
+    }
+
+    #[test]
+    fn goal_image_sees_the_target() {
+        let scn = Scenario::generate(Preset::Lab, 2, ScenarioSpec::default());
+        assert!(scn.goal_image().mask_count(MaskId::Target) >= MIN_TARGET_PIXELS);
+    }
+}

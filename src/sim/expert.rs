@@ -1,0 +1,187 @@
+//! The scripted expert that demonstrates each task, with human-like imperfection: temporally
+//! correlated heading noise, a varying speed and occasional over- or under-steering. It drives
+//! a unicycle at video rate, so a dataset holds several frames per 0.2 m of travel and training
+//! can sample frames `skip` apart as the paper's code does.
+
+use super::env::{target_gap, Outcome, MIN_TARGET_PIXELS, SUCCESS_DISTANCE};
+use super::geom::wrap_angle;
+use super::render::{Frame, Renderer};
+use super::world::{MaskId, Pose, Preset, Scenario, ROBOT_RADIUS};
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
+use rand_distr::StandardNormal;
+
+/// Driving parameters per preset.
+#[derive(Clone, Copy, Debug)]
+pub struct ExpertConfig {
+    /// Seconds per recorded frame.
+    pub dt: f32,
+    /// Nominal forward speed, m/s.
+    pub speed: f32,
+    pub max_turn_rate: f32,
+    pub steer_gain: f32,
+    /// Standard deviation (radians) and correlation time (s) of the heading noise.
+    pub heading_noise: f32,
+    pub heading_tau: f32,
+    pub max_frames: usize,
+}
+
+impl ExpertConfig {
+    pub fn for_preset(preset: Preset) -> Self {
+        match preset {
+            // About 2.5 cm a frame: ~100 frames for the lab approach.
+            Preset::Lab => ExpertConfig {
+                dt: 0.1,
+                speed: 0.25,
+                max_turn_rate: 0.9,
+                steer_gain: 1.4,
+                heading_noise: 7f32.to_radians(),
+                heading_tau: 1.2,
+                max_frames: 600,
+            },
+            // About 1.2 cm a frame: ~400 frames around the obstacle.
+            Preset::Sim => ExpertConfig {
+                dt: 1.0 / 30.0,
+                speed: 0.35,
+                max_turn_rate: 0.9,
+                steer_gain: 1.6,
+                heading_noise: 5f32.to_radians(),
+                heading_tau: 1.2,
+                max_frames: 2000,
+            },
+        }
+    }
+}
+
+/// One demonstration: poses at video rate, and frames when asked to render.
+#[derive(Clone, Debug)]
+pub struct Demonstration {
+    pub poses: Vec<Pose>,
+    pub frames: Vec<Frame>,
+    pub outcome: Outcome,
+}
+
+/// Ornstein-Uhlenbeck step with stationary deviation `sigma` and correlation time `tau`.
+fn ou(x: f32, sigma: f32, tau: f32, dt: f32, rng: &mut StdRng) -> f32 {
+    let n: f32 = rng.sample(StandardNormal);
+    x - x / tau * dt + sigma * (2.0 * dt / tau).sqrt() * n
+}
+
+/// Drives the expert from the scenario's start. `seed` drives its imperfection; `render`
+/// chooses whether frames are produced (DTW and goal poses need only the path).
+pub fn demonstrate(scn: &Scenario, seed: u64, render: bool) -> Demonstration {
+    let cfg = ExpertConfig::for_preset(scn.preset);
+    let mut rng = StdRng::seed_from_u64(seed ^ 0x5eed_e4be);
+    let mut renderer = Renderer::new();
+    let (tx, ty) = scn.target_footprint.center();
+    let stop_gap: f32 = rng.gen_range(0.38..0.46);
+    // Waypoints: the sim expert passes the obstacle on one side, then heads for the target.
+    let mut waypoints: Vec<(f32, f32)> = Vec::new();
+    let (sx, sy) = (scn.start.x, scn.start.y);
+    let dist = ((tx - sx).powi(2) + (ty - sy).powi(2)).sqrt();
+    let (ux, uy) = ((tx - sx) / dist, (ty - sy) / dist);
+    let mut pass_along = f32::MAX;
+    if let Some((_, fp)) = scn.obstacle {
+        let (ox, oy) = fp.center();
+        let lat = -(ox - sx) * uy + (oy - sy) * ux;
+        // Mostly pass on the side away from the obstacle's offset, like a person would.
+        let away = if lat > 0.0 { -1.0 } else { 1.0 };
+        let side = if rng.gen::<f32>() < 0.75 { away } else { -away };
+        let clear = fp.bounding_radius() + ROBOT_RADIUS + rng.gen_range(0.35..0.5);
+        waypoints.push((ox - uy * clear * side, oy + ux * clear * side));
+        pass_along = (ox - sx) * ux + (oy - sy) * uy;
+    }
+    let mut pose = scn.start;
+    let mut poses = vec![pose];
+    let mut frames = Vec::new();
+    if render {
+        frames.push(renderer.render(&scn.world, pose, 0));
+    }
+    let (mut noise, mut speed_f, mut gain) = (0.0f32, 0.0f32, 1.0f32);
+    let mut aligning = false;
+    let mut outcome = Outcome::Timeout;
+    for i in 1..cfg.max_frames {
+        noise = ou(noise, cfg.heading_noise, cfg.heading_tau, cfg.dt, &mut rng);
+        speed_f = ou(speed_f, 0.15, 2.0, cfg.dt, &mut rng);
+        if rng.gen::<f32>() < cfg.dt / 2.5 {
+            gain = (rng.gen_range(-0.5f32..0.5)).exp(); // over- or under-steer for a while
+        }
+        let along = (pose.x - sx) * ux + (pose.y - sy) * uy;
+        let near_waypoint = waypoints.first().is_some_and(|&(wx, wy)| (wx - pose.x).hypot(wy - pose.y) < 0.3);
+        if !waypoints.is_empty() && (along > pass_along || near_waypoint) {
+            waypoints.clear();
+        }
+        let (gx, gy) = waypoints.first().copied().unwrap_or((tx, ty));
+        let gap = target_gap(scn, pose);
+        let to_target = wrap_angle((ty - pose.y).atan2(tx - pose.x) - pose.theta);
+        let (v, w);
+        if aligning || gap <= stop_gap {
+            aligning = true;
+            if to_target.abs() < 3f32.to_radians() {
+                poses.push(pose);
+                if render {
+                    frames.push(renderer.render(&scn.world, pose, i as u32));
+                }
+                let visible = !render || frames.last().unwrap().mask_count(MaskId::Target) >= MIN_TARGET_PIXELS;
+                outcome = if gap <= SUCCESS_DISTANCE && visible { Outcome::Success } else { Outcome::Timeout };
+                break;
+            }
+            v = 0.0;
+            w = (1.5 * to_target).clamp(-0.6, 0.6);
+        } else {
+            let e = wrap_angle((gy - pose.y).atan2(gx - pose.x) - pose.theta) + noise;
+            w = (cfg.steer_gain * gain * e).clamp(-cfg.max_turn_rate, cfg.max_turn_rate);
+            let slow = ((gap - stop_gap) / 0.5 + 0.3).min(1.0);
+            v = cfg.speed * (1.0 + speed_f).clamp(0.6, 1.4) * e.cos().max(0.15) * slow;
+        }
+        // Unicycle integration at the midpoint heading.
+        let mid = pose.theta + 0.5 * w * cfg.dt;
+        pose = Pose::new(
+            pose.x + v * cfg.dt * mid.cos(),
+            pose.y + v * cfg.dt * mid.sin(),
+            wrap_angle(pose.theta + w * cfg.dt),
+        );
+        poses.push(pose);
+        if render {
+            frames.push(renderer.render(&scn.world, pose, i as u32));
+        }
+        if !super::env::in_arena(scn, pose) {
+            outcome = Outcome::OutOfBounds;
+            break;
+        }
+        if scn.world.clearance(pose.x, pose.y, &[]) < ROBOT_RADIUS {
+            outcome = Outcome::Collision;
+            break;
+        }
+    }
+    Demonstration { poses, frames, outcome }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::world::ScenarioSpec;
+
+    #[test]
+    fn expert_succeeds_on_most_scenarios() {
+        for preset in [Preset::Lab, Preset::Sim] {
+            let n = 60;
+            let ok = (0..n)
+                .filter(|&s| {
+                    let scn = Scenario::generate(preset, 1000 + s, ScenarioSpec::default());
+                    demonstrate(&scn, s, true).outcome == Outcome::Success
+                })
+                .count();
+            assert!(ok as f32 >= 0.95 * n as f32, "{preset:?}: expert succeeded {ok}/{n}");
+        }
+    }
+
+    #[test]
+    fn demonstrations_are_deterministic() {
+        let scn = Scenario::generate(Preset::Sim, 7, ScenarioSpec::default());
+        let a = demonstrate(&scn, 3, false);
+        let b = demonstrate(&scn, 3, false);
+        assert_eq!(a.poses, b.poses);
+        assert!(a.poses.len() > 100, "sim demonstrations run at video rate: {}", a.poses.len());
+    }
+}

@@ -1,0 +1,238 @@
+//! Per-pixel analytic ray casting of a [`World`] from the robot's camera.
+//!
+//! Each output pixel averages a 2x2 grid of rays (supersampling), so a 64x64 frame casts
+//! 16,384 rays. To keep that above a thousand frames a second on one core, every primitive's
+//! world box is projected to the screen once per frame and a ray only tests the primitives
+//! whose screen rectangle holds it.
+
+use super::geom::{Hit, V3};
+use super::texture::hash01;
+use super::world::{MaskId, Pose, World};
+
+/// What the camera sees: RGB, the object-id of each pixel ([`MaskId`] values) and the
+/// distance along the centre ray in metres.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    pub size: usize,
+    /// Row-major, 3 bytes a pixel.
+    pub rgb: Vec<u8>,
+    pub mask: Vec<u8>,
+    pub depth: Vec<f32>,
+}
+
+impl Frame {
+    pub fn mask_count(&self, id: MaskId) -> usize {
+        self.mask.iter().filter(|&&m| m == id as u8).count()
+    }
+}
+
+/// Supersampling factor per axis.
+const SS: usize = 2;
+
+/// Camera basis for one pose.
+struct Camera {
+    eye: V3,
+    fwd: V3,
+    right: V3,
+    up: V3,
+    tan_half: f32,
+}
+
+impl Camera {
+    fn new(world: &World, pose: Pose) -> Camera {
+        let (st, ct) = pose.theta.sin_cos();
+        let (sp, cp) = world.camera.pitch.sin_cos();
+        Camera {
+            eye: V3::new(pose.x, pose.y, world.camera.height),
+            fwd: V3::new(ct * cp, st * cp, sp),
+            right: V3::new(st, -ct, 0.0),
+            up: V3::new(-ct * sp, -st * sp, cp),
+            tan_half: (world.camera.hfov * 0.5).tan(),
+        }
+    }
+
+    /// Screen rectangle (u0, u1, v0, v1) in ray coordinates covering a world box, or None
+    /// when the box is entirely behind the camera or off screen.
+    fn project_box(&self, lo: V3, hi: V3, n: i32) -> Option<[i32; 4]> {
+        const NEAR: f32 = 0.05;
+        let (mut u0, mut u1, mut v0, mut v1) = (f32::MAX, f32::MIN, f32::MAX, f32::MIN);
+        let corner = |k: usize| {
+            V3::new(
+                if k & 1 == 0 { lo.x } else { hi.x },
+                if k & 2 == 0 { lo.y } else { hi.y },
+                if k & 4 == 0 { lo.z } else { hi.z },
+            ) - self.eye
+        };
+        let mut add = |rel: V3, d: f32| {
+            let sx = rel.dot(self.right) / (d * self.tan_half);
+            let sy = rel.dot(self.up) / (d * self.tan_half);
+            let u = (sx + 1.0) * 0.5 * n as f32;
+            let v = (1.0 - sy) * 0.5 * n as f32;
+            u0 = u0.min(u);
+            u1 = u1.max(u);
+            v0 = v0.min(v);
+            v1 = v1.max(v);
+        };
+        let depth: [f32; 8] = std::array::from_fn(|k| corner(k).dot(self.fwd));
+        if depth.iter().all(|&d| d < NEAR) {
+            return None;
+        }
+        for k in 0..8 {
+            if depth[k] >= NEAR {
+                add(corner(k), depth[k]);
+            }
+            // Where an edge crosses the near plane, its crossing point bounds the visible part.
+            for bit in [1, 2, 4] {
+                let j = k | bit;
+                if j != k && (depth[k] < NEAR) != (depth[j] < NEAR) {
+                    let f = (NEAR - depth[k]) / (depth[j] - depth[k]);
+                    let p = corner(k) + (corner(j) - corner(k)) * f;
+                    add(p, NEAR);
+                }
+            }
+        }
+        let r = [u0.floor() as i32 - 1, u1.ceil() as i32 + 1, v0.floor() as i32 - 1, v1.ceil() as i32 + 1];
+        if r[1] < 0 || r[0] >= n || r[3] < 0 || r[2] >= n {
+            return None;
+        }
+        Some([r[0].max(0), r[1].min(n - 1), r[2].max(0), r[3].min(n - 1)])
+    }
+}
+
+/// Reusable buffers so that rendering a sequence allocates nothing per frame.
+#[derive(Default)]
+pub struct Renderer {
+    rects: Vec<(u16, [i32; 4])>,
+    /// Primitives whose screen rectangle holds the current row: (index, u0, u1).
+    row: Vec<(u16, i32, i32)>,
+    color: Vec<[f32; 3]>,
+    ids: Vec<u8>,
+    dist: Vec<f32>,
+}
+
+impl Renderer {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Renders the view from `pose`. `frame_index` only seeds the sensor noise, so the same
+    /// world, pose and index always give the same frame.
+    pub fn render(&mut self, world: &World, pose: Pose, frame_index: u32) -> Frame {
+        let size = world.camera.size;
+        let n = size * SS;
+        let cam = Camera::new(world, pose);
+        self.rects.clear();
+        for (i, p) in world.prims.iter().enumerate() {
+            let (lo, hi) = p.shape.aabb();
+            if let Some(r) = cam.project_box(lo, hi, n as i32) {
+                self.rects.push((i as u16, r));
+            }
+        }
+        self.color.resize(n * n, [0.0; 3]);
+        self.ids.resize(n * n, 0);
+        self.dist.resize(n * n, 0.0);
+        let light = world.light.dir;
+        let inv_n = 1.0 / n as f32;
+        for vi in 0..n {
+            self.row.clear();
+            for &(i, r) in &self.rects {
+                if r[2] <= vi as i32 && vi as i32 <= r[3] {
+                    self.row.push((i, r[0], r[1]));
+                }
+            }
+            let sy = (1.0 - 2.0 * (vi as f32 + 0.5) * inv_n) * cam.tan_half;
+            let base = cam.fwd + cam.up * sy;
+            for ui in 0..n {
+                let sx = (2.0 * (ui as f32 + 0.5) * inv_n - 1.0) * cam.tan_half;
+                let d = base + cam.right * sx;
+                let (t_room, room_n, room_surface) = world.room_hit(cam.eye, d);
+                let mut t_best = t_room;
+                let mut best: Option<(usize, Hit)> = None;
+                for &(pi, u0, u1) in &self.row {
+                    if (ui as i32) < u0 || (ui as i32) > u1 {
+                        continue;
+                    }
+                    let prim = &world.prims[pi as usize];
+                    if let Some(h) = prim.shape.intersect(cam.eye, d, 1e-3, t_best) {
+                        t_best = h.t;
+                        best = Some((pi as usize, h));
+                    }
+                }
+                // Texture only what is seen.
+                let (n_hit, id, albedo) = match best {
+                    Some((pi, h)) => {
+                        let prim = &world.prims[pi];
+                        (h.n, prim.id, prim.material.albedo(h.u, h.v))
+                    }
+                    None => {
+                        let (id, albedo) = world.room_albedo(room_surface, cam.eye + d * t_room);
+                        (room_n, id, albedo)
+                    }
+                };
+                let lambert = n_hit.dot(light).max(0.0);
+                let shade = world.light.ambient + world.light.diffuse * lambert;
+                let k = vi * n + ui;
+                self.color[k] = [
+                    albedo[0] * shade * world.light.tint[0],
+                    albedo[1] * shade * world.light.tint[1],
+                    albedo[2] * shade * world.light.tint[2],
+                ];
+                self.ids[k] = id as u8;
+                self.dist[k] = t_best * d.norm();
+            }
+        }
+        self.resolve(world, size, frame_index)
+    }
+
+    /// Averages the supersamples, adds sensor noise and quantises.
+    fn resolve(&self, world: &World, size: usize, frame_index: u32) -> Frame {
+        let n = size * SS;
+        let mut rgb = vec![0u8; size * size * 3];
+        let mut mask = vec![0u8; size * size];
+        let mut depth = vec![0f32; size * size];
+        let noise_seed = world.noise_seed ^ frame_index.wrapping_mul(0x27d4_eb2d);
+        let sigma = world.camera.noise;
+        for y in 0..size {
+            for x in 0..size {
+                let mut acc = [0.0f32; 3];
+                let mut d = 0.0;
+                let mut ids = [0u8; SS * SS];
+                for sy in 0..SS {
+                    for sx in 0..SS {
+                        let k = (y * SS + sy) * n + x * SS + sx;
+                        let c = self.color[k];
+                        acc[0] += c[0];
+                        acc[1] += c[1];
+                        acc[2] += c[2];
+                        d += self.dist[k];
+                        ids[sy * SS + sx] = self.ids[k];
+                    }
+                }
+                let o = y * size + x;
+                mask[o] = majority(&ids);
+                depth[o] = d / (SS * SS) as f32;
+                for c in 0..3 {
+                    // Triangular noise (sum of two uniforms) is close enough to Gaussian here.
+                    let h = (o * 3 + c) as u32;
+                    let e = hash01(h ^ noise_seed) + hash01(h.wrapping_mul(0x1656_67b1) ^ noise_seed) - 1.0;
+                    let v = acc[c] / (SS * SS) as f32 + e * sigma * 1.22;
+                    rgb[o * 3 + c] = (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
+                }
+            }
+        }
+        Frame { size, rgb, mask, depth }
+    }
+}
+
+fn majority(ids: &[u8]) -> u8 {
+    let mut best = ids[0];
+    let mut best_n = 0;
+    for &a in ids {
+        let n = ids.iter().filter(|&&b| b == a).count();
+        if n > best_n {
+            best = a;
+            best_n = n;
+        }
+    }
+    best
+}
