@@ -1,4 +1,9 @@
 //! fisx: model-based behavioral cloning with future image similarity learning, as a
 //! terminal-driven experiment manager. See the README for the tour.
 
+pub mod atomic;
+pub mod cli;
+pub mod data;
+pub mod plot;
+pub mod progress;
 pub mod sim;
