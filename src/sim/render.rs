@@ -236,3 +236,36 @@ fn majority(ids: &[u8]) -> u8 {
     }
     best
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::world::{Preset, Scenario, ScenarioSpec};
+
+    #[test]
+    fn rendering_is_deterministic_and_noise_follows_the_frame_index() {
+        let scn = Scenario::generate(Preset::Lab, 4, ScenarioSpec::default());
+        let a = Renderer::new().render(&scn.world, scn.start, 3);
+        let b = Renderer::new().render(&scn.world, scn.start, 3);
+        assert_eq!(a, b);
+        let c = Renderer::new().render(&scn.world, scn.start, 4);
+        assert_eq!(a.mask, c.mask);
+        assert_ne!(a.rgb, c.rgb, "sensor noise differs between frames");
+        let diff: f64 =
+            a.rgb.iter().zip(&c.rgb).map(|(x, y)| (*x as f64 - *y as f64).abs()).sum::<f64>() / a.rgb.len() as f64;
+        assert!(diff < 8.0, "the noise is mild: mean abs difference {diff}");
+    }
+
+    #[test]
+    fn mask_and_depth_describe_the_view() {
+        let scn = Scenario::generate(Preset::Sim, 9, ScenarioSpec::default());
+        let f = Renderer::new().render(&scn.world, scn.start, 0);
+        assert_eq!((f.rgb.len(), f.mask.len(), f.depth.len()), (64 * 64 * 3, 64 * 64, 64 * 64));
+        // Looking straight ahead at head height: floor below, ceiling or wall above.
+        assert_eq!(f.mask[63 * 64 + 32], MaskId::Floor as u8);
+        assert!(f.depth.iter().all(|d| d.is_finite() && *d > 0.0));
+        // The bottom row sees the floor close by: nearer than the top row.
+        assert!(f.depth[63 * 64 + 32] < f.depth[32]);
+        assert!(f.mask.iter().any(|&m| m == MaskId::Obstacle as u8 || m == MaskId::Target as u8));
+    }
+}
