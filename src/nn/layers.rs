@@ -1,0 +1,237 @@
+//! Modules: parameters registered in a [`ParamStore`] plus a forward that calls the tape ops.
+//! Names follow PyTorch's (`weight`, `bias`, `running_mean`, ...), so a checkpoint reads like
+//! the reference's `state_dict`.
+
+use super::act::Act;
+use super::conv::{conv2d, conv_transpose2d, ConvGeom};
+use super::norm::{batch_norm, BnStats, BN_MOMENTUM};
+use super::ops;
+use super::params::{Init, Kind, ParamStore, Pid, Scope};
+use super::tensor::*;
+use dfdx::prelude::*;
+
+/// Whether BatchNorm uses batch statistics (and updates its running averages) or the averages.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    Train,
+    Eval,
+}
+
+const W_INIT: Init = Init::Normal { mean: 0.0, std: 0.02 };
+
+#[derive(Clone, Copy, Debug)]
+pub struct Conv2d {
+    pub w: Pid,
+    pub b: Pid,
+    pub geom: ConvGeom,
+    /// False for a network's first layer, whose input is data: its backward skips dL/dx.
+    pub input_grad: bool,
+}
+
+impl Conv2d {
+    pub fn new(s: &mut Scope, cin: usize, cout: usize, geom: ConvGeom) -> Self {
+        let w = s.add("weight", [cout, cin, geom.k, geom.k], W_INIT, Kind::Trainable);
+        let b = s.add("bias", [cout, 1, 1, 1], Init::Zeros, Kind::Trainable);
+        Conv2d { w, b, geom, input_grad: true }
+    }
+    pub fn first_layer(mut self) -> Self {
+        self.input_grad = false;
+        self
+    }
+    pub fn forward<T: Tape<f32, Cpu>>(&self, ps: &ParamStore, x: T4<T>, act: Act) -> T4<T> {
+        conv2d(x, ps.get(self.w), ps.get(self.b), self.geom, act, self.input_grad)
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct ConvTranspose2d {
+    pub w: Pid,
+    pub b: Pid,
+    pub geom: ConvGeom,
+}
+
+impl ConvTranspose2d {
+    pub fn new(s: &mut Scope, cin: usize, cout: usize, geom: ConvGeom) -> Self {
+        let w = s.add("weight", [cin, cout, geom.k, geom.k], W_INIT, Kind::Trainable);
+        let b = s.add("bias", [cout, 1, 1, 1], Init::Zeros, Kind::Trainable);
+        ConvTranspose2d { w, b, geom }
+    }
+    pub fn forward<T: Tape<f32, Cpu>>(&self, ps: &ParamStore, x: T4<T>, act: Act) -> T4<T> {
+        conv_transpose2d(x, ps.get(self.w), ps.get(self.b), self.geom, act)
+    }
+}
+
+/// A fully connected layer on (F, N, 1, 1) vectors: a 1x1 convolution in CNHW.
+#[derive(Clone, Copy, Debug)]
+pub struct Linear {
+    conv: Conv2d,
+}
+
+impl Linear {
+    pub fn new(s: &mut Scope, fin: usize, fout: usize) -> Self {
+        let w = s.add("weight", [fout, fin, 1, 1], W_INIT, Kind::Trainable);
+        let b = s.add("bias", [fout, 1, 1, 1], Init::Zeros, Kind::Trainable);
+        Linear { conv: Conv2d { w, b, geom: ConvGeom::new(1, 1, 0), input_grad: true } }
+    }
+    pub fn first_layer(mut self) -> Self {
+        self.conv.input_grad = false;
+        self
+    }
+    pub fn forward<T: Tape<f32, Cpu>>(&self, ps: &ParamStore, x: T4<T>, act: Act) -> T4<T> {
+        let [_, _, h, w] = dims(&x);
+        assert!(h == 1 && w == 1, "Linear takes (F, N, 1, 1) vectors, got {:?}", dims(&x));
+        self.conv.forward(ps, x, act)
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct BatchNorm2d {
+    pub gamma: Pid,
+    pub beta: Pid,
+    pub running_mean: Pid,
+    pub running_var: Pid,
+}
+
+impl BatchNorm2d {
+    pub fn new(s: &mut Scope, c: usize) -> Self {
+        BatchNorm2d {
+            gamma: s.add("weight", [c, 1, 1, 1], Init::Normal { mean: 1.0, std: 0.02 }, Kind::Trainable),
+            beta: s.add("bias", [c, 1, 1, 1], Init::Zeros, Kind::Trainable),
+            running_mean: s.add("running_mean", [c, 1, 1, 1], Init::Zeros, Kind::Buffer),
+            running_var: s.add("running_var", [c, 1, 1, 1], Init::Ones, Kind::Buffer),
+        }
+    }
+
+    pub fn forward<T: Tape<f32, Cpu>>(&self, ps: &mut ParamStore, x: T4<T>, mode: Mode, act: Act) -> T4<T> {
+        let (gamma, beta) = (ps.get(self.gamma).clone(), ps.get(self.beta).clone());
+        match mode {
+            Mode::Train => {
+                let (y, moments) = batch_norm(x, &gamma, &beta, BnStats::Batch, act);
+                let mo = moments.expect("train mode yields moments");
+                for (r, b) in ps.data_mut(self.running_mean).iter_mut().zip(&mo.mean) {
+                    *r = (1.0 - BN_MOMENTUM) * *r + BN_MOMENTUM * b;
+                }
+                for (r, b) in ps.data_mut(self.running_var).iter_mut().zip(&mo.var_unbiased) {
+                    *r = (1.0 - BN_MOMENTUM) * *r + BN_MOMENTUM * b;
+                }
+                y
+            }
+            Mode::Eval => {
+                let (mean, var) = (ps.data(self.running_mean).to_vec(), ps.data(self.running_var).to_vec());
+                batch_norm(x, &gamma, &beta, BnStats::Running { mean: &mean, var: &var }, act).0
+            }
+        }
+    }
+}
+
+/// Conv -> BatchNorm -> activation.
+#[derive(Clone, Copy, Debug)]
+pub struct ConvBn {
+    pub conv: Conv2d,
+    pub bn: BatchNorm2d,
+    pub act: Act,
+}
+
+impl ConvBn {
+    pub fn new(s: &mut Scope, cin: usize, cout: usize, geom: ConvGeom, act: Act) -> Self {
+        ConvBn {
+            conv: Conv2d::new(&mut s.sub("conv"), cin, cout, geom),
+            bn: BatchNorm2d::new(&mut s.sub("bn"), cout),
+            act,
+        }
+    }
+    /// The paper's down(i, o): Conv 4x4 stride 2 pad 1, BatchNorm, LeakyReLU(0.2).
+    pub fn down(s: &mut Scope, cin: usize, cout: usize) -> Self {
+        ConvBn::new(s, cin, cout, ConvGeom::new(4, 2, 1), Act::LeakyRelu(0.2))
+    }
+    pub fn first_layer(mut self) -> Self {
+        self.conv = self.conv.first_layer();
+        self
+    }
+    pub fn forward<T: Tape<f32, Cpu>>(&self, ps: &mut ParamStore, x: T4<T>, mode: Mode) -> T4<T> {
+        let z = self.conv.forward(ps, x, Act::Identity);
+        self.bn.forward(ps, z, mode, self.act)
+    }
+}
+
+/// ConvTranspose -> BatchNorm -> activation, or for the last layer ConvTranspose -> activation.
+#[derive(Clone, Copy, Debug)]
+pub struct ConvTBn {
+    pub conv: ConvTranspose2d,
+    pub bn: Option<BatchNorm2d>,
+    pub act: Act,
+}
+
+impl ConvTBn {
+    pub fn new(s: &mut Scope, cin: usize, cout: usize, geom: ConvGeom, act: Act, bn: bool) -> Self {
+        let conv = ConvTranspose2d::new(&mut s.sub("conv"), cin, cout, geom);
+        let bn = bn.then(|| BatchNorm2d::new(&mut s.sub("bn"), cout));
+        ConvTBn { conv, bn, act }
+    }
+    /// The paper's up(i, o): ConvTranspose 4x4 stride 2 pad 1, BatchNorm, LeakyReLU(0.2);
+    /// `last` drops the BatchNorm and ends in Sigmoid.
+    pub fn up(s: &mut Scope, cin: usize, cout: usize, last: bool) -> Self {
+        let act = if last { Act::Sigmoid } else { Act::LeakyRelu(0.2) };
+        ConvTBn::new(s, cin, cout, ConvGeom::new(4, 2, 1), act, !last)
+    }
+    pub fn forward<T: Tape<f32, Cpu>>(&self, ps: &mut ParamStore, x: T4<T>, mode: Mode) -> T4<T> {
+        match &self.bn {
+            Some(bn) => {
+                let z = self.conv.forward(ps, x, Act::Identity);
+                bn.forward(ps, z, mode, self.act)
+            }
+            None => self.conv.forward(ps, x, self.act),
+        }
+    }
+}
+
+/// Recurrent state (hidden, cell).
+pub struct LstmState<T> {
+    pub h: T4<T>,
+    pub c: T4<T>,
+}
+
+impl<T: Tape<f32, Cpu>> LstmState<T> {
+    pub fn zeros(dev: &Dev, d: [usize; 4]) -> Self {
+        LstmState { h: zeros(dev, d).retaped::<T>(), c: zeros(dev, d).retaped::<T>() }
+    }
+}
+
+/// An LSTM cell whose four gates come from one Linear over [input, hidden] (one bias).
+#[derive(Clone, Copy, Debug)]
+pub struct LstmCell {
+    pub gates: Linear,
+    pub hidden: usize,
+}
+
+impl LstmCell {
+    pub fn new(s: &mut Scope, input: usize, hidden: usize) -> Self {
+        LstmCell { gates: Linear::new(&mut s.sub("gates"), input + hidden, 4 * hidden), hidden }
+    }
+    pub fn forward<T: Tape<f32, Cpu>>(&self, ps: &ParamStore, x: T4<T>, st: LstmState<T>) -> LstmState<T> {
+        let g = self.gates.forward(ps, ops::concat(vec![x, st.h]), Act::Identity);
+        let (h, c) = ops::lstm_update(g, st.c);
+        LstmState { h, c }
+    }
+}
+
+/// A convolutional LSTM cell: the gates from one 3x3 convolution over [input, hidden].
+#[derive(Clone, Copy, Debug)]
+pub struct ConvLstmCell {
+    pub gates: Conv2d,
+    pub hidden: usize,
+}
+
+impl ConvLstmCell {
+    pub fn new(s: &mut Scope, input: usize, hidden: usize) -> Self {
+        ConvLstmCell {
+            gates: Conv2d::new(&mut s.sub("gates"), input + hidden, 4 * hidden, ConvGeom::new(3, 1, 1)),
+            hidden,
+        }
+    }
+    pub fn forward<T: Tape<f32, Cpu>>(&self, ps: &ParamStore, x: T4<T>, st: LstmState<T>) -> LstmState<T> {
+        let g = self.gates.forward(ps, ops::concat(vec![x, st.h]), Act::Identity);
+        let (h, c) = ops::lstm_update(g, st.c);
+        LstmState { h, c }
+    }
+}

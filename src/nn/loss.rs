@@ -1,0 +1,116 @@
+//! Loss terms as tape ops producing dfdx scalars (which dfdx's own `+` and `*` then combine).
+
+use super::tensor::*;
+use dfdx::prelude::*;
+use rayon::prelude::*;
+
+fn scalar(dev: &Dev, v: f32) -> Scalar {
+    dev.tensor_from_vec(vec![v], ())
+}
+
+fn scalar_grad(grads: &mut Grads, s: &Scalar) -> f32 {
+    grads.get_or_alloc_mut(s).expect("gradient allocation")[0]
+}
+
+/// Pixel distance used by the reconstruction terms.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Distance {
+    /// mean |p - t| (the paper's text).
+    L1,
+    /// mean SmoothL1(p - t) with beta 1, PyTorch's default (the official code).
+    SmoothL1,
+}
+
+/// mean over all elements of d(pred - target). `target` carries no gradient.
+pub fn distance<T: Tape<f32, Cpu>>(pred: T4<T>, target: &T4, dist: Distance) -> Scalar<T> {
+    let (pred, mut tape) = split(pred);
+    assert_eq!(dims(&pred), dims(target), "loss between {:?} and {:?}", dims(&pred), dims(target));
+    let (p, t) = (data(&pred), data(target));
+    let n = p.len() as f64;
+    let sum: f64 = p
+        .par_chunks(4096)
+        .zip(t.par_chunks(4096))
+        .map(|(a, b)| {
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| {
+                    let d = (x - y).abs() as f64;
+                    match dist {
+                        Distance::L1 => d,
+                        Distance::SmoothL1 if d < 1.0 => 0.5 * d * d,
+                        Distance::SmoothL1 => d - 0.5,
+                    }
+                })
+                .sum::<f64>()
+        })
+        .sum();
+    let out = scalar(pred.device(), (sum / n) as f32);
+    if T::OWNS_TAPE {
+        let (out2, target) = (out.clone(), target.clone());
+        tape.add_backward_op(move |grads| {
+            let g = scalar_grad(grads, &out2) / n as f32;
+            let (p, t) = (data(&pred), data(&target));
+            let dp = grad_mut(grads, &pred);
+            dp.par_chunks_mut(4096).enumerate().for_each(|(ci, chunk)| {
+                for (j, d) in chunk.iter_mut().enumerate() {
+                    let k = ci * 4096 + j;
+                    let e = p[k] - t[k];
+                    *d += g * match dist {
+                        Distance::L1 => e.signum() * (e != 0.0) as i32 as f32,
+                        Distance::SmoothL1 if e.abs() < 1.0 => e,
+                        Distance::SmoothL1 => e.signum(),
+                    };
+                }
+            });
+            Ok(())
+        });
+    }
+    out.put_tape(tape)
+}
+
+/// KL(q || p) of diagonal Gaussians given means and log-variances, summed over latent
+/// elements and divided by the batch size (dim 1 in CNHW).
+pub fn kl_normal<T: Tape<f32, Cpu>>(mu_q: T4<T>, lv_q: T4<T>, mu_p: T4<T>, lv_p: T4<T>) -> Scalar<T> {
+    let mut tape = T::default();
+    let mut xs = Vec::new();
+    for x in [mu_q, lv_q, mu_p, lv_p] {
+        let (x, t) = split(x);
+        tape = tape.merge(t);
+        xs.push(x);
+    }
+    let d = dims(&xs[0]);
+    assert!(xs.iter().all(|x| dims(x) == d), "kl_normal: shapes differ");
+    let batch = d[1] as f32;
+    let (mq, lq, mp, lp) = (data(&xs[0]), data(&xs[1]), data(&xs[2]), data(&xs[3]));
+    let mut sum = 0f64;
+    for k in 0..mq.len() {
+        let dm = mq[k] - mp[k];
+        sum += ((lp[k] - lq[k]) / 2.0 + (lq[k].exp() + dm * dm) / (2.0 * lp[k].exp()) - 0.5) as f64;
+    }
+    let out = scalar(xs[0].device(), sum as f32 / batch);
+    if T::OWNS_TAPE {
+        let out2 = out.clone();
+        tape.add_backward_op(move |grads| {
+            let g = scalar_grad(grads, &out2) / batch;
+            let (mq, lq, mp, lp) = (data(&xs[0]), data(&xs[1]), data(&xs[2]), data(&xs[3]));
+            let n = mq.len();
+            let mut parts = [vec![0f32; n], vec![0f32; n], vec![0f32; n], vec![0f32; n]];
+            for k in 0..n {
+                let dm = mq[k] - mp[k];
+                let ip = (-lp[k]).exp();
+                parts[0][k] = g * dm * ip;
+                parts[1][k] = g * (-0.5 + 0.5 * lq[k].exp() * ip);
+                parts[2][k] = -g * dm * ip;
+                parts[3][k] = g * (0.5 - 0.5 * (lq[k].exp() + dm * dm) * ip);
+            }
+            for (x, p) in xs.iter().zip(parts) {
+                for (a, b) in grad_mut(grads, x).iter_mut().zip(p) {
+                    *a += b;
+                }
+            }
+            Ok(())
+        });
+    }
+    out.put_tape(tape)
+}

@@ -1,0 +1,132 @@
+//! BatchNorm2d fused with the activation that follows it, as one tape op. In CNHW each
+//! channel's statistics run over one contiguous plane of N*H*W values.
+
+use super::act::{Act, PAR_MIN};
+use super::tensor::*;
+use dfdx::prelude::*;
+use rayon::prelude::*;
+
+pub const BN_EPS: f32 = 1e-5;
+pub const BN_MOMENTUM: f32 = 0.1;
+
+/// Which statistics normalise the batch.
+#[derive(Clone, Copy, Debug)]
+pub enum BnStats<'a> {
+    /// The batch's own mean and (biased) variance, as PyTorch in train mode.
+    Batch,
+    /// Fixed running averages, as PyTorch in eval mode.
+    Running { mean: &'a [f32], var: &'a [f32] },
+}
+
+/// Batch statistics of a train-mode pass, for the running averages: mean and unbiased variance.
+pub struct BatchMoments {
+    pub mean: Vec<f32>,
+    pub var_unbiased: Vec<f32>,
+}
+
+fn for_channels<F: Fn(usize, &mut [f32]) + Sync + Send>(buf: &mut [f32], plane: usize, f: F) {
+    if buf.len() >= PAR_MIN {
+        buf.par_chunks_mut(plane).enumerate().for_each(|(c, r)| f(c, r));
+    } else {
+        buf.chunks_mut(plane).enumerate().for_each(|(c, r)| f(c, r));
+    }
+}
+
+/// y = act(gamma * (x - mean) / sqrt(var + eps) + beta) per channel; `gamma`, `beta` are
+/// (C, 1, 1, 1).
+pub fn batch_norm<T: Tape<f32, Cpu>>(
+    x: T4<T>,
+    gamma: &T4,
+    beta: &T4,
+    stats: BnStats,
+    act: Act,
+) -> (T4<T>, Option<BatchMoments>) {
+    let (x, mut tape) = split(x);
+    let d = dims(&x);
+    let c = d[0];
+    let m = d[1] * d[2] * d[3];
+    let xs = data(&x);
+    let (mean, inv, moments) = match stats {
+        BnStats::Batch => {
+            let per: Vec<(f32, f32)> = (0..c)
+                .into_par_iter()
+                .map(|ch| {
+                    let p = &xs[ch * m..(ch + 1) * m];
+                    let mu = (p.iter().map(|&v| v as f64).sum::<f64>() / m as f64) as f32;
+                    let var = (p.iter().map(|&v| ((v - mu) as f64).powi(2)).sum::<f64>() / m as f64) as f32;
+                    (mu, var)
+                })
+                .collect();
+            let mean: Vec<f32> = per.iter().map(|p| p.0).collect();
+            let inv: Vec<f32> = per.iter().map(|p| 1.0 / (p.1 + BN_EPS).sqrt()).collect();
+            let unbiased = per.iter().map(|p| p.1 * m as f32 / (m.max(2) - 1) as f32).collect();
+            (mean.clone(), inv, Some(BatchMoments { mean, var_unbiased: unbiased }))
+        }
+        BnStats::Running { mean, var } => {
+            (mean.to_vec(), var.iter().map(|v| 1.0 / (v + BN_EPS).sqrt()).collect(), None)
+        }
+    };
+    let (g, bt) = (data(gamma), data(beta));
+    let mut y = vec![0f32; xs.len()];
+    for_channels(&mut y, m, |ch, out| {
+        let (mu, iv, ga, be) = (mean[ch], inv[ch], g[ch], bt[ch]);
+        for (o, &v) in out.iter_mut().zip(&xs[ch * m..(ch + 1) * m]) {
+            *o = act.apply(ga * (v - mu) * iv + be);
+        }
+    });
+    let y = tensor(x.device(), y, d);
+    let batch_stats = matches!(stats, BnStats::Batch);
+    if T::OWNS_TAPE {
+        let (gamma, beta, y) = (gamma.clone(), beta.clone(), y.clone());
+        tape.add_backward_op(move |grads| {
+            let mut dz = take_grad(grads, &y);
+            super::act::act_backward(&mut dz, data(&y), act);
+            let xs = data(&x);
+            // Per channel: sum(dz) and sum(dz * xhat).
+            let sums: Vec<(f32, f32)> = (0..c)
+                .into_par_iter()
+                .map(|ch| {
+                    let (mu, iv) = (mean[ch], inv[ch]);
+                    let (mut s, mut sx) = (0f64, 0f64);
+                    for (&g, &v) in dz[ch * m..(ch + 1) * m].iter().zip(&xs[ch * m..(ch + 1) * m]) {
+                        s += g as f64;
+                        sx += (g * (v - mu) * iv) as f64;
+                    }
+                    (s as f32, sx as f32)
+                })
+                .collect();
+            {
+                let dg = grad_mut(grads, &gamma);
+                for ch in 0..c {
+                    dg[ch] += sums[ch].1;
+                }
+            }
+            {
+                let db = grad_mut(grads, &beta);
+                for ch in 0..c {
+                    db[ch] += sums[ch].0;
+                }
+            }
+            let g = data(&gamma);
+            let dx = grad_mut(grads, &x);
+            for_channels(dx, m, |ch, out| {
+                let (mu, iv, ga) = (mean[ch], inv[ch], g[ch]);
+                let dzc = &dz[ch * m..(ch + 1) * m];
+                let xc = &xs[ch * m..(ch + 1) * m];
+                if batch_stats {
+                    let (s, sx) = (sums[ch].0 / m as f32, sums[ch].1 / m as f32);
+                    for ((o, &gz), &v) in out.iter_mut().zip(dzc).zip(xc) {
+                        let xhat = (v - mu) * iv;
+                        *o += ga * iv * (gz - s - xhat * sx);
+                    }
+                } else {
+                    for (o, &gz) in out.iter_mut().zip(dzc) {
+                        *o += ga * iv * gz;
+                    }
+                }
+            });
+            Ok(())
+        });
+    }
+    (y.put_tape(tape), moments)
+}

@@ -1,0 +1,344 @@
+//! The other tape ops of the predictor and its relatives: activation, channel concat,
+//! flatten, batch repeat, pooling and upsampling, the recurrent gates, the Gaussian
+//! reparameterisation. Each is one pass forward and one pass backward.
+
+use super::act::{sigmoid, Act, PAR_MIN};
+use super::tensor::*;
+use dfdx::prelude::*;
+use rayon::prelude::*;
+
+/// Merges the tapes of several inputs.
+fn merge_tapes<T: Tape<f32, Cpu>>(xs: Vec<T4<T>>) -> (Vec<T4>, T) {
+    let mut tape = T::default();
+    let mut bare = Vec::with_capacity(xs.len());
+    for x in xs {
+        let (x, t) = split(x);
+        tape = tape.merge(t);
+        bare.push(x);
+    }
+    (bare, tape)
+}
+
+/// y = act(x).
+pub fn activation<T: Tape<f32, Cpu>>(x: T4<T>, act: Act) -> T4<T> {
+    let (x, mut tape) = split(x);
+    let mut y = data(&x).to_vec();
+    let plane = y.len().max(1);
+    super::act::bias_act(&mut y, None, plane, act);
+    let y = tensor(x.device(), y, dims(&x));
+    if T::OWNS_TAPE {
+        let y2 = y.clone();
+        tape.add_backward_op(move |grads| {
+            let mut dz = take_grad(grads, &y2);
+            super::act::act_backward(&mut dz, data(&y2), act);
+            add_into(grad_mut(grads, &x), &dz);
+            Ok(())
+        });
+    }
+    y.put_tape(tape)
+}
+
+fn add_into(dst: &mut [f32], src: &[f32]) {
+    if dst.len() >= PAR_MIN {
+        dst.par_chunks_mut(PAR_MIN).zip(src.par_chunks(PAR_MIN)).for_each(|(d, s)| {
+            for (a, b) in d.iter_mut().zip(s) {
+                *a += b;
+            }
+        });
+    } else {
+        for (a, b) in dst.iter_mut().zip(src) {
+            *a += b;
+        }
+    }
+}
+
+/// Concatenation along channels. In CNHW that is a concatenation of the buffers.
+pub fn concat<T: Tape<f32, Cpu>>(xs: Vec<T4<T>>) -> T4<T> {
+    assert!(!xs.is_empty());
+    let (xs, mut tape) = merge_tapes(xs);
+    let d0 = dims(&xs[0]);
+    let mut c = 0;
+    for x in &xs {
+        let d = dims(x);
+        assert_eq!(d[1..], d0[1..], "concat: {d:?} vs {d0:?}");
+        c += d[0];
+    }
+    let mut y = Vec::with_capacity(c * d0[1] * d0[2] * d0[3]);
+    for x in &xs {
+        y.extend_from_slice(data(x));
+    }
+    let y = tensor(xs[0].device(), y, [c, d0[1], d0[2], d0[3]]);
+    if T::OWNS_TAPE {
+        let y2 = y.clone();
+        tape.add_backward_op(move |grads| {
+            let dy = take_grad(grads, &y2);
+            let mut off = 0;
+            for x in &xs {
+                let n = numel(dims(x));
+                add_into(grad_mut(grads, x), &dy[off..off + n]);
+                off += n;
+            }
+            Ok(())
+        });
+    }
+    y.put_tape(tape)
+}
+
+/// Reorders (C, N, H, W) to (C*H*W, N, 1, 1): per sample, the features in PyTorch's
+/// `flatten(1)` order of an NCHW tensor (channel-major).
+pub fn flatten<T: Tape<f32, Cpu>>(x: T4<T>) -> T4<T> {
+    let [c, n, h, w] = dims(&x);
+    permute_features(x, [c, n, h, w], [c * h * w, n, 1, 1], false)
+}
+
+/// The inverse of [`flatten`]: (C*H*W, N, 1, 1) to (C, N, H, W).
+pub fn unflatten<T: Tape<f32, Cpu>>(x: T4<T>, c: usize, h: usize, w: usize) -> T4<T> {
+    let [f, n, _, _] = dims(&x);
+    assert_eq!(f, c * h * w, "unflatten: {f} features into {c}x{h}x{w}");
+    permute_features(x, [f, n, 1, 1], [c, n, h, w], true)
+}
+
+/// Moves element (c, n, p) of a (C, N, P) layout to (c*P + p, n); `inverse` swaps the roles.
+fn permute_features<T: Tape<f32, Cpu>>(x: T4<T>, from: [usize; 4], to: [usize; 4], inverse: bool) -> T4<T> {
+    let (x, mut tape) = split(x);
+    let (c, n, p) = if inverse { (to[0], to[1], to[2] * to[3]) } else { (from[0], from[1], from[2] * from[3]) };
+    let map = move |src: &[f32], dst: &mut [f32], inv: bool| {
+        for ci in 0..c {
+            for ni in 0..n {
+                for pi in 0..p {
+                    let cnp = (ci * n + ni) * p + pi;
+                    let flat = (ci * p + pi) * n + ni;
+                    if inv {
+                        dst[cnp] += src[flat];
+                    } else {
+                        dst[flat] += src[cnp];
+                    }
+                }
+            }
+        }
+    };
+    let mut y = vec![0f32; numel(to)];
+    map(data(&x), &mut y, inverse);
+    let y = tensor(x.device(), y, to);
+    if T::OWNS_TAPE {
+        let y2 = y.clone();
+        tape.add_backward_op(move |grads| {
+            let dy = take_grad(grads, &y2);
+            map(&dy, grad_mut(grads, &x), !inverse);
+            Ok(())
+        });
+    }
+    y.put_tape(tape)
+}
+
+/// Repeats every sample `times` times along the batch: sample b becomes samples
+/// b*times .. b*times+times-1 (the candidates of one state stay together).
+pub fn repeat_batch<T: Tape<f32, Cpu>>(x: T4<T>, times: usize) -> T4<T> {
+    let (x, mut tape) = split(x);
+    let [c, n, h, w] = dims(&x);
+    let p = h * w;
+    let xs = data(&x);
+    let mut y = vec![0f32; c * n * times * p];
+    for ci in 0..c {
+        for b in 0..n {
+            let src = &xs[(ci * n + b) * p..(ci * n + b + 1) * p];
+            for r in 0..times {
+                let o = (ci * n * times + b * times + r) * p;
+                y[o..o + p].copy_from_slice(src);
+            }
+        }
+    }
+    let y = tensor(x.device(), y, [c, n * times, h, w]);
+    if T::OWNS_TAPE {
+        let y2 = y.clone();
+        tape.add_backward_op(move |grads| {
+            let dy = take_grad(grads, &y2);
+            let dx = grad_mut(grads, &x);
+            for ci in 0..c {
+                for b in 0..n {
+                    for r in 0..times {
+                        let o = (ci * n * times + b * times + r) * p;
+                        for (d, s) in dx[(ci * n + b) * p..(ci * n + b + 1) * p].iter_mut().zip(&dy[o..o + p]) {
+                            *d += s;
+                        }
+                    }
+                }
+            }
+            Ok(())
+        });
+    }
+    y.put_tape(tape)
+}
+
+/// 2x2 max pooling with stride 2 (the official code's VGG encoder).
+pub fn max_pool2<T: Tape<f32, Cpu>>(x: T4<T>) -> T4<T> {
+    let (x, mut tape) = split(x);
+    let [c, n, h, w] = dims(&x);
+    let (ho, wo) = (h / 2, w / 2);
+    let xs = data(&x);
+    let mut y = vec![0f32; c * n * ho * wo];
+    let mut arg = vec![0u32; y.len()];
+    for pl in 0..c * n {
+        for oh in 0..ho {
+            for ow in 0..wo {
+                let mut best = f32::NEG_INFINITY;
+                let mut bi = 0;
+                for (dh, dw) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+                    let i = (pl * h + oh * 2 + dh) * w + ow * 2 + dw;
+                    if xs[i] > best {
+                        best = xs[i];
+                        bi = i;
+                    }
+                }
+                let o = (pl * ho + oh) * wo + ow;
+                y[o] = best;
+                arg[o] = bi as u32;
+            }
+        }
+    }
+    let y = tensor(x.device(), y, [c, n, ho, wo]);
+    if T::OWNS_TAPE {
+        let y2 = y.clone();
+        tape.add_backward_op(move |grads| {
+            let dy = take_grad(grads, &y2);
+            let dx = grad_mut(grads, &x);
+            for (g, &i) in dy.iter().zip(&arg) {
+                dx[i as usize] += g;
+            }
+            Ok(())
+        });
+    }
+    y.put_tape(tape)
+}
+
+/// Nearest-neighbour 2x upsampling.
+pub fn upsample2<T: Tape<f32, Cpu>>(x: T4<T>) -> T4<T> {
+    let (x, mut tape) = split(x);
+    let [c, n, h, w] = dims(&x);
+    let xs = data(&x);
+    let (ho, wo) = (h * 2, w * 2);
+    let mut y = vec![0f32; c * n * ho * wo];
+    for pl in 0..c * n {
+        for oh in 0..ho {
+            for ow in 0..wo {
+                y[(pl * ho + oh) * wo + ow] = xs[(pl * h + oh / 2) * w + ow / 2];
+            }
+        }
+    }
+    let y = tensor(x.device(), y, [c, n, ho, wo]);
+    if T::OWNS_TAPE {
+        let y2 = y.clone();
+        tape.add_backward_op(move |grads| {
+            let dy = take_grad(grads, &y2);
+            let dx = grad_mut(grads, &x);
+            for pl in 0..c * n {
+                for oh in 0..ho {
+                    for ow in 0..wo {
+                        dx[(pl * h + oh / 2) * w + ow / 2] += dy[(pl * ho + oh) * wo + ow];
+                    }
+                }
+            }
+            Ok(())
+        });
+    }
+    y.put_tape(tape)
+}
+
+/// The LSTM state update from pre-activation gates (4H, N, h, w), chunked along channels as
+/// (input, forget, output, candidate) like `torch.chunk(gates, 4, 1)`:
+/// c' = sigmoid(f) c + sigmoid(i) tanh(g), h' = sigmoid(o) tanh(c'). Returns (h', c').
+pub fn lstm_update<T: Tape<f32, Cpu>>(gates: T4<T>, c_prev: T4<T>) -> (T4<T>, T4<T>) {
+    let (mut xs, mut tape) = merge_tapes(vec![gates, c_prev]);
+    let c_prev = xs.pop().unwrap();
+    let gates = xs.pop().unwrap();
+    let gd = dims(&gates);
+    let cd = dims(&c_prev);
+    assert_eq!(gd[0], 4 * cd[0], "lstm gates {gd:?} for state {cd:?}");
+    assert_eq!(gd[1..], cd[1..]);
+    let m = numel(cd);
+    let g = data(&gates);
+    let cp = data(&c_prev);
+    // Activated gates, kept for backward: [i, f, o, g] blocks of m.
+    let mut act = vec![0f32; 4 * m];
+    let mut c = vec![0f32; m];
+    let mut h = vec![0f32; m];
+    for k in 0..m {
+        let (i, f, o, gg) = (sigmoid(g[k]), sigmoid(g[m + k]), sigmoid(g[2 * m + k]), g[3 * m + k].tanh());
+        let cn = f * cp[k] + i * gg;
+        act[k] = i;
+        act[m + k] = f;
+        act[2 * m + k] = o;
+        act[3 * m + k] = gg;
+        c[k] = cn;
+        h[k] = o * cn.tanh();
+    }
+    let dev = gates.device().clone();
+    let h = tensor(&dev, h, cd);
+    let c = tensor(&dev, c, cd);
+    if T::OWNS_TAPE {
+        let (h2, c2) = (h.clone(), c.clone());
+        tape.add_backward_op(move |grads| {
+            let dh = take_grad(grads, &h2);
+            let dc = take_grad(grads, &c2);
+            let cn = data(&c2);
+            let cp = data(&c_prev);
+            let mut dg = vec![0f32; 4 * m];
+            let mut dcp = vec![0f32; m];
+            for k in 0..m {
+                let (i, f, o, gg) = (act[k], act[m + k], act[2 * m + k], act[3 * m + k]);
+                let tc = cn[k].tanh();
+                let dct = dc[k] + dh[k] * o * (1.0 - tc * tc);
+                dg[k] = dct * gg * i * (1.0 - i);
+                dg[m + k] = dct * cp[k] * f * (1.0 - f);
+                dg[2 * m + k] = dh[k] * tc * o * (1.0 - o);
+                dg[3 * m + k] = dct * i * (1.0 - gg * gg);
+                dcp[k] = dct * f;
+            }
+            add_into(grad_mut(grads, &gates), &dg);
+            add_into(grad_mut(grads, &c_prev), &dcp);
+            Ok(())
+        });
+    }
+    (h.put_tape(tape), c.put_tape(T::default()))
+}
+
+/// z = mu + exp(logvar / 2) * eps, with `eps` standard normal noise (data, no gradient).
+pub fn reparameterize<T: Tape<f32, Cpu>>(mu: T4<T>, logvar: T4<T>, eps: &T4) -> T4<T> {
+    let (mut xs, mut tape) = merge_tapes(vec![mu, logvar]);
+    let logvar = xs.pop().unwrap();
+    let mu = xs.pop().unwrap();
+    let d = dims(&mu);
+    assert_eq!(d, dims(&logvar));
+    assert_eq!(d, dims(eps));
+    let (m, lv, e) = (data(&mu), data(&logvar), data(eps));
+    let z: Vec<f32> = (0..m.len()).map(|k| m[k] + (0.5 * lv[k]).exp() * e[k]).collect();
+    let z = tensor(mu.device(), z, d);
+    if T::OWNS_TAPE {
+        let (z2, eps) = (z.clone(), eps.clone());
+        tape.add_backward_op(move |grads| {
+            let dz = take_grad(grads, &z2);
+            add_into(grad_mut(grads, &mu), &dz);
+            let (lv, e) = (data(&logvar), data(&eps));
+            let dlv: Vec<f32> = (0..dz.len()).map(|k| dz[k] * e[k] * 0.5 * (0.5 * lv[k]).exp()).collect();
+            add_into(grad_mut(grads, &logvar), &dlv);
+            Ok(())
+        });
+    }
+    z.put_tape(tape)
+}
+
+/// Reshape without moving data (the CNHW buffer is kept; only the dims change).
+pub fn reshape<T: Tape<f32, Cpu>>(x: T4<T>, to: [usize; 4]) -> T4<T> {
+    let (x, mut tape) = split(x);
+    assert_eq!(numel(dims(&x)), numel(to), "reshape {:?} to {to:?}", dims(&x));
+    let y = tensor(x.device(), data(&x).to_vec(), to);
+    if T::OWNS_TAPE {
+        let y2 = y.clone();
+        tape.add_backward_op(move |grads| {
+            let dy = take_grad(grads, &y2);
+            add_into(grad_mut(grads, &x), &dy);
+            Ok(())
+        });
+    }
+    y.put_tape(tape)
+}
