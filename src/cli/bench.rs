@@ -1,30 +1,222 @@
-//! `fisx bench`: timings of the hot paths, measured here, never asserted in tests.
+//! `fisx bench`: timings of the hot paths on this machine. Speed is measured here, never
+//! asserted in tests.
 
+use crate::data::SequenceBatch;
+use crate::models::{Predictor, PredictorConfig, StateKind};
+use crate::nn::gemm::flops_done;
+use crate::nn::loss::{distance, Distance};
+use crate::nn::params::ParamStore;
+use crate::nn::tensor::*;
+use crate::nn::{conv, Act, Adam, ConvGeom};
 use crate::sim::{demonstrate, Preset, Renderer, Scenario, ScenarioSpec};
 use anyhow::Result;
-use clap::Args;
+use clap::{Args, ValueEnum};
+use dfdx::prelude::*;
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
 use std::time::Instant;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ModelArg {
+    DetConv,
+    DetLinear,
+    StochConv,
+    StochLinear,
+}
+
+impl ModelArg {
+    fn config(self, nf: usize) -> PredictorConfig {
+        let (state, stochastic) = match self {
+            ModelArg::DetConv => (StateKind::Conv, false),
+            ModelArg::DetLinear => (StateKind::Linear, false),
+            ModelArg::StochConv => (StateKind::Conv, true),
+            ModelArg::StochLinear => (StateKind::Linear, true),
+        };
+        PredictorConfig { nf, ..PredictorConfig::variant(state, stochastic) }
+    }
+}
 
 #[derive(Args, Debug)]
 pub struct BenchArgs {
-    /// Frames to render per preset.
-    #[arg(long, default_value_t = 3000)]
+    /// Which predictor to time: one training iteration (forward over the sequence, backward,
+    /// Adam step) on random data, after a warm-up.
+    #[arg(long, value_enum, default_value = "stoch-conv")]
+    model: ModelArg,
+    /// Base width of the networks.
+    #[arg(long, default_value_t = 16)]
+    nf: usize,
+    #[arg(long, default_value_t = 32)]
+    batch: usize,
+    /// Frames per training sequence (T).
+    #[arg(long, default_value_t = 5)]
     frames: usize,
-    /// Print one JSON line per preset instead of text.
+    /// Worker threads.
+    #[arg(long, default_value_t = 2)]
+    threads: usize,
+    /// Timed iterations after the warm-up.
+    #[arg(long, default_value_t = 5)]
+    iters: usize,
+    /// Per-layer forward and backward GFLOP/s of the predictor's layers instead.
+    #[arg(long)]
+    ops: bool,
+    /// Renderer frames/s instead (one thread, both presets).
+    #[arg(long)]
+    render: bool,
+    /// One JSON line per result.
     #[arg(long)]
     json: bool,
 }
 
 pub fn run(a: BenchArgs) -> Result<i32> {
-    for preset in [Preset::Lab, Preset::Sim] {
-        let fps = render_fps(preset, a.frames);
+    if a.render {
+        for preset in [Preset::Lab, Preset::Sim] {
+            let fps = render_fps(preset, 3000);
+            if a.json {
+                println!(
+                    "{}",
+                    serde_json::json!({"bench": "render", "preset": preset.name(), "size": 64, "supersampling": 2, "threads": 1, "frames_per_s": fps})
+                );
+            } else {
+                println!("render {}: {fps:.0} frames/s on one thread (64x64, 2x2 supersampling)", preset.name());
+            }
+        }
+        return Ok(0);
+    }
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads).build()?;
+    pool.install(|| if a.ops { bench_ops(&a) } else { bench_predictor(&a) })
+}
+
+fn random_batch(n: usize, frames: usize, rng: &mut StdRng) -> SequenceBatch {
+    let size = 64;
+    SequenceBatch {
+        seq_len: frames,
+        batch: n,
+        size,
+        frames: (0..frames * n * 3 * size * size).map(|_| rng.gen::<f32>()).collect(),
+        actions: (0..(frames - 1) * n * 3).map(|_| rng.sample::<f32, _>(rand_distr::StandardNormal) * 0.1).collect(),
+    }
+}
+
+fn bench_predictor(a: &BenchArgs) -> Result<i32> {
+    let cfg = a.model.config(a.nf);
+    let mut ps = ParamStore::new(0);
+    let model = Predictor::new(&mut ps.scope("pred"), &cfg);
+    let mut adam = Adam::new(1e-3);
+    let mut rng = StdRng::seed_from_u64(0);
+    let batch = random_batch(a.batch, a.frames, &mut rng);
+    let mut times = Vec::new();
+    let mut flops = 0;
+    for it in 0..=a.iters {
+        let f0 = flops_done();
+        let t0 = Instant::now();
+        let (loss, _) = model.sequence_loss(&mut ps, &batch, 1e-4, Distance::L1, &mut rng);
+        let mut grads = loss.backward();
+        adam.update(&mut ps, &mut grads);
+        drop(grads);
+        if it > 0 {
+            times.push(t0.elapsed().as_secs_f64());
+            flops = flops_done() - f0;
+        }
+    }
+    times.sort_by(f64::total_cmp);
+    let median = times[times.len() / 2];
+    let min = times[0];
+    let gflops = flops as f64 / median / 1e9;
+    if a.json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "model": cfg.name(), "nf": a.nf, "batch": a.batch, "frames": a.frames, "threads": a.threads,
+                "params": ps.trainable_count(), "iteration_s_median": median, "iteration_s_min": min,
+                "gflops": gflops, "gemm_gflop_per_iteration": flops as f64 / 1e9,
+            })
+        );
+    } else {
+        println!(
+            "{}: nf {} batch {} frames {} threads {}: {} parameters; one iteration {:.3} s median, {:.3} s min; \
+             {:.1} GFLOP of gemm work at {gflops:.1} GFLOP/s",
+            cfg.name(),
+            a.nf,
+            a.batch,
+            a.frames,
+            a.threads,
+            ps.trainable_count(),
+            median,
+            min,
+            flops as f64 / 1e9
+        );
+    }
+    Ok(0)
+}
+
+/// Times one layer: forward, then backward through a cheap L1 probe.
+fn time_layer(f: &dyn Fn(T4<Taped>) -> T4<Taped>, x: &T4, reps: usize) -> (f64, f64, f64, f64) {
+    let (mut fwd, mut bwd) = (Vec::new(), Vec::new());
+    let (mut ffl, mut bfl) = (0, 0);
+    for r in 0..=reps {
+        let f0 = flops_done();
+        let t0 = Instant::now();
+        let y = f(x.clone().leaky_traced());
+        let t1 = Instant::now();
+        let f1 = flops_done();
+        let target = zeros(x.device(), dims(&y));
+        let loss = distance(y, &target, Distance::L1);
+        let t2 = Instant::now();
+        let _g = loss.backward();
+        let t3 = Instant::now();
+        if r > 0 {
+            fwd.push((t1 - t0).as_secs_f64());
+            bwd.push((t3 - t2).as_secs_f64());
+            ffl = f1 - f0;
+            bfl = flops_done() - f1;
+        }
+    }
+    fwd.sort_by(f64::total_cmp);
+    bwd.sort_by(f64::total_cmp);
+    let (tf, tb) = (fwd[fwd.len() / 2], bwd[bwd.len() / 2]);
+    (tf, tb, ffl as f64 / tf / 1e9, bfl as f64 / tb / 1e9)
+}
+
+fn bench_ops(a: &BenchArgs) -> Result<i32> {
+    let nf = a.nf;
+    let n = a.batch;
+    let dev = Dev::default();
+    let mut rng = StdRng::seed_from_u64(1);
+    let mut rand = |d: [usize; 4]| tensor(&dev, (0..numel(d)).map(|_| rng.gen::<f32>() - 0.5).collect(), d);
+    let down = ConvGeom::new(4, 2, 1);
+    // (name, cin, cout, input size, geometry, transposed)
+    let layers = [
+        ("enc.e1 conv 4x4/2", 3, nf, 64, down, false),
+        ("enc.e2 conv 4x4/2", nf, 2 * nf, 32, down, false),
+        ("enc.e3 conv 4x4/2", 2 * nf, 4 * nf, 16, down, false),
+        ("enc.head conv 3x3", 4 * nf, 32, 8, ConvGeom::new(3, 1, 1), false),
+        ("convlstm gates 3x3", 64, 128, 8, ConvGeom::new(3, 1, 1), false),
+        ("dec.d3 convT 4x4/2", 32 + 4 * nf, 2 * nf, 8, down, true),
+        ("dec.d2 convT 4x4/2", 4 * nf, nf, 16, down, true),
+        ("dec.d1 convT 4x4/2", 2 * nf, 3, 32, down, true),
+    ];
+    for (name, cin, cout, hw, g, transposed) in layers {
+        let x = rand([cin, n, hw, hw]);
+        let b = rand([cout, 1, 1, 1]);
+        let (tf, tb, gf, gb) = if transposed {
+            let w = rand([cin, cout, g.k, g.k]);
+            time_layer(&|x| conv::conv_transpose2d(x, &w, &b, g, Act::Identity), &x, a.iters.max(3))
+        } else {
+            let w = rand([cout, cin, g.k, g.k]);
+            time_layer(&|x| conv::conv2d(x, &w, &b, g, Act::Identity, true), &x, a.iters.max(3))
+        };
         if a.json {
             println!(
                 "{}",
-                serde_json::json!({"bench": "render", "preset": preset.name(), "size": 64, "supersampling": 2, "threads": 1, "frames_per_s": fps})
+                serde_json::json!({"layer": name, "cin": cin, "cout": cout, "input_hw": hw, "batch": n, "threads": a.threads,
+                    "forward_s": tf, "backward_s": tb, "forward_gflops": gf, "backward_gflops": gb})
             );
         } else {
-            println!("render {}: {fps:.0} frames/s on one thread (64x64, 2x2 supersampling)", preset.name());
+            println!(
+                "{name:<22} {cin:>3}->{cout:<3} at {hw:>2}x{hw:<2} batch {n}: forward {:6.2} ms {gf:5.1} GFLOP/s, backward {:6.2} ms {gb:5.1} GFLOP/s",
+                tf * 1e3,
+                tb * 1e3
+            );
         }
     }
     Ok(0)

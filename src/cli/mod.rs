@@ -34,6 +34,7 @@ pub enum Command {
 /// Entry point of the binary; returns the process exit code.
 pub fn main() -> i32 {
     let cli = Cli::parse();
+    crate::nn::tune_allocator();
     let result = match cli.command {
         Command::Dataset(c) => dataset::run(c),
         Command::Bench(a) => bench::run(a),

@@ -24,7 +24,7 @@ impl Act {
                     a * z
                 }
             }
-            Act::Tanh => z.tanh(),
+            Act::Tanh => tanh(z),
             Act::Sigmoid => sigmoid(z),
         }
     }
@@ -53,6 +53,29 @@ pub fn sigmoid(z: f32) -> f32 {
     1.0 / (1.0 + (-z).exp())
 }
 
+/// tanh through one exp: libm's tanhf is several times slower and this is on the hot path.
+/// Absolute error below 1e-7; saturates cleanly for large |z|.
+#[inline(always)]
+pub fn tanh(z: f32) -> f32 {
+    let z = z.clamp(-15.0, 15.0);
+    1.0 - 2.0 / ((2.0 * z).exp() + 1.0)
+}
+
+/// out[i] = act(pre(i)), with the match on the activation outside the loop so that each arm
+/// compiles to its own vectorised loop.
+#[inline(always)]
+pub fn apply_into(out: &mut [f32], act: Act, pre: impl Fn(usize) -> f32) {
+    match act {
+        Act::Identity => out.iter_mut().enumerate().for_each(|(i, o)| *o = pre(i)),
+        Act::LeakyRelu(a) => out.iter_mut().enumerate().for_each(|(i, o)| {
+            let z = pre(i);
+            *o = if z > 0.0 { z } else { a * z }
+        }),
+        Act::Tanh => out.iter_mut().enumerate().for_each(|(i, o)| *o = tanh(pre(i))),
+        Act::Sigmoid => out.iter_mut().enumerate().for_each(|(i, o)| *o = sigmoid(pre(i))),
+    }
+}
+
 /// Minimum elements per parallel task: below it, rayon's overhead outweighs the work.
 pub const PAR_MIN: usize = 1 << 14;
 
@@ -63,8 +86,14 @@ pub fn bias_act(y: &mut [f32], bias: Option<&[f32]>, plane: usize, act: Act) {
     }
     let f = |(c, row): (usize, &mut [f32])| {
         let b = bias.map_or(0.0, |b| b[c]);
-        for v in row.iter_mut() {
-            *v = act.apply(*v + b);
+        match act {
+            Act::Identity => row.iter_mut().for_each(|v| *v += b),
+            Act::LeakyRelu(a) => row.iter_mut().for_each(|v| {
+                let z = *v + b;
+                *v = if z > 0.0 { z } else { a * z }
+            }),
+            Act::Tanh => row.iter_mut().for_each(|v| *v = tanh(*v + b)),
+            Act::Sigmoid => row.iter_mut().for_each(|v| *v = sigmoid(*v + b)),
         }
     };
     if y.len() >= PAR_MIN {
@@ -74,20 +103,23 @@ pub fn bias_act(y: &mut [f32], bias: Option<&[f32]>, plane: usize, act: Act) {
     }
 }
 
-/// dz = dy * act'(y), in place.
+/// dz = dy * act'(y), in place. One loop per activation so that each vectorises.
 pub fn act_backward(dy: &mut [f32], y: &[f32], act: Act) {
+    fn run(d: &mut [f32], y: &[f32], act: Act) {
+        match act {
+            Act::Identity => {}
+            Act::LeakyRelu(a) => d.iter_mut().zip(y).for_each(|(g, &o)| *g *= if o > 0.0 { 1.0 } else { a }),
+            Act::Tanh => d.iter_mut().zip(y).for_each(|(g, &o)| *g *= 1.0 - o * o),
+            Act::Sigmoid => d.iter_mut().zip(y).for_each(|(g, &o)| *g *= o * (1.0 - o)),
+        }
+    }
     if act == Act::Identity {
         return;
     }
-    let f = |(d, y): (&mut [f32], &[f32])| {
-        for (g, &o) in d.iter_mut().zip(y) {
-            *g *= act.grad_from_output(o);
-        }
-    };
     if dy.len() >= PAR_MIN {
-        dy.par_chunks_mut(PAR_MIN).zip(y.par_chunks(PAR_MIN)).for_each(f);
+        dy.par_chunks_mut(PAR_MIN).zip(y.par_chunks(PAR_MIN)).for_each(|(d, y)| run(d, y, act));
     } else {
-        f((dy, y));
+        run(dy, y, act);
     }
 }
 

@@ -7,7 +7,7 @@
 //! pass. Backward reuses the forward's im2col matrix.
 
 use super::act::{act_backward, bias_act, bias_grad, Act};
-use super::gemm::matmul;
+use super::gemm::{matmul, matmul_new};
 use super::tensor::*;
 use dfdx::prelude::*;
 use rayon::prelude::*;
@@ -59,10 +59,13 @@ fn valid_range(g: ConvGeom, kw: usize, w: usize, wo: usize) -> (usize, usize) {
 }
 
 /// cols[(c, kh, kw), (n, oh, ow)] = x[c, n, oh*s + kh - p, ow*s + kw - p] (0 outside).
+/// Every element is written exactly once, so the buffer is not zero-filled first.
 fn im2col(x: &[f32], e: Extents, g: ConvGeom) -> Vec<f32> {
+    use std::mem::MaybeUninit;
     let row = e.n * e.ho * e.wo;
-    let mut cols = vec![0f32; e.c * g.k * g.k * row];
-    let fill = |(r, out): (usize, &mut [f32])| {
+    let len = e.c * g.k * g.k * row;
+    let mut cols: Vec<f32> = Vec::with_capacity(len);
+    let fill = |(r, out): (usize, &mut [MaybeUninit<f32>])| {
         let (c, kh, kw) = (r / (g.k * g.k), (r / g.k) % g.k, r % g.k);
         let (lo, hi) = valid_range(g, kw, e.w, e.wo);
         for b in 0..e.n {
@@ -71,55 +74,70 @@ fn im2col(x: &[f32], e: Extents, g: ConvGeom) -> Vec<f32> {
                 let ih = (oh * g.stride + kh) as isize - g.pad as isize;
                 let dst = &mut out[(b * e.ho + oh) * e.wo..(b * e.ho + oh + 1) * e.wo];
                 if ih < 0 || ih >= e.h as isize {
-                    continue; // already zero
+                    dst.iter_mut().for_each(|d| {
+                        d.write(0.0);
+                    });
+                    continue;
                 }
                 let src = &plane[ih as usize * e.w..(ih as usize + 1) * e.w];
+                dst[..lo].iter_mut().for_each(|d| {
+                    d.write(0.0);
+                });
+                dst[hi..].iter_mut().for_each(|d| {
+                    d.write(0.0);
+                });
                 let first = lo * g.stride + kw - g.pad;
                 if g.stride == 1 {
-                    dst[lo..hi].copy_from_slice(&src[first..first + (hi - lo)]);
+                    for (d, s) in dst[lo..hi].iter_mut().zip(&src[first..first + (hi - lo)]) {
+                        d.write(*s);
+                    }
                 } else {
                     for (i, d) in dst[lo..hi].iter_mut().enumerate() {
-                        *d = src[first + i * g.stride];
+                        d.write(src[first + i * g.stride]);
                     }
                 }
             }
         }
     };
-    if cols.len() >= super::act::PAR_MIN {
-        cols.par_chunks_mut(row).enumerate().for_each(fill);
+    let spare = &mut cols.spare_capacity_mut()[..len];
+    if len >= super::act::PAR_MIN {
+        spare.par_chunks_mut(row).enumerate().for_each(fill);
     } else {
-        cols.chunks_mut(row).enumerate().for_each(fill);
+        spare.chunks_mut(row).enumerate().for_each(fill);
     }
+    // SAFETY: `fill` wrote every element of every row: dst[..lo], dst[lo..hi] and dst[hi..]
+    // cover each output row segment, and rows out of the input are zero-filled whole.
+    unsafe { cols.set_len(len) };
     cols
 }
 
-/// The adjoint of im2col: x[c, n, ih, iw] += cols[(c, kh, kw), (n, oh, ow)].
+/// The adjoint of im2col: x[c, n, ih, iw] += cols[(c, kh, kw), (n, oh, ow)]. Parallel over
+/// (channel, image) planes, so that layers with few channels still use every core.
 fn col2im(cols: &[f32], e: Extents, g: ConvGeom, x: &mut [f32]) {
     let row = e.n * e.ho * e.wo;
-    let plane_len = e.n * e.h * e.w;
-    let add = |(c, xc): (usize, &mut [f32])| {
+    let plane_len = e.h * e.w;
+    let add = |(pl, xp): (usize, &mut [f32])| {
+        let (c, b) = (pl / e.n, pl % e.n);
         for kh in 0..g.k {
             for kw in 0..g.k {
                 let r = (c * g.k + kh) * g.k + kw;
-                let src_row = &cols[r * row..(r + 1) * row];
+                let src_row = &cols[r * row + b * e.ho * e.wo..r * row + (b + 1) * e.ho * e.wo];
                 let (lo, hi) = valid_range(g, kw, e.w, e.wo);
-                for b in 0..e.n {
-                    for oh in 0..e.ho {
-                        let ih = (oh * g.stride + kh) as isize - g.pad as isize;
-                        if ih < 0 || ih >= e.h as isize {
-                            continue;
+                for oh in 0..e.ho {
+                    let ih = (oh * g.stride + kh) as isize - g.pad as isize;
+                    if ih < 0 || ih >= e.h as isize {
+                        continue;
+                    }
+                    let src = &src_row[oh * e.wo..(oh + 1) * e.wo];
+                    let dst = &mut xp[ih as usize * e.w..(ih as usize + 1) * e.w];
+                    let first = lo * g.stride + kw - g.pad;
+                    if g.stride == 1 {
+                        for (d, s) in dst[first..first + (hi - lo)].iter_mut().zip(&src[lo..hi]) {
+                            *d += s;
                         }
-                        let src = &src_row[(b * e.ho + oh) * e.wo..(b * e.ho + oh + 1) * e.wo];
-                        let dst = &mut xc[(b * e.h + ih as usize) * e.w..(b * e.h + ih as usize + 1) * e.w];
-                        let first = lo * g.stride + kw - g.pad;
-                        if g.stride == 1 {
-                            for (d, s) in dst[first..first + (hi - lo)].iter_mut().zip(&src[lo..hi]) {
-                                *d += s;
-                            }
-                        } else {
-                            for (i, s) in src[lo..hi].iter().enumerate() {
-                                dst[first + i * g.stride] += s;
-                            }
+                    } else {
+                        for (i, s) in src[lo..hi].iter().enumerate() {
+                            dst[first + i * g.stride] += s;
                         }
                     }
                 }
@@ -146,8 +164,7 @@ pub fn conv2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom, act: Act
     let npx = n * ho * wo;
     let ckk = cin * k * k;
     let cols = (!g.pointwise()).then(|| im2col(data(&x), e, g));
-    let mut y = vec![0f32; cout * npx];
-    matmul(cout, npx, ckk, data(w), false, cols.as_deref().unwrap_or(data(&x)), false, &mut y, false);
+    let mut y = matmul_new(cout, npx, ckk, data(w), false, cols.as_deref().unwrap_or(data(&x)), false);
     bias_act(&mut y, Some(data(b)), npx, act);
     let y = tensor(x.device(), y, [cout, n, ho, wo]);
     if T::OWNS_TAPE {
@@ -162,8 +179,7 @@ pub fn conv2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom, act: Act
                 if g.pointwise() {
                     matmul(cin, npx, cout, data(&w), true, &dz, false, grad_mut(grads, &x), true);
                 } else {
-                    let mut dcols = vec![0f32; ckk * npx];
-                    matmul(ckk, npx, cout, data(&w), true, &dz, false, &mut dcols, false);
+                    let dcols = matmul_new(ckk, npx, cout, data(&w), true, &dz, false);
                     col2im(&dcols, e, g, grad_mut(grads, &x));
                 }
             }
@@ -186,8 +202,7 @@ pub fn conv_transpose2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom
     assert_eq!((g.out(ho), g.out(wo)), (h, wd), "conv_transpose2d: geometry does not invert");
     let nin = n * h * wd;
     let ckk = cout * k * k;
-    let mut cols = vec![0f32; ckk * nin];
-    matmul(ckk, nin, cin, data(w), true, data(&x), false, &mut cols, false);
+    let cols = matmul_new(ckk, nin, cin, data(w), true, data(&x), false);
     let mut y = vec![0f32; cout * n * ho * wo];
     col2im(&cols, e, g, &mut y);
     drop(cols);

@@ -1,6 +1,16 @@
 //! Row-major matrix products through the `gemm` crate, with transposes expressed as strides
 //! (no transposed copies).
 
+use std::sync::atomic::{AtomicU64, Ordering};
+
+static FLOPS: AtomicU64 = AtomicU64::new(0);
+
+/// Floating-point operations done by [`matmul`] since the process started (2 per
+/// multiply-add), for benchmarks' GFLOP/s.
+pub fn flops_done() -> u64 {
+    FLOPS.load(Ordering::Relaxed)
+}
+
 /// C (m x n) = op(A) (m x k) * op(B) (k x n), plus C when `accumulate`.
 /// `a` is stored m x k (or k x m when `a_t`), `b` k x n (or n x k when `b_t`), all row-major.
 #[allow(clippy::too_many_arguments)]
@@ -25,38 +35,112 @@ pub fn matmul(
         }
         return;
     }
+    // SAFETY: c holds at least m*n elements (asserted above).
+    unsafe { raw_matmul(m, n, k, a, a_t, b, b_t, c.as_mut_ptr(), accumulate) }
+}
+
+/// # Safety
+/// `c` must be valid for m*n writes (and reads when `accumulate`); `a`, `b` must hold the
+/// m*k and k*n operands.
+#[allow(clippy::too_many_arguments)]
+unsafe fn raw_matmul(
+    m: usize,
+    n: usize,
+    k: usize,
+    a: &[f32],
+    a_t: bool,
+    b: &[f32],
+    b_t: bool,
+    c: *mut f32,
+    accumulate: bool,
+) {
+    FLOPS.fetch_add(2 * (m * n * k) as u64, Ordering::Relaxed);
     let (a_rs, a_cs) = if a_t { (1, m as isize) } else { (k as isize, 1) };
     let (b_rs, b_cs) = if b_t { (1, k as isize) } else { (n as isize, 1) };
     let threads = rayon::current_num_threads();
-    let par = if threads > 1 && m * n * k >= 32 * 32 * 32 {
-        gemm::Parallelism::Rayon(threads)
-    } else {
-        gemm::Parallelism::None
-    };
-    // SAFETY: the asserts above bound every index gemm touches for these strides.
+    let work = m * n * k;
+    // Wide products (a conv's columns are batch x pixels) split best by column blocks, one
+    // single-threaded gemm per core; measured here up to 1.5x faster than gemm's own
+    // threading on the predictor's shapes. Deep, narrow ones (weight gradients) are left to gemm.
+    if threads > 1 && n >= 1024 * threads && work >= 1 << 18 {
+        let block = n.div_ceil(threads).div_ceil(16) * 16;
+        let (cp, ap, bp) = (c as usize, a.as_ptr() as usize, b.as_ptr() as usize);
+        rayon::scope(|s| {
+            for j0 in (0..n).step_by(block) {
+                let nb = block.min(n - j0);
+                s.spawn(move |_| {
+                    let b_off = if b_t { j0 * k } else { j0 };
+                    // SAFETY: column blocks are disjoint; each stays inside c, a and b.
+                    unsafe {
+                        gemm_call(
+                            m,
+                            nb,
+                            k,
+                            (cp as *mut f32).add(j0),
+                            n as isize,
+                            accumulate,
+                            ap as *const f32,
+                            a_cs,
+                            a_rs,
+                            (bp as *const f32).add(b_off),
+                            b_cs,
+                            b_rs,
+                            gemm::Parallelism::None,
+                        )
+                    }
+                });
+            }
+        });
+        return;
+    }
+    let par =
+        if threads > 1 && work >= 32 * 32 * 32 { gemm::Parallelism::Rayon(threads) } else { gemm::Parallelism::None };
+    unsafe { gemm_call(m, n, k, c, n as isize, accumulate, a.as_ptr(), a_cs, a_rs, b.as_ptr(), b_cs, b_rs, par) }
+}
+
+/// dst (row stride `dst_rs`, unit column stride) = lhs * rhs (+ dst when `accumulate`).
+///
+/// # Safety
+/// All pointers must be valid for the m x n, m x k and k x n operands at these strides.
+#[allow(clippy::too_many_arguments)]
+unsafe fn gemm_call(
+    m: usize,
+    n: usize,
+    k: usize,
+    dst: *mut f32,
+    dst_rs: isize,
+    accumulate: bool,
+    lhs: *const f32,
+    lhs_cs: isize,
+    lhs_rs: isize,
+    rhs: *const f32,
+    rhs_cs: isize,
+    rhs_rs: isize,
+    par: gemm::Parallelism,
+) {
     unsafe {
         gemm::gemm(
-            m,
-            n,
-            k,
-            c.as_mut_ptr(),
-            1,
-            n as isize,
-            accumulate,
-            a.as_ptr(),
-            a_cs,
-            a_rs,
-            b.as_ptr(),
-            b_cs,
-            b_rs,
-            1.0,
-            1.0,
-            false,
-            false,
-            false,
-            par,
+            m, n, k, dst, 1, dst_rs, accumulate, lhs, lhs_cs, lhs_rs, rhs, rhs_cs, rhs_rs, 1.0, 1.0, false, false,
+            false, par,
         );
     }
+}
+
+/// A fresh m x n product op(A) op(B), without zero-filling the buffer first: gemm writes
+/// every element when it does not read the destination.
+pub fn matmul_new(m: usize, n: usize, k: usize, a: &[f32], a_t: bool, b: &[f32], b_t: bool) -> Vec<f32> {
+    assert!(a.len() >= m * k && b.len() >= k * n, "matmul {m}x{k} * {k}x{n}: buffers too small");
+    if k == 0 || m == 0 || n == 0 {
+        return vec![0.0; m * n];
+    }
+    let mut c: Vec<f32> = Vec::with_capacity(m * n);
+    // SAFETY: gemm without accumulation writes all m*n elements through the raw pointer and
+    // reads none; only then is the length set, so no uninitialised value is ever read.
+    unsafe {
+        raw_matmul(m, n, k, a, a_t, b, b_t, c.as_mut_ptr(), false);
+        c.set_len(m * n);
+    }
+    c
 }
 
 #[cfg(test)]

@@ -17,7 +17,7 @@ use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use rand_distr::StandardNormal;
 
-type Tp = OwnedTape<f32, Cpu>;
+type Tp = Taped;
 
 pub enum Out {
     Map(T4<Tp>),

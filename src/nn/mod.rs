@@ -18,6 +18,20 @@ pub mod tensor;
 #[cfg(test)]
 mod gradcheck;
 
+/// Keeps freed memory in the process. Every training step allocates and frees the same
+/// multi-megabyte activation buffers; glibc would hand them back to the kernel and fault
+/// fresh zeroed pages in on the next step, which costs more than the arithmetic of the
+/// smaller layers. Called once by the binary.
+pub fn tune_allocator() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: mallopt only adjusts glibc's allocation thresholds.
+    unsafe {
+        libc::mallopt(libc::M_MMAP_THRESHOLD, 32 << 20);
+        libc::mallopt(libc::M_TRIM_THRESHOLD, 1 << 30);
+        libc::mallopt(libc::M_TOP_PAD, 64 << 20);
+    }
+}
+
 pub use act::Act;
 pub use adam::Adam;
 pub use conv::ConvGeom;

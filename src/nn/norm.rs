@@ -24,6 +24,21 @@ pub struct BatchMoments {
     pub var_unbiased: Vec<f32>,
 }
 
+/// Sum in eight f32 lanes per block of 1024, blocks added in f64: vectorises, and stays
+/// accurate over planes of a million values.
+fn sum_f32(it: impl Iterator<Item = f32>) -> f64 {
+    let mut total = 0f64;
+    let mut lanes = [0f32; 8];
+    for (i, v) in it.enumerate() {
+        lanes[i & 7] += v;
+        if i & 1023 == 1023 {
+            total += lanes.iter().map(|&l| l as f64).sum::<f64>();
+            lanes = [0f32; 8];
+        }
+    }
+    total + lanes.iter().map(|&l| l as f64).sum::<f64>()
+}
+
 fn for_channels<F: Fn(usize, &mut [f32]) + Sync + Send>(buf: &mut [f32], plane: usize, f: F) {
     if buf.len() >= PAR_MIN {
         buf.par_chunks_mut(plane).enumerate().for_each(|(c, r)| f(c, r));
@@ -52,8 +67,8 @@ pub fn batch_norm<T: Tape<f32, Cpu>>(
                 .into_par_iter()
                 .map(|ch| {
                     let p = &xs[ch * m..(ch + 1) * m];
-                    let mu = (p.iter().map(|&v| v as f64).sum::<f64>() / m as f64) as f32;
-                    let var = (p.iter().map(|&v| ((v - mu) as f64).powi(2)).sum::<f64>() / m as f64) as f32;
+                    let mu = (sum_f32(p.iter().copied()) / m as f64) as f32;
+                    let var = (sum_f32(p.iter().map(|&v| (v - mu) * (v - mu))) / m as f64) as f32;
                     (mu, var)
                 })
                 .collect();
@@ -70,9 +85,9 @@ pub fn batch_norm<T: Tape<f32, Cpu>>(
     let mut y = vec![0f32; xs.len()];
     for_channels(&mut y, m, |ch, out| {
         let (mu, iv, ga, be) = (mean[ch], inv[ch], g[ch], bt[ch]);
-        for (o, &v) in out.iter_mut().zip(&xs[ch * m..(ch + 1) * m]) {
-            *o = act.apply(ga * (v - mu) * iv + be);
-        }
+        let (scale, shift) = (ga * iv, be - ga * iv * mu);
+        let xc = &xs[ch * m..(ch + 1) * m];
+        super::act::apply_into(out, act, |i| xc[i] * scale + shift);
     });
     let y = tensor(x.device(), y, d);
     let batch_stats = matches!(stats, BnStats::Batch);
@@ -87,11 +102,9 @@ pub fn batch_norm<T: Tape<f32, Cpu>>(
                 .into_par_iter()
                 .map(|ch| {
                     let (mu, iv) = (mean[ch], inv[ch]);
-                    let (mut s, mut sx) = (0f64, 0f64);
-                    for (&g, &v) in dz[ch * m..(ch + 1) * m].iter().zip(&xs[ch * m..(ch + 1) * m]) {
-                        s += g as f64;
-                        sx += (g * (v - mu) * iv) as f64;
-                    }
+                    let (d, x) = (&dz[ch * m..(ch + 1) * m], &xs[ch * m..(ch + 1) * m]);
+                    let s = sum_f32(d.iter().copied());
+                    let sx = sum_f32(d.iter().zip(x).map(|(&g, &v)| g * (v - mu))) * iv as f64;
                     (s as f32, sx as f32)
                 })
                 .collect();

@@ -2,7 +2,7 @@
 //! flatten, batch repeat, pooling and upsampling, the recurrent gates, the Gaussian
 //! reparameterisation. Each is one pass forward and one pass backward.
 
-use super::act::{sigmoid, Act, PAR_MIN};
+use super::act::{sigmoid, tanh, Act, PAR_MIN};
 use super::tensor::*;
 use dfdx::prelude::*;
 use rayon::prelude::*;
@@ -263,14 +263,14 @@ pub fn lstm_update<T: Tape<f32, Cpu>>(gates: T4<T>, c_prev: T4<T>) -> (T4<T>, T4
     let mut c = vec![0f32; m];
     let mut h = vec![0f32; m];
     for k in 0..m {
-        let (i, f, o, gg) = (sigmoid(g[k]), sigmoid(g[m + k]), sigmoid(g[2 * m + k]), g[3 * m + k].tanh());
+        let (i, f, o, gg) = (sigmoid(g[k]), sigmoid(g[m + k]), sigmoid(g[2 * m + k]), tanh(g[3 * m + k]));
         let cn = f * cp[k] + i * gg;
         act[k] = i;
         act[m + k] = f;
         act[2 * m + k] = o;
         act[3 * m + k] = gg;
         c[k] = cn;
-        h[k] = o * cn.tanh();
+        h[k] = o * tanh(cn);
     }
     let dev = gates.device().clone();
     let h = tensor(&dev, h, cd);
@@ -286,7 +286,7 @@ pub fn lstm_update<T: Tape<f32, Cpu>>(gates: T4<T>, c_prev: T4<T>) -> (T4<T>, T4
             let mut dcp = vec![0f32; m];
             for k in 0..m {
                 let (i, f, o, gg) = (act[k], act[m + k], act[2 * m + k], act[3 * m + k]);
-                let tc = cn[k].tanh();
+                let tc = tanh(cn[k]);
                 let dct = dc[k] + dh[k] * o * (1.0 - tc * tc);
                 dg[k] = dct * gg * i * (1.0 - i);
                 dg[m + k] = dct * cp[k] * f * (1.0 - f);

@@ -14,6 +14,8 @@ pub type T4<T = NoneTape> = Tensor<Shape4, f32, Cpu, T>;
 /// A scalar, e.g. a loss.
 pub type Scalar<T = NoneTape> = Tensor<(), f32, Cpu, T>;
 pub type Grads = Gradients<f32, Cpu>;
+/// The recording tape.
+pub type Taped = OwnedTape<f32, Cpu>;
 
 pub fn dims<T>(t: &T4<T>) -> [usize; 4] {
     let s = t.shape();
