@@ -4,8 +4,15 @@
 pub mod atomic;
 pub mod cli;
 pub mod data;
+pub mod eval;
+pub mod execute;
 pub mod models;
 pub mod nn;
 pub mod plot;
 pub mod progress;
+pub mod report;
+pub mod rundir;
 pub mod sim;
+pub mod sweep;
+pub mod train;
+pub mod tui;

@@ -109,7 +109,7 @@ fn bench_predictor(a: &BenchArgs) -> Result<i32> {
     for it in 0..=a.iters {
         let f0 = flops_done();
         let t0 = Instant::now();
-        let (loss, _) = model.sequence_loss(&mut ps, &batch, 1e-4, Distance::L1, &mut rng);
+        let (loss, _) = model.sequence_loss(&mut ps, &batch, 1e-4, Distance::L1, &mut rng, crate::nn::Mode::Train);
         let mut grads = loss.backward();
         adam.update(&mut ps, &mut grads);
         drop(grads);

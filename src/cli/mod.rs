@@ -3,6 +3,11 @@
 
 mod bench;
 mod dataset;
+mod run;
+mod sweep;
+
+pub use run::EXIT_STOPPED;
+pub use sweep::describe as describe_event;
 
 use clap::{Parser, Subcommand};
 
@@ -27,7 +32,24 @@ pub enum Command {
     /// Generate, import, check and look at datasets.
     #[command(subcommand)]
     Dataset(dataset::DatasetCommand),
-    /// Time the hot paths on this machine (the renderer now).
+    /// Plan, run and monitor a sweep (experiments/*.toml), then write its report.
+    Sweep(sweep::SweepArgs),
+    /// Watch a runs folder without controlling it.
+    Watch(sweep::WatchArgs),
+    /// Write the report of a runs folder: Markdown tables beside the paper's, CSV, JSON and figures.
+    Report {
+        /// A sweep's runs folder (runs/<sweep>).
+        runs: std::path::PathBuf,
+        /// Output folder [default: reports/<sweep>]
+        #[arg(long)]
+        out: Option<std::path::PathBuf>,
+    },
+    /// Execute one run folder (train, then evaluate); resumes where it stopped.
+    Run(run::RunArgs),
+    /// Image and trajectory metrics on any files: SSIM, DTW.
+    #[command(subcommand)]
+    Metrics(run::MetricsCommand),
+    /// Time the hot paths on this machine: a predictor training iteration, its layers, the renderer.
     Bench(bench::BenchArgs),
 }
 
@@ -37,6 +59,18 @@ pub fn main() -> i32 {
     crate::nn::tune_allocator();
     let result = match cli.command {
         Command::Dataset(c) => dataset::run(c),
+        Command::Sweep(a) => sweep::sweep(a),
+        Command::Watch(a) => sweep::watch(a),
+        Command::Run(a) => run::run(a),
+        Command::Report { runs, out } => {
+            let name = runs.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "report".into());
+            let out = out.unwrap_or_else(|| std::path::Path::new("reports").join(name));
+            crate::report::write(&runs, &out).map(|p| {
+                println!("wrote {}", p.display());
+                0
+            })
+        }
+        Command::Metrics(c) => run::metrics(c),
         Command::Bench(a) => bench::run(a),
     };
     match result {

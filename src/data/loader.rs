@@ -164,20 +164,36 @@ impl SequenceSampler {
         self.starts.is_empty()
     }
 
+    /// A batch drawn with replacement from `rng` alone, independent of earlier draws: a
+    /// training step seeded by (run seed, step) draws the same batch after a resume.
+    pub fn sample(&self, ds: &Dataset, batch: usize, rng: &mut StdRng) -> SequenceBatch {
+        use rand::Rng;
+        let picks: Vec<(usize, usize)> = (0..batch).map(|_| self.starts[rng.gen_range(0..self.starts.len())]).collect();
+        self.assemble(ds, &picks)
+    }
+
     pub fn next_batch(&mut self, ds: &Dataset, batch: usize) -> SequenceBatch {
+        let mut picks = Vec::with_capacity(batch);
+        for _ in 0..batch {
+            if self.cursor == self.starts.len() {
+                self.starts.shuffle(&mut self.rng);
+                self.cursor = 0;
+            }
+            picks.push(self.starts[self.cursor]);
+            self.cursor += 1;
+        }
+        self.assemble(ds, &picks)
+    }
+
+    fn assemble(&self, ds: &Dataset, picks: &[(usize, usize)]) -> SequenceBatch {
+        let batch = picks.len();
         let size = ds.image_size();
         let px = size * size;
         let (t_len, skip) = (self.seq_len, self.skip);
         let mut frames = vec![0f32; t_len * batch * 3 * px];
         let mut actions = vec![0f32; (t_len - 1) * batch * 3];
         let trajs = ds.split(self.split);
-        for b in 0..batch {
-            if self.cursor == self.starts.len() {
-                self.starts.shuffle(&mut self.rng);
-                self.cursor = 0;
-            }
-            let (ti, s) = self.starts[self.cursor];
-            self.cursor += 1;
+        for (b, &(ti, s)) in picks.iter().enumerate() {
             let traj = &trajs[ti];
             for t in 0..t_len {
                 let src = traj.frame(s + t * skip, size);

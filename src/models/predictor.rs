@@ -42,13 +42,13 @@ pub struct PredictorConfig {
     pub ac: usize,
     /// Latent channels (conv) or size (linear).
     pub zc: usize,
-    /// Recurrent hidden width; `None` means 32 for the conv state and 128 for the linear one.
-    pub hid: Option<usize>,
+    /// Recurrent hidden width (the linear state uses at least 128, as the reference does).
+    pub hid: usize,
 }
 
 impl Default for PredictorConfig {
     fn default() -> Self {
-        PredictorConfig { state: StateKind::Conv, stochastic: true, nf: 16, cs: 32, g: 128, ac: 8, zc: 8, hid: None }
+        PredictorConfig { state: StateKind::Conv, stochastic: true, nf: 16, cs: 32, g: 128, ac: 8, zc: 8, hid: 32 }
     }
 }
 
@@ -58,9 +58,9 @@ impl PredictorConfig {
     }
     /// As the PyTorch reference: the linear state's cell is at least 128 wide.
     pub fn hidden(&self) -> usize {
-        match (self.state, self.hid) {
-            (StateKind::Conv, h) => h.unwrap_or(32),
-            (StateKind::Linear, h) => h.unwrap_or(128).max(128),
+        match self.state {
+            StateKind::Conv => self.hid,
+            StateKind::Linear => self.hid.max(128),
         }
     }
     /// Channels of the state (cs for conv, g for linear).
@@ -338,6 +338,7 @@ impl Predictor {
         beta: f32,
         dist: Distance,
         rng: &mut StdRng,
+        mode: Mode,
     ) -> (Scalar<Taped>, LossParts) {
         let dev = ps.device().clone();
         let (n, size) = (batch.batch, batch.size);
@@ -352,12 +353,12 @@ impl Predictor {
         for t in 1..batch.seq_len {
             let (h, skips) = match next_enc.take() {
                 Some(e) => e,
-                None => self.encode(ps, frame(t - 1).leaky_traced(), Mode::Train),
+                None => self.encode(ps, frame(t - 1).leaky_traced(), mode),
             };
             let action = actions_tensor(&dev, batch.actions_at(t - 1), n).leaky_traced();
             let target = frame(t);
             let z = if let (Some(prior), Some(post)) = (&self.prior, &self.post) {
-                let (ht, skips_t) = self.encode(ps, target.clone().leaky_traced(), Mode::Train);
+                let (ht, skips_t) = self.encode(ps, target.clone().leaky_traced(), mode);
                 let ht_next = share(&ht);
                 next_enc = Some((ht_next, skips_t));
                 let (mu, lv, st) = post.forward(ps, ht, post_st);
@@ -376,7 +377,7 @@ impl Predictor {
             } else {
                 None
             };
-            let pred = self.decode(ps, h, action, z, skips, Mode::Train);
+            let pred = self.decode(ps, h, action, z, skips, mode);
             let rec = distance(pred, &target, dist);
             parts.recon += rec.array();
             total = Some(match total {
@@ -387,20 +388,32 @@ impl Predictor {
         (total.expect("sequences have at least 2 frames"), parts)
     }
 
-    /// One prediction step without a tape: the images that follow `frame` (3, N, H, W) under
-    /// each of `actions` (N x 3, robot frame), with z drawn from the prior at its zero state
-    /// (stochastic variants) using `rng`.
-    pub fn predict(&self, ps: &mut ParamStore, frame: T4, actions: &[f32], rng: &mut StdRng, mode: Mode) -> T4 {
+    /// One prediction step without a tape for `k` candidate actions per frame: `frames` is
+    /// (3, N, H, W), `actions` has N*k rows (robot frame, the candidates of one frame
+    /// adjacent). Enc runs once per frame; z is drawn once per frame from the prior at its
+    /// zero state (stochastic variants) and shared by that frame's candidates.
+    /// Returns (3, N*k, H, W).
+    pub fn predict_candidates(
+        &self,
+        ps: &mut ParamStore,
+        frames: T4,
+        actions: &[f32],
+        k: usize,
+        rng: &mut StdRng,
+        mode: Mode,
+    ) -> T4 {
         let dev = ps.device().clone();
-        let n = dims(&frame)[1];
-        let (h, skips) = self.encode(ps, frame, mode);
+        let n = dims(&frames)[1];
+        let (h, skips) = self.encode(ps, frames, mode);
         let z = self.prior.as_ref().map(|prior| {
             let st = LstmState::zeros(&dev, self.rnn_dims(n));
             let (mu, lv, _) = prior.forward(ps, h.clone(), st);
             let eps = standard_normal(&dev, self.latent_dims(n), rng);
-            ops::reparameterize(mu, lv, &eps)
+            ops::repeat_batch(ops::reparameterize(mu, lv, &eps), k)
         });
-        self.decode(ps, h, actions_tensor(&dev, actions, n), z, skips, mode)
+        let rep = |t: T4| if k == 1 { t } else { ops::repeat_batch(t, k) };
+        let skips = Skips { e1: rep(skips.e1), e2: rep(skips.e2), e3: rep(skips.e3) };
+        self.decode(ps, rep(h), actions_tensor(&dev, actions, n * k), z, skips, mode)
     }
 }
 

@@ -1,0 +1,113 @@
+//! `fisx run RUN_DIR` and `fisx metrics ...`.
+
+use crate::eval::metrics::{self, SsimConvention};
+use crate::rundir::RunState;
+use anyhow::{bail, Context, Result};
+use clap::{Args, Subcommand};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+#[derive(Args, Debug)]
+pub struct RunArgs {
+    /// A run folder holding config.toml (as written by `fisx sweep`, a script or a scheduler).
+    pub dir: PathBuf,
+    /// Worker threads [default: all cores]
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+/// Exit code of a run that stopped on request (it resumes when run again).
+pub const EXIT_STOPPED: i32 = 3;
+
+pub fn run(a: RunArgs) -> Result<i32> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    // SIGINT and SIGTERM ask the run to checkpoint and exit; a second one kills.
+    ctrlc::set_handler(move || {
+        if flag.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+        eprintln!("stop requested: checkpointing");
+    })
+    .context("cannot install the signal handler")?;
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads.unwrap_or(0)).build()?;
+    let state = pool.install(|| crate::execute::execute(&a.dir, stop))?;
+    Ok(match state {
+        RunState::Done => 0,
+        RunState::Stopped => EXIT_STOPPED,
+        _ => 1,
+    })
+}
+
+#[derive(Subcommand, Debug)]
+pub enum MetricsCommand {
+    /// SSIM between two images of the same size (any format the image crate reads).
+    Ssim {
+        a: PathBuf,
+        b: PathBuf,
+        #[arg(long, value_enum, default_value = "wang")]
+        convention: SsimConvention,
+    },
+    /// DTW distance between two 2-D paths given as CSV with an `x,y` header.
+    Dtw { a: PathBuf, b: PathBuf },
+}
+
+fn read_image(p: &Path) -> Result<(Vec<f64>, usize, usize)> {
+    let img = image::open(p).with_context(|| format!("cannot read image {}", p.display()))?.to_rgb8();
+    let (w, h) = (img.width() as usize, img.height() as usize);
+    let mut planar = vec![0f64; 3 * w * h];
+    for (i, px) in img.pixels().enumerate() {
+        for c in 0..3 {
+            planar[c * w * h + i] = px.0[c] as f64 / 255.0;
+        }
+    }
+    Ok((planar, w, h))
+}
+
+pub fn read_path_csv(p: &Path) -> Result<Vec<[f64; 2]>> {
+    let text = std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?;
+    let mut lines = text.lines();
+    let header = lines.next().unwrap_or("");
+    let cols: Vec<&str> = header.split(',').map(str::trim).collect();
+    let (xi, yi) = match (cols.iter().position(|c| *c == "x"), cols.iter().position(|c| *c == "y")) {
+        (Some(x), Some(y)) => (x, y),
+        _ => bail!("{}:1: expected a header naming columns `x` and `y`, found `{header}`", p.display()),
+    };
+    let mut out = Vec::new();
+    for (i, line) in lines.enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let f: Vec<&str> = line.split(',').map(str::trim).collect();
+        let get = |k: usize, name: &str| -> Result<f64> {
+            let s = f.get(k).copied().unwrap_or("");
+            s.parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| anyhow::anyhow!("{}:{}: {name} `{s}` is not a finite number", p.display(), i + 2))
+        };
+        out.push([get(xi, "x")?, get(yi, "y")?]);
+    }
+    if out.is_empty() {
+        bail!("{}: no points", p.display());
+    }
+    Ok(out)
+}
+
+pub fn metrics(cmd: MetricsCommand) -> Result<i32> {
+    match cmd {
+        MetricsCommand::Ssim { a, b, convention } => {
+            let (x, w, h) = read_image(&a)?;
+            let (y, w2, h2) = read_image(&b)?;
+            if (w, h) != (w2, h2) {
+                bail!("{} is {w}x{h} but {} is {w2}x{h2}: SSIM needs images of one size", a.display(), b.display());
+            }
+            println!("{:.10}", metrics::ssim(&x, &y, 3, h, w, convention, 1.0));
+        }
+        MetricsCommand::Dtw { a, b } => {
+            println!("{:.10}", metrics::dtw(&read_path_csv(&a)?, &read_path_csv(&b)?));
+        }
+    }
+    Ok(0)
+}

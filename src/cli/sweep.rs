@@ -1,0 +1,253 @@
+//! `fisx sweep FILE` and `fisx watch DIR`.
+
+use crate::rundir::{RunState, Status};
+use crate::sweep::plan::{estimate_s, plan, state_of, Plan};
+use crate::sweep::runner::{self, Event, RunnerOptions, Summary, SweepLock};
+use crate::sweep::SweepSpec;
+use anyhow::{Context, Result};
+use clap::Args;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+#[derive(Args, Debug)]
+pub struct SweepArgs {
+    /// The sweep definition (see experiments/).
+    pub file: PathBuf,
+    /// Print the plan (runs, ids, what is done, estimated cost) and exit.
+    #[arg(long)]
+    pub dry_run: bool,
+    /// Runs at once; the cores are split between them.
+    #[arg(long, default_value_t = 1)]
+    pub jobs: usize,
+    /// Cores to use in all [default: all]
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Run failed runs again (otherwise they are reported and left alone).
+    #[arg(long)]
+    pub retry_failed: bool,
+    /// Plain progress lines instead of the dashboard.
+    #[arg(long)]
+    pub no_tui: bool,
+    /// Parent folder of the sweep's runs folder.
+    #[arg(long, default_value = "runs")]
+    pub runs: PathBuf,
+    /// Do not write the report at the end.
+    #[arg(long)]
+    pub no_report: bool,
+}
+
+fn fmt_secs(s: f64) -> String {
+    if !s.is_finite() {
+        return "-".into();
+    }
+    let s = s.round() as u64;
+    if s >= 3600 {
+        format!("{}h{:02}m", s / 3600, (s % 3600) / 60)
+    } else if s >= 60 {
+        format!("{}m{:02}s", s / 60, s % 60)
+    } else {
+        format!("{s}s")
+    }
+}
+
+pub fn print_plan(plan: &Plan, root: &Path) {
+    println!("sweep `{}`: {} runs in {}", plan.name, plan.runs.len(), root.display());
+    println!("{:<13} {:<20} {:<40} {:<8} {:>9}  needs", "id", "kind", "name", "state", "estimate");
+    let mut todo = 0.0;
+    for r in &plan.runs {
+        let st = state_of(root, &r.id);
+        let est = estimate_s(r);
+        if st != RunState::Done {
+            todo += est;
+        }
+        let state = format!("{st:?}").to_lowercase();
+        println!(
+            "{:<13} {:<20} {:<40} {:<8} {:>9}  {}",
+            r.id,
+            r.kind.name(),
+            r.name,
+            state,
+            fmt_secs(est),
+            r.deps.join(" ")
+        );
+    }
+    println!(
+        "estimated time for what is not done: {} on this machine (a rough estimate from `fisx bench` rates)",
+        fmt_secs(todo)
+    );
+}
+
+pub fn sweep(a: SweepArgs) -> Result<i32> {
+    let spec = SweepSpec::read(&a.file)?;
+    let plan = plan(&spec)?;
+    let root = a.runs.join(&plan.name);
+    if a.dry_run {
+        print_plan(&plan, &root);
+        return Ok(0);
+    }
+    let _lock = SweepLock::take(&root)?;
+    runner::prepare(&plan, &root)?;
+    let stop = Arc::new(AtomicBool::new(false));
+    let threads = a.threads.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(2));
+    let opts = RunnerOptions { jobs: a.jobs, threads, retry_failed: a.retry_failed, exe: std::env::current_exe()? };
+    let (tx, rx) = mpsc::channel();
+    let tui = !a.no_tui && std::io::stdout().is_terminal();
+    if !tui {
+        let flag = stop.clone();
+        ctrlc::set_handler(move || {
+            eprintln!("stop requested: runs checkpoint and stop; run the sweep again to resume");
+            flag.store(true, Ordering::SeqCst);
+        })
+        .context("cannot install the signal handler")?;
+    }
+    let worker = {
+        let (plan, root, stop) = (plan.clone(), root.clone(), stop.clone());
+        std::thread::spawn(move || runner::run(&plan, &root, &opts, &tx, &stop))
+    };
+    let exit = if tui {
+        crate::tui::run_sweep(&plan, &root, rx, stop.clone())?
+    } else {
+        plain(&plan, &root, &rx, &worker);
+        crate::tui::Exit::Quit
+    };
+    let summary = worker.join().map_err(|_| anyhow::anyhow!("the scheduler panicked"))??;
+    if exit == crate::tui::Exit::Background {
+        // The runs have checkpointed; a detached sweep without a dashboard picks them up.
+        drop(_lock);
+        let log = root.join("sweep.log");
+        let out = std::fs::OpenOptions::new().create(true).append(true).open(&log)?;
+        let mut cmd = std::process::Command::new(std::env::current_exe()?);
+        cmd.arg("sweep").arg(&a.file).arg("--no-tui").arg("--jobs").arg(a.jobs.to_string()).arg("--runs").arg(&a.runs);
+        if let Some(t) = a.threads {
+            cmd.arg("--threads").arg(t.to_string());
+        }
+        if a.retry_failed {
+            cmd.arg("--retry-failed");
+        }
+        if a.no_report {
+            cmd.arg("--no-report");
+        }
+        cmd.stdin(std::process::Stdio::null()).stdout(out.try_clone()?).stderr(out);
+        std::os::unix::process::CommandExt::process_group(&mut cmd, 0);
+        let child = cmd.spawn()?;
+        println!(
+            "the sweep continues in the background (process {}, log {}); watch it with `fisx watch {}`",
+            child.id(),
+            log.display(),
+            root.display()
+        );
+        return Ok(0);
+    }
+    print_summary(&summary);
+    if !a.no_report && !stop.load(Ordering::Relaxed) {
+        match crate::report::write(&root, &Path::new("reports").join(&plan.name)) {
+            Ok(p) => println!("report: {}", p.display()),
+            Err(e) => eprintln!("report not written: {e:#}"),
+        }
+    }
+    Ok(if summary.ok() { 0 } else { 1 })
+}
+
+fn print_summary(s: &Summary) {
+    println!(
+        "sweep finished in {}: {} run(s) done now, {} done before, {} stopped, {} failed, {} blocked by a failed dependency",
+        fmt_secs(s.seconds),
+        s.done,
+        s.already_done,
+        s.stopped,
+        s.failed.len(),
+        s.blocked
+    );
+    for f in &s.failed {
+        println!("  failed: {f} (see its log.txt and console.txt)");
+    }
+}
+
+/// One line per event and a progress line per running run every few seconds.
+fn plain(plan: &Plan, root: &Path, rx: &mpsc::Receiver<Event>, worker: &std::thread::JoinHandle<Result<Summary>>) {
+    let mut last = Instant::now();
+    let mut running: Vec<(String, String)> = Vec::new();
+    loop {
+        match rx.recv_timeout(Duration::from_millis(200)) {
+            Ok(ev) => {
+                println!("{}", describe(&ev));
+                match ev {
+                    Event::Started { id, name } => running.push((id, name)),
+                    Event::Finished { id, .. } => running.retain(|(i, _)| *i != id),
+                    _ => {}
+                }
+            }
+            Err(mpsc::RecvTimeoutError::Timeout) => {}
+            Err(mpsc::RecvTimeoutError::Disconnected) => break,
+        }
+        if last.elapsed() >= Duration::from_secs(5) {
+            last = Instant::now();
+            for (id, name) in &running {
+                if let Some(st) = Status::read(&root.join(id)) {
+                    println!("  {}", progress_line(name, &st));
+                }
+            }
+        }
+        if worker.is_finished() && running.is_empty() {
+            while let Ok(ev) = rx.try_recv() {
+                println!("{}", describe(&ev));
+            }
+            break;
+        }
+    }
+    let _ = plan;
+}
+
+pub fn progress_line(name: &str, st: &Status) -> String {
+    let frac = if st.total_steps > 0 { st.step as f64 / st.total_steps as f64 } else { 0.0 };
+    format!(
+        "{name}: {} {}/{} ({:.0}%) loss {} eta {}",
+        st.stage,
+        st.step,
+        st.total_steps,
+        100.0 * frac,
+        st.last_loss.map(|l| format!("{l:.4}")).unwrap_or_else(|| "-".into()),
+        st.eta_s.map(fmt_secs).unwrap_or_else(|| "-".into())
+    )
+}
+
+pub fn describe(ev: &Event) -> String {
+    match ev {
+        Event::Started { id, name } => format!("started  {name} ({id})"),
+        Event::Finished { name, state, seconds, message, .. } => {
+            format!("{:<8} {name} after {}: {message}", format!("{state:?}").to_lowercase(), fmt_secs(*seconds))
+        }
+        Event::Blocked { name, because, .. } => format!("blocked  {name}: its dependency {because} failed"),
+        Event::Note(s) => s.clone(),
+    }
+}
+
+#[derive(Args, Debug)]
+pub struct WatchArgs {
+    /// A sweep's runs folder (runs/<sweep>), filled by this machine or another.
+    pub dir: PathBuf,
+    /// Plain progress lines instead of the dashboard (exits when nothing is running).
+    #[arg(long)]
+    pub no_tui: bool,
+}
+
+pub fn watch(a: WatchArgs) -> Result<i32> {
+    if !a.dir.is_dir() {
+        anyhow::bail!("{} is not a runs folder", a.dir.display());
+    }
+    if !a.no_tui && std::io::stdout().is_terminal() {
+        crate::tui::watch(&a.dir)?;
+    } else {
+        for run in crate::tui::state::scan(&a.dir) {
+            match &run.status {
+                Some(st) => println!("{:<13} {}", run.id, progress_line(&run.name, st)),
+                None => println!("{:<13} {}: pending", run.id, run.name),
+            }
+        }
+    }
+    Ok(0)
+}

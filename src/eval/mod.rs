@@ -1,0 +1,316 @@
+//! Evaluation: SSIM of predicted futures, closed-loop trials in the simulator (success rates,
+//! DTW to the expert, decision latency). An evaluation is a stage of a run: it writes
+//! per-trial records and aggregates into the run directory.
+
+pub mod metrics;
+
+use crate::data::{Dataset, SequenceSampler, Split};
+use crate::models::{CandidateConfig, Policy, Predictor};
+use crate::nn::layers::Mode;
+use crate::nn::params::ParamStore;
+use crate::nn::tensor::*;
+use crate::sim::seeds::{scenario_seed, SeedPurpose};
+use crate::sim::{Env, ObstacleKind, Outcome, Preset, Scenario, ScenarioSpec, TargetKind};
+use anyhow::{bail, Result};
+use metrics::{dtw, resample, ssim, wilson, SsimConvention};
+use rand::rngs::StdRng;
+use rand::SeedableRng;
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// Evaluation settings; the defaults are the paper's trial counts.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EvalConfig {
+    /// (I_t, expert a_t, I_t+1) test pairs for SSIM (predictors).
+    pub ssim_pairs: usize,
+    /// Closed-loop trials per class (target for lab, obstacle for sim).
+    pub trials_per_class: usize,
+    /// Which classes are tried (lab: the paper tried 3 targets; sim: both obstacles).
+    pub classes: Vec<String>,
+    /// Start placements compared with the expert by DTW.
+    pub dtw_placements: usize,
+    /// Lab only: placements with a look-alike distractor (success and DTW).
+    pub distractor_placements: usize,
+    /// Base of the evaluation scenario seeds (a stream disjoint from the datasets').
+    pub seed: u64,
+    pub candidates: CandidateConfig,
+    /// Arc-length spacing, metres, at which paths are resampled before DTW.
+    pub dtw_spacing_m: f64,
+}
+
+impl EvalConfig {
+    pub fn paper(preset: Preset) -> Self {
+        let (trials, classes) = match preset {
+            Preset::Lab => (18, vec!["trash-can".into(), "cone".into(), "volleyball".into()]),
+            Preset::Sim => (27, ObstacleKind::ALL.iter().map(|o| o.name().to_string()).collect()),
+        };
+        EvalConfig {
+            ssim_pairs: 2000,
+            trials_per_class: trials,
+            classes,
+            dtw_placements: 10,
+            distractor_placements: if preset == Preset::Lab { 10 } else { 0 },
+            seed: 2019,
+            candidates: CandidateConfig::default(),
+            dtw_spacing_m: 0.1,
+        }
+    }
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct MeanStd {
+    pub mean: f64,
+    pub std: f64,
+    pub n: usize,
+}
+
+impl MeanStd {
+    pub fn of(v: &[f64]) -> MeanStd {
+        let n = v.len();
+        if n == 0 {
+            return MeanStd { mean: f64::NAN, std: f64::NAN, n };
+        }
+        let mean = v.iter().sum::<f64>() / n as f64;
+        let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
+        MeanStd { mean, std: var.sqrt(), n }
+    }
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct SsimResult {
+    pub convention: SsimConvention,
+    pub ssim: MeanStd,
+    pub psnr: MeanStd,
+}
+
+/// SSIM and PSNR between the frame predicted from (I_t, expert a_t) and the true I_t+1 over
+/// `pairs` test pairs (`skip` frames apart); stochastic predictors sample z from the prior.
+pub fn evaluate_ssim(
+    pred: &Predictor,
+    ps: &mut ParamStore,
+    ds: &Dataset,
+    skip: usize,
+    pairs: usize,
+    seed: u64,
+) -> Result<SsimResult> {
+    let split = if ds.test.is_empty() { Split::Train } else { Split::Test };
+    let sampler = SequenceSampler::new(ds, split, 2, skip, 0)?;
+    let mut rng = StdRng::seed_from_u64(seed);
+    let dev = ps.device().clone();
+    let (mut s, mut p) = (Vec::new(), Vec::new());
+    let chunk = 50;
+    let mut left = pairs;
+    while left > 0 {
+        let n = left.min(chunk);
+        left -= n;
+        let b = sampler.sample(ds, n, &mut rng);
+        let x = tensor(&dev, b.frames_at(0).to_vec(), [3, n, b.size, b.size]);
+        let out = pred.predict_candidates(ps, x, b.actions_at(0), 1, &mut rng, Mode::Eval);
+        let (o, t) = (data(&out), b.frames_at(1));
+        let px = b.size * b.size;
+        for i in 0..n {
+            let gather = |buf: &[f32]| -> Vec<f64> {
+                (0..3).flat_map(|c| buf[(c * n + i) * px..(c * n + i + 1) * px].iter().map(|&v| v as f64)).collect()
+            };
+            let (a, bb) = (gather(o), gather(t));
+            s.push(ssim(&a, &bb, 3, b.size, b.size, SsimConvention::Wang, 1.0));
+            p.push(metrics::psnr(&a, &bb, 1.0));
+        }
+    }
+    Ok(SsimResult { convention: SsimConvention::Wang, ssim: MeanStd::of(&s), psnr: MeanStd::of(&p) })
+}
+
+/// One closed-loop trial.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Trial {
+    pub preset: Preset,
+    pub class: String,
+    pub scenario_seed: u64,
+    pub distractor: bool,
+    pub outcome: Outcome,
+    pub steps: usize,
+    /// The robot's poses (x, y, theta), start included.
+    pub path: Vec<[f32; 3]>,
+    /// The expert's path from the same start (x, y), for DTW trials.
+    pub expert_path: Option<Vec<[f32; 2]>>,
+    pub target: [f32; 2],
+    pub dtw: Option<f64>,
+    /// Median wall time of one decision in this trial, milliseconds.
+    pub decision_ms_median: f64,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Rate {
+    pub successes: usize,
+    pub trials: usize,
+    pub rate: f64,
+    pub ci95: (f64, f64),
+}
+
+impl Rate {
+    pub fn of(k: usize, n: usize) -> Rate {
+        Rate { successes: k, trials: n, rate: if n > 0 { k as f64 / n as f64 } else { f64::NAN }, ci95: wilson(k, n) }
+    }
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct ClosedLoopResult {
+    pub success: Rate,
+    pub per_class: Vec<(String, Rate)>,
+    pub outcomes: Vec<(Outcome, usize)>,
+    pub dtw: MeanStd,
+    pub distractor_success: Option<Rate>,
+    pub distractor_dtw: Option<MeanStd>,
+    pub decision_ms_median: f64,
+    pub decision_ms_p90: f64,
+}
+
+fn spec_for(preset: Preset, class: &str, distractor: bool) -> Result<ScenarioSpec> {
+    Ok(match preset {
+        Preset::Lab => ScenarioSpec {
+            target: Some(TargetKind::parse(class).ok_or_else(|| anyhow::anyhow!("unknown lab target `{class}`"))?),
+            obstacle: None,
+            distractor,
+        },
+        Preset::Sim => ScenarioSpec {
+            target: None,
+            obstacle: Some(
+                ObstacleKind::parse(class).ok_or_else(|| anyhow::anyhow!("unknown sim obstacle `{class}`"))?,
+            ),
+            distractor: false,
+        },
+    })
+}
+
+/// Runs one trial with `policy` and returns its record and every decision's latency.
+fn run_trial(policy: &mut dyn Policy, scn: Scenario, class: &str, with_dtw: bool, spacing: f64) -> (Trial, Vec<f64>) {
+    let goal = scn.goal_image();
+    let expert = with_dtw.then(|| scn.expert_rollout().poses.iter().map(|p| [p.x, p.y]).collect::<Vec<[f32; 2]>>());
+    let (preset, seed, distractor) = (scn.preset, scn.seed, scn.distractor.is_some());
+    let target = scn.target_footprint.center();
+    let mut env = Env::new(scn);
+    let mut lat = Vec::new();
+    let mut outcome = None;
+    while outcome.is_none() {
+        let t = Instant::now();
+        let a = policy.act(&env.observe().rgb, Some(&goal.rgb));
+        lat.push(t.elapsed().as_secs_f64() * 1e3);
+        outcome = env.step(a);
+    }
+    let path: Vec<[f32; 3]> = env.path().iter().map(|p| [p.x, p.y, p.theta]).collect();
+    let dtw_v = expert.as_ref().map(|e| {
+        let to64 = |v: &[[f32; 2]]| v.iter().map(|p| [p[0] as f64, p[1] as f64]).collect::<Vec<_>>();
+        let a = resample(&to64(&path.iter().map(|p| [p[0], p[1]]).collect::<Vec<_>>()), spacing);
+        let b = resample(&to64(e), spacing);
+        dtw(&a, &b)
+    });
+    let mut sorted = lat.clone();
+    sorted.sort_by(f64::total_cmp);
+    let trial = Trial {
+        preset,
+        class: class.to_string(),
+        scenario_seed: seed,
+        distractor,
+        outcome: outcome.unwrap(),
+        steps: env.steps(),
+        path,
+        expert_path: expert,
+        target: [target.0, target.1],
+        dtw: dtw_v,
+        decision_ms_median: sorted[sorted.len() / 2],
+    };
+    (trial, lat)
+}
+
+/// All closed-loop trials of a policy: `trials_per_class` per class, the first
+/// `dtw_placements` of them also compared with the expert, and the distractor placements.
+/// `progress` is told after each trial.
+pub fn evaluate_closed_loop(
+    policy: &mut dyn Policy,
+    preset: Preset,
+    cfg: &EvalConfig,
+    progress: &mut dyn FnMut(usize, usize, &Trial),
+) -> Result<(ClosedLoopResult, Vec<Trial>)> {
+    if cfg.classes.is_empty() {
+        bail!("[eval] classes is empty: name at least one target (lab) or obstacle (sim)");
+    }
+    let total = cfg.classes.len() * cfg.trials_per_class + cfg.distractor_placements;
+    let mut trials = Vec::new();
+    let mut lat = Vec::new();
+    let mut placed = 0;
+    for (ci, class) in cfg.classes.iter().enumerate() {
+        let spec = spec_for(preset, class, false)?;
+        for i in 0..cfg.trials_per_class {
+            let seed = scenario_seed(SeedPurpose::Evaluation, cfg.seed, ci, i);
+            // DTW placements cycle through the classes.
+            let with_dtw = i * cfg.classes.len() + ci < cfg.dtw_placements;
+            let (t, l) = run_trial(policy, Scenario::generate(preset, seed, spec), class, with_dtw, cfg.dtw_spacing_m);
+            lat.extend(l);
+            trials.push(t);
+            placed += 1;
+            progress(placed, total, trials.last().unwrap());
+        }
+    }
+    if preset == Preset::Lab {
+        for i in 0..cfg.distractor_placements {
+            let ci = i % cfg.classes.len();
+            let class = &cfg.classes[ci];
+            let seed = scenario_seed(SeedPurpose::Evaluation, cfg.seed ^ 0xd15, ci, i);
+            let (t, l) = run_trial(
+                policy,
+                Scenario::generate(preset, seed, spec_for(preset, class, true)?),
+                class,
+                true,
+                cfg.dtw_spacing_m,
+            );
+            lat.extend(l);
+            trials.push(t);
+            placed += 1;
+            progress(placed, total, trials.last().unwrap());
+        }
+    }
+    Ok((aggregate(&trials, &cfg.classes, lat), trials))
+}
+
+/// Aggregates per-trial records.
+pub fn aggregate(trials: &[Trial], classes: &[String], mut latencies: Vec<f64>) -> ClosedLoopResult {
+    let main: Vec<&Trial> = trials.iter().filter(|t| !t.distractor).collect();
+    let dis: Vec<&Trial> = trials.iter().filter(|t| t.distractor).collect();
+    let ok = |v: &[&Trial]| v.iter().filter(|t| t.outcome == Outcome::Success).count();
+    let per_class = classes
+        .iter()
+        .map(|c| {
+            let v: Vec<&Trial> = main.iter().copied().filter(|t| &t.class == c).collect();
+            (c.clone(), Rate::of(ok(&v), v.len()))
+        })
+        .collect();
+    let outcomes = [Outcome::Success, Outcome::Collision, Outcome::OutOfBounds, Outcome::Timeout]
+        .into_iter()
+        .map(|o| (o, main.iter().filter(|t| t.outcome == o).count()))
+        .collect();
+    let dtws: Vec<f64> = main.iter().filter_map(|t| t.dtw).collect();
+    latencies.sort_by(f64::total_cmp);
+    let q =
+        |f: f64| if latencies.is_empty() { f64::NAN } else { latencies[((latencies.len() - 1) as f64 * f) as usize] };
+    ClosedLoopResult {
+        success: Rate::of(ok(&main), main.len()),
+        per_class,
+        outcomes,
+        dtw: MeanStd::of(&dtws),
+        distractor_success: (!dis.is_empty()).then(|| Rate::of(ok(&dis), dis.len())),
+        distractor_dtw: (!dis.is_empty()).then(|| MeanStd::of(&dis.iter().filter_map(|t| t.dtw).collect::<Vec<_>>())),
+        decision_ms_median: q(0.5),
+        decision_ms_p90: q(0.9),
+    }
+}
+
+/// A reference policy that always drives 0.2 m straight ahead: the floor any learned policy
+/// should clear, and a fixed policy for testing the evaluation itself.
+pub struct StraightAhead;
+
+impl Policy for StraightAhead {
+    fn act(&mut self, _frame: &[u8], _goal: Option<&[u8]>) -> [f32; 3] {
+        [0.2, 0.0, 0.0]
+    }
+}

@@ -1,0 +1,164 @@
+//! One interface for closed-loop control: given the current frame (and, for forward
+//! consistency, the goal image) return an action (dx forward, dy left, dtheta) in the robot
+//! frame.
+
+use super::predictor::Predictor;
+use super::trunk::{GoalPolicy, HandcraftedCritic, TrunkHead};
+use crate::nn::layers::Mode;
+use crate::nn::params::ParamStore;
+use crate::nn::tensor::*;
+use rand::rngs::StdRng;
+use serde::{Deserialize, Serialize};
+
+pub trait Policy {
+    /// `frame` and `goal` are 64x64 RGB, HWC bytes as the simulator renders them.
+    fn act(&mut self, frame: &[u8], goal: Option<&[u8]>) -> [f32; 3];
+}
+
+/// Candidate actions for one decision.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CandidateConfig {
+    pub count: usize,
+    /// Headings spread evenly over [-max_deg, +max_deg].
+    pub max_deg: f32,
+    /// Step length R in metres.
+    pub step_m: f32,
+}
+
+impl Default for CandidateConfig {
+    fn default() -> Self {
+        CandidateConfig { count: 60, max_deg: 30.0, step_m: 0.2 }
+    }
+}
+
+impl CandidateConfig {
+    /// (R cos phi, R sin phi, phi) for phi evenly over the range, as rows of 3.
+    pub fn actions(&self) -> Vec<f32> {
+        let n = self.count.max(1);
+        (0..n)
+            .flat_map(|j| {
+                let f = if n == 1 { 0.5 } else { j as f32 / (n - 1) as f32 };
+                let phi = (-self.max_deg + 2.0 * self.max_deg * f).to_radians();
+                [self.step_m * phi.cos(), self.step_m * phi.sin(), phi]
+            })
+            .collect()
+    }
+}
+
+/// An HWC u8 frame as a (3, 1, 64, 64) tensor in [0, 1].
+pub fn frame_tensor(dev: &Dev, frame: &[u8], size: usize) -> T4 {
+    let px = size * size;
+    let mut v = vec![0f32; 3 * px];
+    crate::data::loader::hwc_to_chw(frame, &mut v, px);
+    tensor(dev, v, [3, 1, size, size])
+}
+
+fn argbest(scores: &[f32], lowest: bool) -> usize {
+    let mut best = 0;
+    for (i, &s) in scores.iter().enumerate() {
+        if (lowest && s < scores[best]) || (!lowest && s > scores[best]) {
+            best = i;
+        }
+    }
+    best
+}
+
+/// Future image similarity: predict the image under each candidate, score each with V_hat,
+/// take the most expert-like (smallest V_hat).
+pub struct CriticPolicy {
+    pub predictor: Predictor,
+    pub predictor_ps: ParamStore,
+    pub critic: TrunkHead,
+    pub critic_ps: ParamStore,
+    pub candidates: CandidateConfig,
+    pub rng: StdRng,
+}
+
+impl CriticPolicy {
+    /// V_hat of every candidate's predicted future for one frame.
+    pub fn scores(&mut self, frame: &[u8]) -> Vec<f32> {
+        let dev = self.predictor_ps.device().clone();
+        let acts = self.candidates.actions();
+        let k = acts.len() / 3;
+        let x = frame_tensor(&dev, frame, 64);
+        let pred = self.predictor.predict_candidates(&mut self.predictor_ps, x, &acts, k, &mut self.rng, Mode::Eval);
+        self.critic.forward(&mut self.critic_ps, pred, Mode::Eval).as_vec()
+    }
+}
+
+impl Policy for CriticPolicy {
+    fn act(&mut self, frame: &[u8], _goal: Option<&[u8]>) -> [f32; 3] {
+        let s = self.scores(frame);
+        let acts = self.candidates.actions();
+        let j = argbest(&s, true);
+        [acts[3 * j], acts[3 * j + 1], acts[3 * j + 2]]
+    }
+}
+
+/// Behavioral cloning: execute the predicted action.
+pub struct BcPolicy {
+    pub net: TrunkHead,
+    pub ps: ParamStore,
+}
+
+impl Policy for BcPolicy {
+    fn act(&mut self, frame: &[u8], _goal: Option<&[u8]>) -> [f32; 3] {
+        let x = frame_tensor(self.ps.device(), frame, 64);
+        let a = self.net.forward(&mut self.ps, x, Mode::Eval).as_vec();
+        [a[0], a[1], a[2]]
+    }
+}
+
+/// The handcrafted critic: the candidate with the highest Q_hat(I, a).
+pub struct HandcraftedPolicy {
+    pub net: HandcraftedCritic,
+    pub ps: ParamStore,
+    pub candidates: CandidateConfig,
+}
+
+impl Policy for HandcraftedPolicy {
+    fn act(&mut self, frame: &[u8], _goal: Option<&[u8]>) -> [f32; 3] {
+        let dev = self.ps.device().clone();
+        let acts = self.candidates.actions();
+        let k = acts.len() / 3;
+        let x = frame_tensor(&dev, frame, 64);
+        let a = super::predictor::actions_tensor(&dev, &acts, k);
+        let q = self.net.forward(&mut self.ps, x, a, k, Mode::Eval).as_vec();
+        let j = argbest(&q, false);
+        [acts[3 * j], acts[3 * j + 1], acts[3 * j + 2]]
+    }
+}
+
+/// Forward consistency: the goal-conditioned policy, given the task's goal image.
+pub struct GoalConditionedPolicy {
+    pub net: GoalPolicy,
+    pub ps: ParamStore,
+}
+
+impl Policy for GoalConditionedPolicy {
+    fn act(&mut self, frame: &[u8], goal: Option<&[u8]>) -> [f32; 3] {
+        let dev = self.ps.device().clone();
+        let x = frame_tensor(&dev, frame, 64);
+        let g = frame_tensor(&dev, goal.expect("forward consistency needs the goal image"), 64);
+        let a = self.net.forward(&mut self.ps, x, g, Mode::Eval).as_vec();
+        [a[0], a[1], a[2]]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn candidates_span_the_range() {
+        let c = CandidateConfig::default().actions();
+        assert_eq!(c.len(), 180);
+        assert!((c[2] + 30f32.to_radians()).abs() < 1e-6);
+        assert!((c[179] - 30f32.to_radians()).abs() < 1e-6);
+        for j in 0..60 {
+            let r = (c[3 * j].powi(2) + c[3 * j + 1].powi(2)).sqrt();
+            assert!((r - 0.2).abs() < 1e-6);
+        }
+    }
+}

@@ -1,0 +1,396 @@
+//! The report's figures, drawn with plotters into PNGs (text in the bundled font).
+
+use super::collect::{Record, MODELS, PREDICTORS};
+use crate::data::{Dataset, SequenceSampler, Split};
+use crate::eval::Trial;
+use crate::models::Predictor;
+use crate::nn::layers::Mode;
+use crate::nn::params::ParamStore;
+use crate::nn::tensor::*;
+use crate::plot::{self, FONT};
+use crate::rundir::{self, Kind, RunConfig, RunState};
+use anyhow::{anyhow, Result};
+use plotters::prelude::*;
+use rand::rngs::StdRng;
+use rand::SeedableRng;
+use std::path::Path;
+
+const COLORS: [RGBColor; 7] = [
+    RGBColor(228, 26, 28),
+    RGBColor(55, 126, 184),
+    RGBColor(77, 175, 74),
+    RGBColor(152, 78, 163),
+    RGBColor(255, 127, 0),
+    RGBColor(166, 86, 40),
+    RGBColor(247, 129, 191),
+];
+
+fn label(model: &str) -> &'static str {
+    MODELS.iter().find(|m| m.0 == model).map(|m| m.1).unwrap_or("other")
+}
+
+fn e<E: std::fmt::Debug>(err: E) -> anyhow::Error {
+    anyhow!("plotting: {err:?}")
+}
+
+/// Writes every figure the runs have data for; returns (file name, caption).
+pub fn write_all(recs: &[Record], out: &Path) -> Result<Vec<(String, String)>> {
+    plot::init_fonts();
+    let mut figs = Vec::new();
+    let mut datasets: Vec<String> =
+        recs.iter().filter(|r| r.kind != Kind::Dataset).map(|r| r.dataset.clone()).collect();
+    datasets.sort();
+    datasets.dedup();
+    for d in &datasets {
+        let here: Vec<&Record> = recs.iter().filter(|r| &r.dataset == d).collect();
+        let name = format!("curves_{d}.png");
+        if curves(&here, &out.join(&name))? {
+            figs.push((name, format!("Training curves on `{d}` (train line, test points; log scale)")));
+        }
+        let name = format!("success_{d}.png");
+        if success_bars(&here, &out.join(&name))? {
+            figs.push((name, format!("Success rates on `{d}` with Wilson 95% intervals")));
+        }
+        let name = format!("trajectories_{d}.png");
+        if trajectories(&here, &out.join(&name), false)? {
+            figs.push((
+                name,
+                format!("Top-down rollouts on `{d}` (paper Figure 5): expert black, target X, each model's end *"),
+            ));
+        }
+        let name = format!("distractor_{d}.png");
+        if trajectories(&here, &out.join(&name), true)? {
+            figs.push((name, format!("Rollouts with a look-alike distractor on `{d}` (the distractor DTW figure)")));
+        }
+        let name = format!("futures_{d}.png");
+        if futures(&here, &out.join(&name))? {
+            figs.push((name, format!("Predicted futures on `{d}` (paper Figure 3): each row a predictor, the current image in the middle, heading changes -15..+15 degrees")));
+        }
+        let name = format!("predictions_{d}.png");
+        if side_by_side(&here, &out.join(&name))? {
+            figs.push((
+                name,
+                format!("Test predictions on `{d}` (paper Figure 6): current, true next, each predictor's output"),
+            ));
+        }
+    }
+    Ok(figs)
+}
+
+fn curves(recs: &[&Record], path: &Path) -> Result<bool> {
+    let runs: Vec<(&Record, crate::tui::state::Curves)> = recs
+        .iter()
+        .filter(|r| r.kind != Kind::Dataset)
+        .map(|r| (*r, crate::tui::state::curves(&r.dir)))
+        .filter(|(_, c)| !c.train.is_empty())
+        .collect();
+    if runs.is_empty() {
+        return Ok(false);
+    }
+    let cols = 3usize;
+    let rows = runs.len().div_ceil(cols);
+    let (w, h) = (1200u32, 300 * rows as u32);
+    let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
+    root.fill(&WHITE).map_err(e)?;
+    let panels = root.split_evenly((rows, cols));
+    for ((r, c), area) in runs.iter().zip(panels.iter()) {
+        let all: Vec<f64> = c.train.iter().chain(&c.test).map(|p| p.1).filter(|v| *v > 0.0 && v.is_finite()).collect();
+        if all.is_empty() {
+            continue;
+        }
+        let (lo, hi) = (all.iter().cloned().fold(f64::MAX, f64::min), all.iter().cloned().fold(f64::MIN, f64::max));
+        let xmax = c.train.iter().chain(&c.test).map(|p| p.0).fold(1.0, f64::max);
+        let mut chart = ChartBuilder::on(area)
+            .caption(format!("{} ({})", r.config.name, r.kind.name()), (FONT, 14))
+            .margin(8)
+            .x_label_area_size(24)
+            .y_label_area_size(48)
+            .build_cartesian_2d(0f64..xmax, (lo * 0.9..hi * 1.1).log_scale())
+            .map_err(e)?;
+        chart.configure_mesh().x_desc("step").label_style((FONT, 10)).draw().map_err(e)?;
+        chart
+            .draw_series(LineSeries::new(c.train.iter().cloned(), BLUE))
+            .map_err(e)?
+            .label("train")
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 12, y)], BLUE));
+        chart
+            .draw_series(c.test.iter().map(|&p| Circle::new(p, 3, RED.filled())))
+            .map_err(e)?
+            .label("test")
+            .legend(|(x, y)| Circle::new((x + 6, y), 3, RED.filled()));
+        chart.configure_series_labels().label_font((FONT, 10)).background_style(WHITE.mix(0.8)).draw().map_err(e)?;
+    }
+    root.present().map_err(e)?;
+    Ok(true)
+}
+
+fn success_bars(recs: &[&Record], path: &Path) -> Result<bool> {
+    let mut bars: Vec<(&str, f64, f64, f64)> = Vec::new();
+    for (key, lab) in MODELS {
+        let rs: Vec<&&Record> =
+            recs.iter().filter(|r| r.model == key && r.state == RunState::Done && r.kind != Kind::Predictor).collect();
+        let (mut k, mut n) = (0u64, 0u64);
+        for r in &rs {
+            if let Some(s) = r.results.as_ref().map(|v| &v["closed_loop"]["success"]) {
+                k += s["successes"].as_u64().unwrap_or(0);
+                n += s["trials"].as_u64().unwrap_or(0);
+            }
+        }
+        if n > 0 {
+            let (lo, hi) = crate::eval::metrics::wilson(k as usize, n as usize);
+            bars.push((lab, k as f64 / n as f64, lo, hi));
+        }
+    }
+    if bars.is_empty() {
+        return Ok(false);
+    }
+    let root = BitMapBackend::new(path, (900, 420)).into_drawing_area();
+    root.fill(&WHITE).map_err(e)?;
+    let n = bars.len();
+    let mut chart = ChartBuilder::on(&root)
+        .caption("closed-loop success rate", (FONT, 18))
+        .margin(12)
+        .x_label_area_size(60)
+        .y_label_area_size(48)
+        .build_cartesian_2d(0f64..n as f64, 0f64..1.0)
+        .map_err(e)?;
+    let names: Vec<String> = bars.iter().map(|b| b.0.to_string()).collect();
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_labels(n)
+        .x_label_formatter(&|x| names.get(x.floor() as usize).cloned().unwrap_or_default())
+        .y_desc("success")
+        .label_style((FONT, 11))
+        .draw()
+        .map_err(e)?;
+    for (i, b) in bars.iter().enumerate() {
+        let x = i as f64;
+        let c = COLORS[i % COLORS.len()];
+        chart.draw_series([Rectangle::new([(x + 0.15, 0.0), (x + 0.85, b.1)], c.filled())]).map_err(e)?;
+        chart.draw_series([ErrorBar::new_vertical(x + 0.5, b.2, b.1, b.3, BLACK.stroke_width(2), 10)]).map_err(e)?;
+    }
+    root.present().map_err(e)?;
+    Ok(true)
+}
+
+fn read_trials(dir: &Path) -> Vec<Trial> {
+    std::fs::read_to_string(dir.join(rundir::TRIALS))
+        .unwrap_or_default()
+        .lines()
+        .filter_map(|l| serde_json::from_str(l).ok())
+        .collect()
+}
+
+fn trajectories(recs: &[&Record], path: &Path, distractor: bool) -> Result<bool> {
+    // Placements with an expert path, keyed by scenario seed, with each model's trial there.
+    let mut placements: Vec<(u64, Vec<[f32; 2]>, [f32; 2])> = Vec::new();
+    let mut per_model: Vec<(String, Vec<Trial>)> = Vec::new();
+    for (key, _) in MODELS {
+        // One seed per model is enough for a picture.
+        if let Some(r) = recs.iter().find(|r| r.model == key && r.kind != Kind::Predictor && r.state == RunState::Done)
+        {
+            let trials: Vec<Trial> = read_trials(&r.dir)
+                .into_iter()
+                .filter(|t| t.expert_path.is_some() && t.distractor == distractor)
+                .collect();
+            for t in &trials {
+                if !placements.iter().any(|p| p.0 == t.scenario_seed) {
+                    placements.push((t.scenario_seed, t.expert_path.clone().unwrap(), t.target));
+                }
+            }
+            per_model.push((key.to_string(), trials));
+        }
+    }
+    if placements.is_empty() {
+        return Ok(false);
+    }
+    placements.truncate(10);
+    let cols = 5usize.min(placements.len());
+    let rows = placements.len().div_ceil(cols);
+    let root = BitMapBackend::new(path, (300 * cols as u32, 300 * rows as u32 + 40)).into_drawing_area();
+    root.fill(&WHITE).map_err(e)?;
+    let (legend, body) = root.split_vertically(40);
+    let mut x = 10;
+    for (i, (m, _)) in per_model.iter().enumerate() {
+        let c = COLORS[MODELS.iter().position(|k| k.0 == m).unwrap_or(i) % COLORS.len()];
+        legend.draw(&Rectangle::new([(x, 14), (x + 14, 26)], c.filled())).map_err(e)?;
+        legend.draw_text(label(m), &(FONT, 12).into_font().color(&BLACK), (x + 18, 12)).map_err(e)?;
+        x += 20 + 8 * label(m).len() as i32;
+    }
+    let panels = body.split_evenly((rows, cols));
+    for ((seed, expert, target), area) in placements.iter().zip(panels.iter()) {
+        let mut pts: Vec<(f32, f32)> = expert.iter().map(|p| (p[0], p[1])).collect();
+        pts.push((target[0], target[1]));
+        for (_, trials) in &per_model {
+            if let Some(t) = trials.iter().find(|t| t.scenario_seed == *seed) {
+                pts.extend(t.path.iter().map(|p| (p[0], p[1])));
+            }
+        }
+        let (x0, x1) =
+            (pts.iter().map(|p| p.0).fold(f32::MAX, f32::min), pts.iter().map(|p| p.0).fold(f32::MIN, f32::max));
+        let (y0, y1) =
+            (pts.iter().map(|p| p.1).fold(f32::MAX, f32::min), pts.iter().map(|p| p.1).fold(f32::MIN, f32::max));
+        let half = ((x1 - x0).max(y1 - y0) / 2.0 + 0.3).max(0.5);
+        let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+        let mut chart = ChartBuilder::on(area)
+            .margin(6)
+            .caption(format!("placement {:x}", seed % 0xffff), (FONT, 11))
+            .build_cartesian_2d(cx - half..cx + half, cy - half..cy + half)
+            .map_err(e)?;
+        chart.configure_mesh().disable_mesh().x_labels(0).y_labels(0).draw().map_err(e)?;
+        chart.draw_series(LineSeries::new(expert.iter().map(|p| (p[0], p[1])), BLACK.stroke_width(2))).map_err(e)?;
+        for (i, (m, trials)) in per_model.iter().enumerate() {
+            let c = COLORS[MODELS.iter().position(|k| k.0 == m).unwrap_or(i) % COLORS.len()];
+            if let Some(t) = trials.iter().find(|t| t.scenario_seed == *seed) {
+                chart
+                    .draw_series(LineSeries::new(t.path.iter().map(|p| (p[0], p[1])), c.stroke_width(1)))
+                    .map_err(e)?;
+                let end = t.path.last().unwrap();
+                chart.draw_series([Text::new("*", (end[0], end[1]), (FONT, 18).into_font().color(&c))]).map_err(e)?;
+            }
+        }
+        chart.draw_series([Cross::new((target[0], target[1]), 6, RED.stroke_width(3))]).map_err(e)?;
+    }
+    root.present().map_err(e)?;
+    Ok(true)
+}
+
+/// The finished predictor runs of a dataset, one per variant, with weights loaded.
+fn predictors(recs: &[&Record]) -> Vec<(&'static str, Predictor, ParamStore)> {
+    let mut out = Vec::new();
+    for (key, lab) in PREDICTORS {
+        let Some(r) = recs.iter().find(|r| r.kind == Kind::Predictor && r.model == key && r.state == RunState::Done)
+        else {
+            continue;
+        };
+        let Some(pc) = r.config.predictor.clone() else { continue };
+        let mut ps = ParamStore::new(0);
+        let p = Predictor::new(&mut ps.scope("pred"), &pc);
+        if crate::nn::checkpoint::load(&r.dir.join(rundir::CHECKPOINTS).join("last.safetensors"), &mut ps, None).is_ok()
+        {
+            out.push((lab, p, ps));
+        }
+    }
+    out
+}
+
+fn dataset_of(recs: &[&Record]) -> Option<Dataset> {
+    let r = recs.iter().find(|r| r.kind == Kind::Predictor && r.state == RunState::Done)?;
+    let p = RunConfig::resolve(&r.dir, r.config.dataset.as_ref()?);
+    Dataset::load(&p).ok()
+}
+
+/// CHW f32 in [0, 1] (plane layout of one sample of a CNHW buffer) to HWC bytes.
+fn to_rgb(buf: &[f32], n: usize, i: usize, size: usize) -> Vec<u8> {
+    let px = size * size;
+    let mut out = vec![0u8; px * 3];
+    for c in 0..3 {
+        for k in 0..px {
+            out[k * 3 + c] = (buf[(c * n + i) * px + k].clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
+        }
+    }
+    out
+}
+
+fn grid(path: &Path, tiles: &[Vec<Option<Vec<u8>>>], row_labels: &[String], col_labels: &[String]) -> Result<()> {
+    let (scale, size, pad, left, top) = (2usize, 64usize, 6usize, 170usize, 28usize);
+    let cols = col_labels.len();
+    let (w, h) = (left + cols * (size * scale + pad), top + tiles.len() * (size * scale + pad));
+    let mut buf = vec![255u8; w * h * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (w as u32, h as u32)).into_drawing_area();
+        for (i, l) in col_labels.iter().enumerate() {
+            root.draw_text(l, &(FONT, 13).into_font().color(&BLACK), ((left + i * (size * scale + pad)) as i32, 6))
+                .map_err(e)?;
+        }
+        for (i, l) in row_labels.iter().enumerate() {
+            root.draw_text(
+                l,
+                &(FONT, 13).into_font().color(&BLACK),
+                (6, (top + i * (size * scale + pad) + size) as i32),
+            )
+            .map_err(e)?;
+        }
+        root.present().map_err(e)?;
+    }
+    for (r, row) in tiles.iter().enumerate() {
+        for (c, t) in row.iter().enumerate() {
+            if let Some(t) = t {
+                plot::blit(
+                    &mut buf,
+                    w,
+                    left + c * (size * scale + pad),
+                    top + r * (size * scale + pad),
+                    t,
+                    size,
+                    scale,
+                );
+            }
+        }
+    }
+    plot::save_png(path, &buf, w, h)
+}
+
+fn futures(recs: &[&Record], path: &Path) -> Result<bool> {
+    let mut preds = predictors(recs);
+    let Some(ds) = (!preds.is_empty()).then(|| dataset_of(recs)).flatten() else { return Ok(false) };
+    let split = if ds.test.is_empty() { Split::Train } else { Split::Test };
+    let traj = &ds.split(split)[0];
+    let frame_i = traj.len() / 3;
+    let size = ds.image_size();
+    let current = traj.frame(frame_i, size).to_vec();
+    let degs = [-15.0f32, -10.0, -5.0, 5.0, 10.0, 15.0];
+    let step = 0.2f32;
+    let acts: Vec<f32> = degs
+        .iter()
+        .flat_map(|d| {
+            let p = d.to_radians();
+            [step * p.cos(), step * p.sin(), p]
+        })
+        .collect();
+    let mut tiles = Vec::new();
+    let mut labels = Vec::new();
+    for (lab, p, ps) in preds.iter_mut() {
+        let x = crate::models::policy::frame_tensor(ps.device(), &current, size);
+        let mut rng = StdRng::seed_from_u64(3);
+        let out = p.predict_candidates(ps, x, &acts, degs.len(), &mut rng, Mode::Eval);
+        let o = data(&out);
+        let mut row: Vec<Option<Vec<u8>>> = (0..3).map(|i| Some(to_rgb(o, degs.len(), i, size))).collect();
+        row.push(Some(current.clone()));
+        row.extend((3..6).map(|i| Some(to_rgb(o, degs.len(), i, size))));
+        tiles.push(row);
+        labels.push(lab.to_string());
+    }
+    let cols =
+        ["-15°", "-10°", "-5°", "current", "+5°", "+10°", "+15°"].iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    grid(path, &tiles, &labels, &cols)?;
+    Ok(true)
+}
+
+fn side_by_side(recs: &[&Record], path: &Path) -> Result<bool> {
+    let mut preds = predictors(recs);
+    let Some(ds) = (!preds.is_empty()).then(|| dataset_of(recs)).flatten() else { return Ok(false) };
+    let r = recs.iter().find(|r| r.kind == Kind::Predictor && r.state == RunState::Done).unwrap();
+    let skip = r.config.train.as_ref().map(|t| t.skip).unwrap_or(8);
+    let split = if ds.test.is_empty() { Split::Train } else { Split::Test };
+    let Ok(sampler) = SequenceSampler::new(&ds, split, 2, skip, 0) else { return Ok(false) };
+    let n = 4;
+    let b = sampler.sample(&ds, n, &mut StdRng::seed_from_u64(11));
+    let size = b.size;
+    let mut tiles: Vec<Vec<Option<Vec<u8>>>> = (0..n)
+        .map(|i| vec![Some(to_rgb(b.frames_at(0), n, i, size)), Some(to_rgb(b.frames_at(1), n, i, size))])
+        .collect();
+    let mut cols = vec!["current".to_string(), "true next".to_string()];
+    for (lab, p, ps) in preds.iter_mut() {
+        let x = tensor(ps.device(), b.frames_at(0).to_vec(), [3, n, size, size]);
+        let out = p.predict_candidates(ps, x, b.actions_at(0), 1, &mut StdRng::seed_from_u64(5), Mode::Eval);
+        for (i, row) in tiles.iter_mut().enumerate() {
+            row.push(Some(to_rgb(data(&out), n, i, size)));
+        }
+        cols.push(lab.to_string());
+    }
+    let labels: Vec<String> = (0..n).map(|i| format!("test pair {}", i + 1)).collect();
+    grid(path, &tiles, &labels, &cols)?;
+    Ok(true)
+}

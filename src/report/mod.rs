@@ -1,0 +1,398 @@
+//! Reports: the paper's tables (SSIM, success rates, DTW, decision latency) filled with what
+//! the runs measured, beside the paper's values, as Markdown, CSV and JSON, with figures.
+//! Every number comes from a run's results; a cell without data says so.
+
+pub mod collect;
+pub mod figures;
+pub mod paper;
+
+use crate::rundir::{Kind, RunState};
+use anyhow::{bail, Result};
+use collect::{collect, Record, MODELS, PREDICTORS};
+use serde_json::{json, Value};
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// A table as written: header, rows of cells; also its CSV.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct Table {
+    pub name: String,
+    pub header: Vec<String>,
+    pub rows: Vec<Vec<String>>,
+}
+
+impl Table {
+    fn markdown(&self) -> String {
+        let mut s = format!(
+            "| {} |\n|{}|\n",
+            self.header.join(" | "),
+            self.header.iter().map(|_| "---").collect::<Vec<_>>().join("|")
+        );
+        for r in &self.rows {
+            s.push_str(&format!("| {} |\n", r.join(" | ")));
+        }
+        s
+    }
+    fn csv(&self) -> String {
+        let esc = |c: &str| {
+            if c.contains(',') || c.contains('"') {
+                format!("\"{}\"", c.replace('"', "\"\""))
+            } else {
+                c.to_string()
+            }
+        };
+        let mut s = self.header.iter().map(|h| esc(h)).collect::<Vec<_>>().join(",") + "\n";
+        for r in &self.rows {
+            s.push_str(&(r.iter().map(|c| esc(c)).collect::<Vec<_>>().join(",") + "\n"));
+        }
+        s
+    }
+}
+
+pub const NO_DATA: &str = "no data";
+
+fn mean_std(v: &[f64]) -> (f64, f64) {
+    let n = v.len() as f64;
+    let m = v.iter().sum::<f64>() / n;
+    (m, (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / n).sqrt())
+}
+
+/// Done runs of one model on one dataset (all seeds).
+fn runs_of<'a>(recs: &'a [Record], model: &str, dataset: &str, kinds: &[Kind]) -> Vec<&'a Record> {
+    recs.iter()
+        .filter(|r| {
+            r.model == model
+                && r.dataset == dataset
+                && kinds.contains(&r.kind)
+                && r.state == RunState::Done
+                && r.results.is_some()
+        })
+        .collect()
+}
+
+fn datasets_of(recs: &[Record], preset: &str) -> Vec<String> {
+    let mut v: Vec<String> =
+        recs.iter().filter(|r| r.preset == preset && r.kind != Kind::Dataset).map(|r| r.dataset.clone()).collect();
+    v.sort();
+    v.dedup();
+    v
+}
+
+/// "0.712 ± 0.010" of a per-run value; with several seeds the spread is across seeds.
+fn cell_mean(runs: &[&Record], get: impl Fn(&Value) -> Option<(f64, f64)>, digits: usize) -> String {
+    let vals: Vec<(f64, f64)> =
+        runs.iter().filter_map(|r| get(r.results.as_ref().unwrap())).filter(|v| v.0.is_finite()).collect();
+    match vals.len() {
+        0 => NO_DATA.into(),
+        1 => format!("{:.d$} ± {:.d$}", vals[0].0, vals[0].1, d = digits),
+        n => {
+            let (m, s) = mean_std(&vals.iter().map(|v| v.0).collect::<Vec<_>>());
+            format!("{m:.d$} ± {s:.d$} ({n} seeds)", d = digits)
+        }
+    }
+}
+
+fn rate_cell(runs: &[&Record], get: impl Fn(&Value) -> Option<Value>) -> String {
+    let rates: Vec<Value> = runs.iter().filter_map(|r| get(r.results.as_ref().unwrap())).collect();
+    if rates.is_empty() {
+        return NO_DATA.into();
+    }
+    let k: u64 = rates.iter().map(|r| r["successes"].as_u64().unwrap_or(0)).sum();
+    let n: u64 = rates.iter().map(|r| r["trials"].as_u64().unwrap_or(0)).sum();
+    if n == 0 {
+        return NO_DATA.into();
+    }
+    let (lo, hi) = crate::eval::metrics::wilson(k as usize, n as usize);
+    let seeds = if rates.len() > 1 {
+        let per: Vec<f64> = rates.iter().map(|r| r["rate"].as_f64().unwrap_or(f64::NAN)).collect();
+        let (_, s) = mean_std(&per);
+        format!(", ± {:.0}% across {} seeds", 100.0 * s, rates.len())
+    } else {
+        String::new()
+    };
+    format!("{:.0}% [{:.0}–{:.0}] ({k}/{n}{seeds})", 100.0 * k as f64 / n as f64, 100.0 * lo, 100.0 * hi)
+}
+
+fn closed_loop_kinds() -> [Kind; 4] {
+    [Kind::Critic, Kind::Bc, Kind::Handcrafted, Kind::ForwardConsistency]
+}
+
+fn machine() -> String {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|t| {
+            t.lines()
+                .find(|l| l.starts_with("model name"))
+                .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into());
+    let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(0);
+    format!("{cores} cores, {cpu}")
+}
+
+/// Writes report.md, report.json, one CSV per table and the figures to `out`.
+pub fn write(root: &Path, out: &Path) -> Result<PathBuf> {
+    let recs = collect(root);
+    if recs.is_empty() {
+        bail!("{} holds no runs", root.display());
+    }
+    std::fs::create_dir_all(out)?;
+    let mut tables: Vec<Table> = Vec::new();
+    let mut md = String::new();
+    let sweep = root.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let _ = writeln!(md, "# fisx report: `{sweep}`\n");
+    let _ = writeln!(
+        md,
+        "Reproduction of *Model-based Behavioral Cloning with Future Image Similarity Learning* (CoRL 2019) on fisx's \
+         embedded simulator. Every fisx number below was measured by the runs in `{}`; the paper's numbers are \
+         from its real robot and Gazebo, so they are context, not targets.\n",
+        root.display()
+    );
+    // Setup.
+    let mut ids: Vec<&str> = recs.iter().map(|r| r.id.as_str()).collect();
+    ids.sort();
+    let hash = {
+        use sha2::Digest;
+        format!("{:x}", sha2::Sha256::digest(ids.join(",").as_bytes()))[..12].to_string()
+    };
+    let done = recs.iter().filter(|r| r.state == RunState::Done).count();
+    let _ = writeln!(md, "## Setup\n");
+    let _ = writeln!(md, "- machine: {}", machine());
+    let _ = writeln!(
+        md,
+        "- fisx {} · sweep config hash `{hash}` (over the run ids) · {done} of {} runs done",
+        env!("CARGO_PKG_VERSION"),
+        recs.len()
+    );
+    for r in recs.iter().filter(|r| r.kind == Kind::Dataset) {
+        if let Some(res) = &r.results {
+            let c = &res["manifest"]["counts"];
+            let _ = writeln!(
+                md,
+                "- dataset `{}` ({}): {} train / {} test trajectories, {} + {} frames, generated in {:.0} s",
+                r.dataset,
+                r.preset,
+                c["train_trajectories"],
+                c["test_trajectories"],
+                c["train_frames"],
+                c["test_frames"],
+                res["seconds"].as_f64().unwrap_or(f64::NAN)
+            );
+        } else {
+            let _ = writeln!(md, "- dataset `{}`: {NO_DATA} (run {} is {:?})", r.dataset, r.id, r.state);
+        }
+    }
+    let mut stage = Table {
+        name: "wall_time".into(),
+        header: vec!["run kind".into(), "runs".into(), "train (s)".into(), "evaluate (s)".into()],
+        rows: vec![],
+    };
+    for kind in [Kind::Predictor, Kind::Critic, Kind::Bc, Kind::Handcrafted, Kind::ForwardConsistency] {
+        let rs: Vec<&Record> = recs.iter().filter(|r| r.kind == kind && r.results.is_some()).collect();
+        if rs.is_empty() {
+            continue;
+        }
+        let sum = |k: &str| rs.iter().map(|r| r.results.as_ref().unwrap()[k].as_f64().unwrap_or(0.0)).sum::<f64>();
+        stage.rows.push(vec![
+            kind.name().into(),
+            rs.len().to_string(),
+            format!("{:.0}", sum("train_s")),
+            format!("{:.0}", sum("eval_s")),
+        ]);
+    }
+    let _ = writeln!(md, "\nWall time per stage (summed over runs):\n\n{}", stage.markdown());
+    tables.push(stage);
+    // Table 1: SSIM.
+    let _ = writeln!(md, "## Predicted image quality (paper Table 1)\n");
+    let _ = writeln!(
+        md,
+        "SSIM (Wang et al. 2004: 11x11 Gaussian window, sigma 1.5) between the image predicted from (I_t, expert a_t) and the \
+         true I_t+1 on test pairs; stochastic models sample z from the prior. mean ± std over pairs (over seeds when several).\n"
+    );
+    let mut t1 = Table { name: "ssim".into(), header: vec!["Model".into()], rows: vec![] };
+    let lab_ds = datasets_of(&recs, "lab");
+    let sim_ds = datasets_of(&recs, "sim");
+    for d in lab_ds.iter().chain(&sim_ds) {
+        t1.header.push(format!("fisx {d}"));
+    }
+    t1.header.push("paper Lab".into());
+    t1.header.push("paper Sim".into());
+    for (key, label) in PREDICTORS {
+        let mut row = vec![label.to_string()];
+        for d in lab_ds.iter().chain(&sim_ds) {
+            row.push(cell_mean(
+                &runs_of(&recs, key, d, &[Kind::Predictor]),
+                |r| Some((r["ssim"]["ssim"]["mean"].as_f64()?, r["ssim"]["ssim"]["std"].as_f64()?)),
+                4,
+            ));
+        }
+        let (pl, ps) = paper::ssim(key);
+        row.push(pl.into());
+        row.push(ps.into());
+        t1.rows.push(row);
+    }
+    let _ = writeln!(md, "{}", t1.markdown());
+    tables.push(t1);
+    // Tables 2 and 3: success.
+    for (preset, title, dsets) in [
+        ("lab", "Target approach success (paper Table 2)", &lab_ds),
+        ("sim", "Obstacle avoidance success (paper Table 3)", &sim_ds),
+    ] {
+        for d in dsets.iter() {
+            let _ = writeln!(md, "## {title}: `{d}`\n");
+            let classes: Vec<String> = recs
+                .iter()
+                .find(|r| r.dataset == *d && r.config.eval.is_some() && r.kind != Kind::Predictor)
+                .and_then(|r| r.config.eval.as_ref().map(|e| e.classes.clone()))
+                .unwrap_or_default();
+            let _ = writeln!(
+                md,
+                "Closed-loop trials in held-out scenarios (the same for every model): success within 0.5 m with the target in view \
+                 and within 30 steps. Cells: rate [Wilson 95% interval] (successes/trials). Paper values beside (its classes are \
+                 its own targets/obstacles, matched by position).\n"
+            );
+            let mut t = Table { name: format!("success_{d}"), header: vec!["Model".into()], rows: vec![] };
+            for c in &classes {
+                t.header.push(c.clone());
+            }
+            t.header.push("Mean".into());
+            let pcols = if preset == "lab" {
+                vec!["paper Targ1", "paper Targ2", "paper Targ3", "paper Mean"]
+            } else {
+                vec!["paper Obst.1", "paper Obst.2", "paper Mean"]
+            };
+            t.header.extend(pcols.iter().map(|s| s.to_string()));
+            for (key, label) in MODELS {
+                let runs = runs_of(&recs, key, d, &closed_loop_kinds());
+                let mut row = vec![label.to_string()];
+                for c in &classes {
+                    row.push(rate_cell(&runs, |r| {
+                        r["closed_loop"]["per_class"]
+                            .as_array()?
+                            .iter()
+                            .find(|e| e[0].as_str() == Some(c))
+                            .map(|e| e[1].clone())
+                    }));
+                }
+                row.push(rate_cell(&runs, |r| Some(r["closed_loop"]["success"].clone())));
+                row.extend(paper::success(preset, key).into_iter().map(String::from));
+                t.rows.push(row);
+            }
+            let _ = writeln!(md, "{}", t.markdown());
+            tables.push(t);
+        }
+    }
+    // Table 4: DTW, distractors, latency.
+    let _ = writeln!(md, "## Trajectory similarity to the expert (paper Table 4)\n");
+    let _ = writeln!(
+        md,
+        "Exact DTW (sum of Euclidean point distances along the optimal warp path) between each model's rollout and the expert's \
+         from the same start, both resampled every 0.1 m of path; mean ± std over placements. The paper's scale is its own \
+         (its sampling of the paths is not stated), so compare orderings, not magnitudes.\n"
+    );
+    let mut t4 = Table { name: "dtw".into(), header: vec!["Model".into()], rows: vec![] };
+    let all_ds: Vec<String> = lab_ds.iter().chain(&sim_ds).cloned().collect();
+    for d in &all_ds {
+        t4.header.push(format!("fisx {d}"));
+    }
+    for d in &lab_ds {
+        t4.header.push(format!("distractor {d}: DTW"));
+        t4.header.push(format!("distractor {d}: success"));
+    }
+    t4.header.push("paper (lab)".into());
+    let mut lat = Table { name: "latency".into(), header: vec!["Model".into()], rows: vec![] };
+    for d in &all_ds {
+        lat.header.push(format!("{d}: median ms"));
+        lat.header.push(format!("{d}: p90 ms"));
+    }
+    for (key, label) in MODELS {
+        let mut row = vec![label.to_string()];
+        let mut lrow = vec![label.to_string()];
+        for d in &all_ds {
+            let runs = runs_of(&recs, key, d, &closed_loop_kinds());
+            row.push(cell_mean(
+                &runs,
+                |r| Some((r["closed_loop"]["dtw"]["mean"].as_f64()?, r["closed_loop"]["dtw"]["std"].as_f64()?)),
+                2,
+            ));
+            lrow.push(
+                cell_mean(&runs, |r| Some((r["closed_loop"]["decision_ms_median"].as_f64()?, 0.0)), 1)
+                    .replace(" ± 0.0", ""),
+            );
+            lrow.push(
+                cell_mean(&runs, |r| Some((r["closed_loop"]["decision_ms_p90"].as_f64()?, 0.0)), 1)
+                    .replace(" ± 0.0", ""),
+            );
+        }
+        for d in &lab_ds {
+            let runs = runs_of(&recs, key, d, &closed_loop_kinds());
+            row.push(cell_mean(
+                &runs,
+                |r| {
+                    Some((
+                        r["closed_loop"]["distractor_dtw"]["mean"].as_f64()?,
+                        r["closed_loop"]["distractor_dtw"]["std"].as_f64()?,
+                    ))
+                },
+                2,
+            ));
+            row.push(rate_cell(&runs, |r| {
+                (!r["closed_loop"]["distractor_success"].is_null())
+                    .then(|| r["closed_loop"]["distractor_success"].clone())
+            }));
+        }
+        row.push(paper::dtw(key).into());
+        t4.rows.push(row);
+        lat.rows.push(lrow);
+    }
+    let _ = writeln!(md, "{}", t4.markdown());
+    tables.push(t4);
+    let _ = writeln!(md, "## Decision latency\n");
+    let _ = writeln!(
+        md,
+        "Wall time of one closed-loop decision (the critic policies predict and score all candidates in one batch; Enc runs \
+         once), over all decisions of all trials, on the machine above with the run's share of its cores. The paper reports \
+         under 30 ms on a Titan X GPU.\n\n{}",
+        lat.markdown()
+    );
+    tables.push(lat);
+    // Figures.
+    let figs = figures::write_all(&recs, out)?;
+    if !figs.is_empty() {
+        let _ = writeln!(md, "## Figures\n");
+        for (file, caption) in &figs {
+            let _ = writeln!(md, "**{caption}**\n\n![{caption}]({file})\n");
+        }
+    }
+    // Honest notes.
+    let _ = writeln!(md, "## Notes\n");
+    let missing: Vec<String> = recs
+        .iter()
+        .filter(|r| r.state != RunState::Done)
+        .map(|r| format!("`{}` ({:?})", r.config.name, r.state))
+        .collect();
+    if missing.is_empty() {
+        let _ = writeln!(md, "- Every run of the sweep finished.");
+    } else {
+        let _ = writeln!(md, "- Not finished, so their cells say \"{NO_DATA}\": {}.", missing.join(", "));
+    }
+    let _ = writeln!(md, "{}", paper::comparison_notes(&tables));
+    crate::atomic::write_file(&out.join("report.md"), md.as_bytes())?;
+    for t in &tables {
+        crate::atomic::write_file(&out.join(format!("{}.csv", t.name)), t.csv().as_bytes())?;
+    }
+    let runs: Vec<Value> = recs
+        .iter()
+        .map(|r| json!({"id": r.id, "name": r.config.name, "kind": r.kind.name(), "model": r.model, "dataset": r.dataset, "seed": r.seed, "state": r.state, "results": r.results}))
+        .collect();
+    let tables_json: BTreeMap<String, &Table> = tables.iter().map(|t| (t.name.clone(), t)).collect();
+    crate::atomic::write_file(
+        &out.join("report.json"),
+        serde_json::to_string_pretty(
+            &json!({"sweep": sweep, "config_hash": hash, "machine": machine(), "tables": tables_json, "runs": runs}),
+        )?
+        .as_bytes(),
+    )?;
+    Ok(out.join("report.md"))
+}

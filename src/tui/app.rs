@@ -1,0 +1,139 @@
+//! The dashboard's state and its update from keys and refreshes; drawing lives in view.rs.
+
+use super::state::{curves, log_tail, scan, Curves, RunView};
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use std::collections::VecDeque;
+use std::path::PathBuf;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Pane {
+    Runs,
+    Chart,
+    Events,
+}
+
+/// What the user asked for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Exit {
+    /// Leave: the sweep (if this process runs one) is stopped, its runs checkpoint.
+    StopSweep,
+    /// Leave the sweep running without this dashboard.
+    Background,
+    /// Watching only: just leave.
+    Quit,
+}
+
+pub struct App {
+    pub root: PathBuf,
+    pub title: String,
+    /// True when this process runs the sweep (q then asks what to do with it).
+    pub controlling: bool,
+    pub runs: Vec<RunView>,
+    pub selected: usize,
+    pub focus: Pane,
+    pub log_scale: bool,
+    pub help: bool,
+    pub details: bool,
+    pub quit_prompt: bool,
+    pub events: VecDeque<String>,
+    pub curves: Curves,
+    pub log: Vec<String>,
+    pub exit: Option<Exit>,
+}
+
+impl App {
+    pub fn new(root: PathBuf, title: String, controlling: bool) -> Self {
+        let mut app = App {
+            root,
+            title,
+            controlling,
+            runs: Vec::new(),
+            selected: 0,
+            focus: Pane::Runs,
+            log_scale: false,
+            help: false,
+            details: false,
+            quit_prompt: false,
+            events: VecDeque::new(),
+            curves: Curves::default(),
+            log: Vec::new(),
+            exit: None,
+        };
+        app.refresh();
+        app
+    }
+
+    /// Re-reads the runs folder.
+    pub fn refresh(&mut self) {
+        self.runs = scan(&self.root);
+        if self.selected >= self.runs.len() {
+            self.selected = self.runs.len().saturating_sub(1);
+        }
+        self.refresh_selected();
+    }
+
+    pub fn refresh_selected(&mut self) {
+        if let Some(r) = self.runs.get(self.selected) {
+            self.curves = curves(&r.dir);
+            self.log = log_tail(&r.dir, 50);
+        }
+    }
+
+    pub fn push_event(&mut self, line: String) {
+        self.events.push_back(line);
+        while self.events.len() > 200 {
+            self.events.pop_front();
+        }
+    }
+
+    pub fn on_key(&mut self, k: KeyEvent) {
+        if k.code == KeyCode::Char('c') && k.modifiers.contains(KeyModifiers::CONTROL) {
+            self.exit = Some(if self.controlling { Exit::StopSweep } else { Exit::Quit });
+            return;
+        }
+        if self.quit_prompt {
+            match k.code {
+                KeyCode::Char('s') => self.exit = Some(Exit::StopSweep),
+                KeyCode::Char('b') => self.exit = Some(Exit::Background),
+                KeyCode::Esc | KeyCode::Char('n') => self.quit_prompt = false,
+                _ => {}
+            }
+            return;
+        }
+        if self.help || self.details {
+            if matches!(k.code, KeyCode::Esc | KeyCode::Enter | KeyCode::Char('?') | KeyCode::Char('q')) {
+                self.help = false;
+                self.details = false;
+            }
+            return;
+        }
+        match k.code {
+            KeyCode::Up | KeyCode::Char('k') => {
+                self.selected = self.selected.saturating_sub(1);
+                self.refresh_selected();
+            }
+            KeyCode::Down | KeyCode::Char('j') if self.selected + 1 < self.runs.len() => {
+                self.selected += 1;
+                self.refresh_selected();
+            }
+            KeyCode::Enter => self.details = true,
+            KeyCode::Tab => {
+                self.focus = match self.focus {
+                    Pane::Runs => Pane::Chart,
+                    Pane::Chart => Pane::Events,
+                    Pane::Events => Pane::Runs,
+                }
+            }
+            KeyCode::Char('l') => self.log_scale = !self.log_scale,
+            KeyCode::Char('?') => self.help = true,
+            KeyCode::Char('q') | KeyCode::Esc => {
+                if self.controlling {
+                    self.quit_prompt = true;
+                } else {
+                    self.exit = Some(Exit::Quit);
+                }
+            }
+            _ => {}
+        }
+    }
+}
