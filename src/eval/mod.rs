@@ -82,6 +82,10 @@ pub struct SsimResult {
     pub convention: SsimConvention,
     pub ssim: MeanStd,
     pub psnr: MeanStd,
+    /// How much the prediction depends on the action: mean |I_hat(+15 deg) - I_hat(-15 deg)|
+    /// per pixel, both at the expert's step length from the same frame and z. Near zero means
+    /// the predictor ignores the action, and a critic on it cannot tell candidates apart.
+    pub action_sensitivity: MeanStd,
 }
 
 /// SSIM and PSNR between the frame predicted from (I_t, expert a_t) and the true I_t+1 over
@@ -98,17 +102,17 @@ pub fn evaluate_ssim(
     let sampler = SequenceSampler::new(ds, split, 2, skip, 0)?;
     let mut rng = StdRng::seed_from_u64(seed);
     let dev = ps.device().clone();
-    let (mut s, mut p) = (Vec::new(), Vec::new());
+    let (mut s, mut p, mut sens) = (Vec::new(), Vec::new(), Vec::new());
     let chunk = 50;
     let mut left = pairs;
     while left > 0 {
         let n = left.min(chunk);
         left -= n;
         let b = sampler.sample(ds, n, &mut rng);
+        let px = b.size * b.size;
         let x = tensor(&dev, b.frames_at(0).to_vec(), [3, n, b.size, b.size]);
         let out = pred.predict_candidates(ps, x, b.actions_at(0), 1, &mut rng, Mode::Eval);
         let (o, t) = (data(&out), b.frames_at(1));
-        let px = b.size * b.size;
         for i in 0..n {
             let gather = |buf: &[f32]| -> Vec<f64> {
                 (0..3).flat_map(|c| buf[(c * n + i) * px..(c * n + i + 1) * px].iter().map(|&v| v as f64)).collect()
@@ -117,8 +121,36 @@ pub fn evaluate_ssim(
             s.push(ssim(&a, &bb, 3, b.size, b.size, SsimConvention::Wang, 1.0));
             p.push(metrics::psnr(&a, &bb, 1.0));
         }
+        // The same frames under a 15 degree turn either way.
+        let turns: Vec<f32> = (0..n)
+            .flat_map(|i| {
+                let e = &b.actions_at(0)[3 * i..3 * i + 3];
+                let r = (e[0] * e[0] + e[1] * e[1]).sqrt();
+                let phi = 15f32.to_radians();
+                [r * phi.cos(), -r * phi.sin(), -phi, r * phi.cos(), r * phi.sin(), phi]
+            })
+            .collect();
+        let x = tensor(&dev, b.frames_at(0).to_vec(), [3, n, b.size, b.size]);
+        let out = pred.predict_candidates(ps, x, &turns, 2, &mut rng, Mode::Eval);
+        let o = data(&out);
+        for i in 0..n {
+            let (l, r) = (2 * i, 2 * i + 1);
+            let d: f64 = (0..3)
+                .map(|c| {
+                    let pl = &o[(c * 2 * n + l) * px..(c * 2 * n + l + 1) * px];
+                    let pr = &o[(c * 2 * n + r) * px..(c * 2 * n + r + 1) * px];
+                    pl.iter().zip(pr).map(|(a, b)| (a - b).abs() as f64).sum::<f64>()
+                })
+                .sum();
+            sens.push(d / (3 * px) as f64);
+        }
     }
-    Ok(SsimResult { convention: SsimConvention::Wang, ssim: MeanStd::of(&s), psnr: MeanStd::of(&p) })
+    Ok(SsimResult {
+        convention: SsimConvention::Wang,
+        ssim: MeanStd::of(&s),
+        psnr: MeanStd::of(&p),
+        action_sensitivity: MeanStd::of(&sens),
+    })
 }
 
 /// One closed-loop trial.

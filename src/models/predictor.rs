@@ -9,7 +9,7 @@
 use crate::data::SequenceBatch;
 use crate::nn::layers::{Conv2d, ConvBn, ConvLstmCell, ConvTBn, Linear, LstmCell, LstmState, Mode};
 use crate::nn::loss::{distance, kl_normal, Distance};
-use crate::nn::params::{ParamStore, Scope};
+use crate::nn::params::{ParamStore, Scope, WeightInit};
 use crate::nn::tensor::*;
 use crate::nn::{ops, Act, ConvGeom};
 use dfdx::prelude::*;
@@ -44,11 +44,23 @@ pub struct PredictorConfig {
     pub zc: usize,
     /// Recurrent hidden width (the linear state uses at least 128, as the reference does).
     pub hid: usize,
+    /// Initialisation of every layer: the paper's code (default) or PyTorch's defaults.
+    pub init: WeightInit,
 }
 
 impl Default for PredictorConfig {
     fn default() -> Self {
-        PredictorConfig { state: StateKind::Conv, stochastic: true, nf: 16, cs: 32, g: 128, ac: 8, zc: 8, hid: 32 }
+        PredictorConfig {
+            state: StateKind::Conv,
+            stochastic: true,
+            nf: 16,
+            cs: 32,
+            g: 128,
+            ac: 8,
+            zc: 8,
+            hid: 32,
+            init: WeightInit::Paper,
+        }
     }
 }
 
@@ -281,6 +293,14 @@ pub struct Predictor {
 impl Predictor {
     /// Registers the predictor's parameters under `scope`.
     pub fn new(s: &mut Scope, cfg: &PredictorConfig) -> Self {
+        let before = s.weight_init();
+        s.set_weight_init(cfg.init);
+        let p = Self::build(s, cfg);
+        s.set_weight_init(before);
+        p
+    }
+
+    fn build(s: &mut Scope, cfg: &PredictorConfig) -> Self {
         let sdim = cfg.state_dim();
         let zin = if cfg.stochastic { cfg.zc } else { 0 };
         Predictor {

@@ -17,8 +17,6 @@ pub enum Mode {
     Eval,
 }
 
-const W_INIT: Init = Init::Normal { mean: 0.0, std: 0.02 };
-
 #[derive(Clone, Copy, Debug)]
 pub struct Conv2d {
     pub w: Pid,
@@ -30,8 +28,9 @@ pub struct Conv2d {
 
 impl Conv2d {
     pub fn new(s: &mut Scope, cin: usize, cout: usize, geom: ConvGeom) -> Self {
-        let w = s.add("weight", [cout, cin, geom.k, geom.k], W_INIT, Kind::Trainable);
-        let b = s.add("bias", [cout, 1, 1, 1], Init::Zeros, Kind::Trainable);
+        let (wi, bi) = s.weight_init().layer(cin * geom.k * geom.k);
+        let w = s.add("weight", [cout, cin, geom.k, geom.k], wi, Kind::Trainable);
+        let b = s.add("bias", [cout, 1, 1, 1], bi, Kind::Trainable);
         Conv2d { w, b, geom, input_grad: true }
     }
     pub fn first_layer(mut self) -> Self {
@@ -52,8 +51,10 @@ pub struct ConvTranspose2d {
 
 impl ConvTranspose2d {
     pub fn new(s: &mut Scope, cin: usize, cout: usize, geom: ConvGeom) -> Self {
-        let w = s.add("weight", [cin, cout, geom.k, geom.k], W_INIT, Kind::Trainable);
-        let b = s.add("bias", [cout, 1, 1, 1], Init::Zeros, Kind::Trainable);
+        // PyTorch's fan-in of a transposed conv weight (in, out, k, k) is out * k * k.
+        let (wi, bi) = s.weight_init().layer(cout * geom.k * geom.k);
+        let w = s.add("weight", [cin, cout, geom.k, geom.k], wi, Kind::Trainable);
+        let b = s.add("bias", [cout, 1, 1, 1], bi, Kind::Trainable);
         ConvTranspose2d { w, b, geom }
     }
     pub fn forward<T: Tape<f32, Cpu>>(&self, ps: &ParamStore, x: T4<T>, act: Act) -> T4<T> {
@@ -69,8 +70,9 @@ pub struct Linear {
 
 impl Linear {
     pub fn new(s: &mut Scope, fin: usize, fout: usize) -> Self {
-        let w = s.add("weight", [fout, fin, 1, 1], W_INIT, Kind::Trainable);
-        let b = s.add("bias", [fout, 1, 1, 1], Init::Zeros, Kind::Trainable);
+        let (wi, bi) = s.weight_init().layer(fin);
+        let w = s.add("weight", [fout, fin, 1, 1], wi, Kind::Trainable);
+        let b = s.add("bias", [fout, 1, 1, 1], bi, Kind::Trainable);
         Linear { conv: Conv2d { w, b, geom: ConvGeom::new(1, 1, 0), input_grad: true } }
     }
     pub fn first_layer(mut self) -> Self {
@@ -95,7 +97,7 @@ pub struct BatchNorm2d {
 impl BatchNorm2d {
     pub fn new(s: &mut Scope, c: usize) -> Self {
         BatchNorm2d {
-            gamma: s.add("weight", [c, 1, 1, 1], Init::Normal { mean: 1.0, std: 0.02 }, Kind::Trainable),
+            gamma: s.add("weight", [c, 1, 1, 1], s.weight_init().batch_norm_weight(), Kind::Trainable),
             beta: s.add("bias", [c, 1, 1, 1], Init::Zeros, Kind::Trainable),
             running_mean: s.add("running_mean", [c, 1, 1, 1], Init::Zeros, Kind::Buffer),
             running_var: s.add("running_var", [c, 1, 1, 1], Init::Ones, Kind::Buffer),

@@ -26,6 +26,41 @@ pub enum Init {
     Zeros,
     Ones,
     Normal { mean: f32, std: f32 },
+    Uniform { bound: f32 },
+}
+
+/// How convolution, transposed convolution, linear and BatchNorm layers are initialised.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WeightInit {
+    /// The paper's code: conv and linear weights N(0, 0.02), biases 0, BatchNorm weights
+    /// N(1, 0.02).
+    #[default]
+    Paper,
+    /// PyTorch's defaults: weights and biases U(-1/sqrt(fan_in), 1/sqrt(fan_in)), BatchNorm
+    /// weights 1. With the paper's init the path Act -> Fuse -> Dec starts with gradients
+    /// below Adam's epsilon, so short schedules learn predictors that ignore the action.
+    Pytorch,
+}
+
+impl WeightInit {
+    /// (weight, bias) initialisers for a layer with `fan_in` inputs per output.
+    pub fn layer(self, fan_in: usize) -> (Init, Init) {
+        match self {
+            WeightInit::Paper => (Init::Normal { mean: 0.0, std: 0.02 }, Init::Zeros),
+            WeightInit::Pytorch => {
+                let bound = 1.0 / (fan_in.max(1) as f32).sqrt();
+                (Init::Uniform { bound }, Init::Uniform { bound })
+            }
+        }
+    }
+
+    pub fn batch_norm_weight(self) -> Init {
+        match self {
+            WeightInit::Paper => Init::Normal { mean: 1.0, std: 0.02 },
+            WeightInit::Pytorch => Init::Ones,
+        }
+    }
 }
 
 pub struct Entry {
@@ -35,6 +70,8 @@ pub struct Entry {
 }
 
 pub struct ParamStore {
+    /// The initialisation the layers registered next use.
+    pub weight_init: WeightInit,
     dev: Dev,
     rng: StdRng,
     entries: Vec<Entry>,
@@ -45,6 +82,7 @@ impl ParamStore {
     /// An empty store whose initialisation draws from `seed`.
     pub fn new(seed: u64) -> Self {
         ParamStore {
+            weight_init: WeightInit::Paper,
             dev: Dev::default(),
             rng: StdRng::seed_from_u64(seed),
             entries: Vec::new(),
@@ -65,6 +103,10 @@ impl ParamStore {
             Init::Normal { mean, std } => {
                 let dist = Normal::new(mean, std).expect("valid normal");
                 (0..n).map(|_| dist.sample(&mut self.rng)).collect()
+            }
+            Init::Uniform { bound } => {
+                use rand::Rng;
+                (0..n).map(|_| self.rng.gen_range(-bound..=bound)).collect()
             }
         };
         self.by_name.insert(name.to_string(), self.entries.len());
@@ -117,6 +159,14 @@ impl Scope<'_> {
     pub fn sub(&mut self, name: &str) -> Scope<'_> {
         let prefix = if self.prefix.is_empty() { name.to_string() } else { format!("{}.{name}", self.prefix) };
         Scope { ps: self.ps, prefix }
+    }
+
+    pub fn weight_init(&self) -> WeightInit {
+        self.ps.weight_init
+    }
+
+    pub fn set_weight_init(&mut self, i: WeightInit) {
+        self.ps.weight_init = i;
     }
 
     pub fn add(&mut self, name: &str, d: [usize; 4], init: Init, kind: Kind) -> Pid {

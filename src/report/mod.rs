@@ -208,7 +208,9 @@ pub fn write(root: &Path, out: &Path) -> Result<PathBuf> {
     let _ = writeln!(
         md,
         "SSIM (Wang et al. 2004: 11x11 Gaussian window, sigma 1.5) between the image predicted from (I_t, expert a_t) and the \
-         true I_t+1 on test pairs; stochastic models sample z from the prior. mean ± std over pairs (over seeds when several).\n"
+         true I_t+1 on test pairs; stochastic models sample z from the prior. mean ± std over pairs (over seeds when several). \
+         Action sensitivity is the mean per-pixel difference between the predictions for a 15 degree turn left and right \
+         from the same frame: near zero, the predictor ignores the action and a critic on it cannot tell candidates apart.\n"
     );
     let mut t1 = Table { name: "ssim".into(), header: vec!["Model".into()], rows: vec![] };
     let lab_ds = datasets_of(&recs, "lab");
@@ -218,6 +220,9 @@ pub fn write(root: &Path, out: &Path) -> Result<PathBuf> {
     }
     t1.header.push("paper Lab".into());
     t1.header.push("paper Sim".into());
+    for d in lab_ds.iter().chain(&sim_ds) {
+        t1.header.push(format!("action sensitivity {d}"));
+    }
     for (key, label) in PREDICTORS {
         let mut row = vec![label.to_string()];
         for d in lab_ds.iter().chain(&sim_ds) {
@@ -230,6 +235,16 @@ pub fn write(root: &Path, out: &Path) -> Result<PathBuf> {
         let (pl, ps) = paper::ssim(key);
         row.push(pl.into());
         row.push(ps.into());
+        for d in lab_ds.iter().chain(&sim_ds) {
+            let runs = runs_of(&recs, key, d, &[Kind::Predictor]);
+            let get = |r: &Value| {
+                Some((
+                    r["ssim"]["action_sensitivity"]["mean"].as_f64()?,
+                    r["ssim"]["action_sensitivity"]["std"].as_f64()?,
+                ))
+            };
+            row.push(cell_mean(&runs, get, 4));
+        }
         t1.rows.push(row);
     }
     let _ = writeln!(md, "{}", t1.markdown());

@@ -23,6 +23,12 @@ pub struct ExpertConfig {
     /// Standard deviation (radians) and correlation time (s) of the heading noise.
     pub heading_noise: f32,
     pub heading_tau: f32,
+    /// Swerves: a person glances aside and corrects. Rate per second, size (radians) and
+    /// decay time (s) of the heading offset each one adds. They make the demonstrations turn
+    /// by more than the smooth pursuit would, so that a predictor sees a range of actions.
+    pub swerve_rate: f32,
+    pub swerve_size: f32,
+    pub swerve_tau: f32,
     pub max_frames: usize,
 }
 
@@ -37,6 +43,9 @@ impl ExpertConfig {
                 steer_gain: 1.4,
                 heading_noise: 7f32.to_radians(),
                 heading_tau: 1.2,
+                swerve_rate: 0.5,
+                swerve_size: 45f32.to_radians(),
+                swerve_tau: 0.7,
                 max_frames: 600,
             },
             // About 1.2 cm a frame: ~400 frames around the obstacle.
@@ -47,6 +56,9 @@ impl ExpertConfig {
                 steer_gain: 1.6,
                 heading_noise: 5f32.to_radians(),
                 heading_tau: 1.2,
+                swerve_rate: 0.3,
+                swerve_size: 30f32.to_radians(),
+                swerve_tau: 0.7,
                 max_frames: 2000,
             },
         }
@@ -97,7 +109,7 @@ pub fn demonstrate(scn: &Scenario, seed: u64, render: bool) -> Demonstration {
     if render {
         frames.push(renderer.render(&scn.world, pose, 0));
     }
-    let (mut noise, mut speed_f, mut gain) = (0.0f32, 0.0f32, 1.0f32);
+    let (mut noise, mut speed_f, mut gain, mut swerve) = (0.0f32, 0.0f32, 1.0f32, 0.0f32);
     let mut aligning = false;
     let mut outcome = Outcome::Timeout;
     for i in 1..cfg.max_frames {
@@ -105,6 +117,10 @@ pub fn demonstrate(scn: &Scenario, seed: u64, render: bool) -> Demonstration {
         speed_f = ou(speed_f, 0.15, 2.0, cfg.dt, &mut rng);
         if rng.gen::<f32>() < cfg.dt / 2.5 {
             gain = (rng.gen_range(-0.5f32..0.5)).exp(); // over- or under-steer for a while
+        }
+        swerve *= (-cfg.dt / cfg.swerve_tau).exp();
+        if rng.gen::<f32>() < cfg.dt * cfg.swerve_rate {
+            swerve += cfg.swerve_size * rng.gen_range(0.5f32..1.0) * if rng.gen::<bool>() { 1.0 } else { -1.0 };
         }
         let along = (pose.x - sx) * ux + (pose.y - sy) * uy;
         let near_waypoint = waypoints.first().is_some_and(|&(wx, wy)| (wx - pose.x).hypot(wy - pose.y) < 0.3);
@@ -129,7 +145,9 @@ pub fn demonstrate(scn: &Scenario, seed: u64, render: bool) -> Demonstration {
             v = 0.0;
             w = (1.5 * to_target).clamp(-0.6, 0.6);
         } else {
-            let e = wrap_angle((gy - pose.y).atan2(gx - pose.x) - pose.theta) + noise;
+            // Swerves fade out near the goal, where a person concentrates on stopping.
+            let focus = ((gap - stop_gap) / 0.8).clamp(0.0, 1.0);
+            let e = wrap_angle((gy - pose.y).atan2(gx - pose.x) - pose.theta) + noise + swerve * focus;
             w = (cfg.steer_gain * gain * e).clamp(-cfg.max_turn_rate, cfg.max_turn_rate);
             let slow = ((gap - stop_gap) / 0.5 + 0.3).min(1.0);
             v = cfg.speed * (1.0 + speed_f).clamp(0.6, 1.4) * e.cos().max(0.15) * slow;

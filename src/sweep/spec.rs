@@ -114,7 +114,16 @@ fn levenshtein(a: &str, b: &str) -> usize {
 
 /// The valid key nearest to `key`, if it is close enough to be a typo.
 pub fn nearest<'a>(key: &str, valid: &[&'a str]) -> Option<&'a str> {
-    valid.iter().map(|v| (levenshtein(key, v), *v)).filter(|(d, _)| *d <= 3.max(key.len() / 3)).min().map(|(_, v)| v)
+    valid
+        .iter()
+        .map(|v| {
+            // A key that is the start of a valid one (`trials` for `trials_per_class`) is close.
+            let d = if v.starts_with(key) && key.len() >= 3 { 1 } else { levenshtein(key, v) };
+            (d, *v)
+        })
+        .filter(|(d, _)| *d <= 3.max(key.len() / 3))
+        .min()
+        .map(|(_, v)| v)
 }
 
 /// Spans of the document, for error positions.

@@ -156,6 +156,7 @@ pub fn train_loop(
     for step in start..cfg.steps {
         if run.stop_requested() {
             save(ps, &adam, step, best, "last")?;
+            status.step = step;
             status.state = RunState::Stopped;
             status.message = format!("stopped at step {step}; run again to resume");
             run.write_status(&status)?;

@@ -115,7 +115,7 @@ fn draw_table(f: &mut Frame, app: &App, area: Rect) {
         let loss = st.and_then(|s| s.last_loss).map(|l| format!("{l:.4}")).unwrap_or_else(|| "-".into());
         let mut cells = vec![Cell::from(r.name.clone())];
         if wide {
-            cells.push(Cell::from(r.kind.clone()));
+            cells.push(Cell::from(r.model.clone()));
             cells.push(Cell::from(r.dataset.clone()));
             cells.push(Cell::from(r.seed.to_string()));
         }
@@ -236,14 +236,13 @@ fn draw_details(f: &mut Frame, app: &App) {
     let area = popup(f, f.area().width.saturating_sub(6).min(100), f.area().height.saturating_sub(4));
     let mut text = vec![
         Line::from(Span::styled(r.name.clone(), Style::new().bold())),
-        Line::from(format!("folder {}", r.dir.display())),
+        Line::from(format!("run {} in this runs folder", r.id)),
     ];
     if let Some(s) = &r.status {
         text.push(Line::from(format!(
             "{:?} · {} · step {}/{} · {}",
             s.state, s.stage, s.step, s.total_steps, s.message
         )));
-        text.push(Line::from(format!("process {} on {}", s.pid, s.host)));
     }
     if let Ok(res) = std::fs::read_to_string(r.dir.join(crate::rundir::RESULTS)) {
         text.push(Line::from(""));

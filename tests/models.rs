@@ -1,0 +1,170 @@
+//! The paper's models through the library: shapes, learning on a handful of samples, the
+//! Policy interface in the simulator, checkpoint round trips.
+
+#[path = "common/runs.rs"]
+mod runs;
+use dfdx::prelude::*;
+use fisx::data::{Dataset, Split};
+use fisx::models::policy::{BcPolicy, CriticPolicy, GoalConditionedPolicy, HandcraftedPolicy};
+use fisx::models::trunk::{GoalPolicy, HandcraftedCritic, TrunkHead};
+use fisx::models::{CandidateConfig, Policy, Predictor, PredictorConfig, StateKind, TrunkConfig};
+use fisx::nn::params::ParamStore;
+use fisx::nn::{dims, Mode};
+use fisx::rundir::Kind;
+use fisx::sim::{Env, Preset, Scenario, ScenarioSpec};
+use fisx::train::objectives::{Batches, BcObjective, PredictorObjective};
+use fisx::train::{Objective, TrainConfig};
+use rand::rngs::StdRng;
+use rand::SeedableRng;
+
+fn small() -> PredictorConfig {
+    PredictorConfig { nf: 8, cs: 16, g: 32, ac: 4, zc: 4, hid: 16, ..Default::default() }
+}
+
+fn dataset() -> (tempfile::TempDir, Dataset) {
+    let d = tempfile::tempdir().unwrap();
+    runs::small_lab(&d.path().join("lab"));
+    let ds = Dataset::load(&d.path().join("lab")).unwrap();
+    (d, ds)
+}
+
+#[test]
+fn every_model_has_the_documented_shapes() {
+    let (_d, ds) = dataset();
+    let mut rng = StdRng::seed_from_u64(0);
+    let batches = Batches::new(&ds, 3, 8, 2).unwrap();
+    let (b, _) = batches.draw(&ds, Split::Train, 1);
+    for (state, stochastic) in
+        [(StateKind::Conv, false), (StateKind::Conv, true), (StateKind::Linear, false), (StateKind::Linear, true)]
+    {
+        let cfg = PredictorConfig { state, stochastic, ..small() };
+        let mut ps = ParamStore::new(1);
+        let p = Predictor::new(&mut ps.scope("pred"), &cfg);
+        let (loss, parts) = p.sequence_loss(&mut ps, &b, 1e-4, fisx::nn::loss::Distance::L1, &mut rng, Mode::Train);
+        assert!(loss.array().is_finite() && parts.recon > 0.0);
+        assert_eq!(parts.kl > 0.0, stochastic, "{}: KL only for stochastic models", cfg.name());
+        let _ = loss.backward();
+        let x = fisx::nn::tensor(ps.device(), b.frames_at(0).to_vec(), [3, 2, 64, 64]);
+        let acts = CandidateConfig { count: 5, ..Default::default() }.actions();
+        let acts: Vec<f32> = acts.iter().chain(acts.iter()).copied().collect();
+        let out = p.predict_candidates(&mut ps, x, &acts, 5, &mut rng, Mode::Eval);
+        assert_eq!(dims(&out), [3, 10, 64, 64], "{}", cfg.name());
+        assert!(fisx::nn::data(&out).iter().all(|v| (0.0..=1.0).contains(v)), "sigmoid output");
+    }
+    let mut ps = ParamStore::new(2);
+    let t = TrunkConfig { nf: 8, ..Default::default() };
+    let x = || fisx::nn::tensor(&Cpu::default(), b.frames_at(0).to_vec(), [3, 2, 64, 64]);
+    let v = TrunkHead::new(&mut ps.scope("v"), &t, 1);
+    assert_eq!(dims(&v.forward(&mut ps, x(), Mode::Train)), [1, 2, 1, 1]);
+    let bc = TrunkHead::new(&mut ps.scope("bc"), &t, 3);
+    assert_eq!(dims(&bc.forward(&mut ps, x(), Mode::Train)), [3, 2, 1, 1]);
+    let q = HandcraftedCritic::new(&mut ps.scope("q"), &t);
+    let a = fisx::models::predictor::actions_tensor(&Cpu::default(), &[0.2f32; 3 * 8], 8);
+    assert_eq!(dims(&q.forward(&mut ps, x(), a, 4, Mode::Train)), [1, 8, 1, 1]);
+    let g = GoalPolicy::new(&mut ps.scope("g"), &t);
+    assert_eq!(dims(&g.forward(&mut ps, x(), x(), Mode::Train)), [3, 2, 1, 1]);
+}
+
+/// Trains on one fixed batch and returns (first loss, last loss).
+fn overfit(obj: &mut dyn Objective, ps: &mut ParamStore, ds: &Dataset, steps: usize, lr: f32) -> (f32, f32) {
+    let mut adam = fisx::nn::Adam::new(lr);
+    let (mut first, mut last) = (0.0, 0.0);
+    for i in 0..steps {
+        let (loss, _) = obj.loss(ps, ds, Split::Train, 7, true);
+        if i == 0 {
+            first = loss.array();
+        }
+        last = loss.array();
+        let mut g = loss.backward();
+        adam.update(ps, &mut g);
+    }
+    (first, last)
+}
+
+#[test]
+fn models_overfit_a_handful_of_samples() {
+    let (_d, ds) = dataset();
+    let mut ps = ParamStore::new(3);
+    let net = TrunkHead::new(&mut ps.scope("bc"), &TrunkConfig { nf: 8, ..Default::default() }, 3);
+    let mut bc = BcObjective { net, batches: Batches::new(&ds, 2, 8, 4).unwrap() };
+    let (a, b) = overfit(&mut bc, &mut ps, &ds, 80, 1e-3);
+    assert!(b < a / 5.0, "bc: {a} -> {b}");
+    let mut ps = ParamStore::new(4);
+    let cfg = PredictorConfig { state: StateKind::Conv, stochastic: false, ..small() };
+    let model = Predictor::new(&mut ps.scope("pred"), &cfg);
+    let mut tc = TrainConfig::paper(Kind::Predictor, Preset::Lab);
+    tc.seq_len = 2;
+    let mut pred = PredictorObjective { model, batches: Batches::new(&ds, 2, 8, 4).unwrap(), cfg: tc };
+    let (a, b) = overfit(&mut pred, &mut ps, &ds, 80, 3e-3);
+    assert!(b < a / 2.5, "predictor: {a} -> {b}");
+}
+
+#[test]
+fn checkpoints_round_trip_to_identical_predictions() {
+    let (d, ds) = dataset();
+    let cfg = PredictorConfig { state: StateKind::Conv, stochastic: true, ..small() };
+    let mut a = ParamStore::new(5);
+    let p = Predictor::new(&mut a.scope("pred"), &cfg);
+    let batches = Batches::new(&ds, 3, 8, 2).unwrap();
+    let (b, mut rng) = batches.draw(&ds, Split::Train, 1);
+    // A train pass so that the BatchNorm running statistics differ from their start.
+    let _ = p.sequence_loss(&mut a, &b, 1e-4, fisx::nn::loss::Distance::L1, &mut rng, Mode::Train);
+    let path = d.path().join("ck.safetensors");
+    fisx::nn::checkpoint::save(&path, &a, None, &Default::default()).unwrap();
+    let mut c = ParamStore::new(6);
+    let q = Predictor::new(&mut c.scope("pred"), &cfg);
+    fisx::nn::checkpoint::load(&path, &mut c, None).unwrap();
+    let x = || fisx::nn::tensor(&Cpu::default(), b.frames_at(0).to_vec(), [3, 2, 64, 64]);
+    let acts = [0.2f32, 0.0, 0.0, 0.2, 0.01, 0.1];
+    let ya = p.predict_candidates(&mut a, x(), &acts, 1, &mut StdRng::seed_from_u64(9), Mode::Eval).as_vec();
+    let yc = q.predict_candidates(&mut c, x(), &acts, 1, &mut StdRng::seed_from_u64(9), Mode::Eval).as_vec();
+    assert_eq!(ya, yc);
+}
+
+#[test]
+fn every_policy_drives_the_simulator() {
+    let cand = CandidateConfig { count: 7, ..Default::default() };
+    let t = TrunkConfig { nf: 8, ..Default::default() };
+    let mut ps_pred = ParamStore::new(7);
+    let predictor = Predictor::new(&mut ps_pred.scope("pred"), &small());
+    let mut ps_c = ParamStore::new(8);
+    let critic = TrunkHead::new(&mut ps_c.scope("critic"), &t, 1);
+    let mut ps = [ParamStore::new(9), ParamStore::new(10), ParamStore::new(11)];
+    let bc = TrunkHead::new(&mut ps[0].scope("bc"), &t, 3);
+    let hand = HandcraftedCritic::new(&mut ps[1].scope("h"), &t);
+    let goal = GoalPolicy::new(&mut ps[2].scope("g"), &t);
+    let [p0, p1, p2] = ps;
+    let mut policies: Vec<(&str, Box<dyn Policy>)> = vec![
+        (
+            "critic",
+            Box::new(CriticPolicy {
+                predictor,
+                predictor_ps: ps_pred,
+                critic,
+                critic_ps: ps_c,
+                candidates: cand,
+                rng: StdRng::seed_from_u64(1),
+            }),
+        ),
+        ("bc", Box::new(BcPolicy { net: bc, ps: p0 })),
+        ("handcrafted", Box::new(HandcraftedPolicy { net: hand, ps: p1, candidates: cand })),
+        ("forward-consistency", Box::new(GoalConditionedPolicy { net: goal, ps: p2 })),
+    ];
+    let cands = cand.actions();
+    for (name, p) in policies.iter_mut() {
+        let scn = Scenario::generate(Preset::Lab, 4, ScenarioSpec::default());
+        let goal = scn.goal_image();
+        let mut env = Env::new(scn);
+        for _ in 0..3 {
+            let a = p.act(&env.observe().rgb, Some(&goal.rgb));
+            assert!(a.iter().all(|v| v.is_finite()), "{name}: {a:?}");
+            if *name == "critic" || *name == "handcrafted" {
+                assert!(cands.chunks(3).any(|c| c == a), "{name} picks one of its candidates");
+            }
+            if env.step(a).is_some() {
+                break;
+            }
+        }
+        assert!(env.steps() >= 1);
+    }
+}

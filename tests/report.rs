@@ -1,0 +1,144 @@
+//! `fisx report` on a fixture runs folder: the fixture's numbers land in the right cells, and
+//! every figure decodes and is not blank.
+
+mod common;
+use common::*;
+use fisx::eval::EvalConfig;
+use fisx::models::{PredictorConfig, StateKind, TrunkConfig};
+use fisx::rundir::config::RUN_FORMAT_VERSION;
+use fisx::rundir::{Kind, RunConfig, RunState, Status};
+use fisx::sim::Preset;
+use fisx::train::TrainConfig;
+use serde_json::json;
+use std::fs;
+use std::path::Path;
+
+fn config(kind: Kind, name: &str, predictor: Option<PredictorConfig>) -> RunConfig {
+    RunConfig {
+        format_version: RUN_FORMAT_VERSION,
+        kind,
+        name: name.into(),
+        seed: 1,
+        dataset: Some("../data".into()),
+        predictor_run: (kind == Kind::Critic).then(|| "../p1".into()),
+        generate: None,
+        predictor: if kind == Kind::Critic { None } else { predictor },
+        trunk: Some(TrunkConfig::default()),
+        train: Some(TrainConfig::paper(kind, Preset::Lab)),
+        eval: Some(EvalConfig::paper(Preset::Lab)),
+    }
+}
+
+fn done(dir: &Path) {
+    let mut st = Status::new("done", 10);
+    st.state = RunState::Done;
+    st.step = 10;
+    fs::write(dir.join("status.json"), serde_json::to_string(&st).unwrap()).unwrap();
+}
+
+fn rate(k: u64, n: u64) -> serde_json::Value {
+    json!({"successes": k, "trials": n, "rate": k as f64 / n as f64, "ci95": [0.0, 1.0]})
+}
+
+fn closed_loop(k: u64, n: u64, dtw: f64) -> serde_json::Value {
+    json!({
+        "success": rate(k, n),
+        "per_class": [["trash-can", rate(k.min(3), 3)], ["cone", rate(0, 3)], ["volleyball", rate(1, 4)]],
+        "outcomes": [["success", k]],
+        "dtw": {"mean": dtw, "std": 1.25, "n": 10},
+        "distractor_success": rate(2, 4),
+        "distractor_dtw": {"mean": 9.5, "std": 0.5, "n": 4},
+        "decision_ms_median": 21.5, "decision_ms_p90": 30.25
+    })
+}
+
+fn fixture(root: &Path) {
+    let pc = PredictorConfig::variant(StateKind::Conv, true);
+    let runs = [
+        (
+            "p1",
+            config(Kind::Predictor, "lab/predictor-stoch-conv/seed1", Some(pc.clone())),
+            json!({"kind": "predictor", "model": "stoch-conv", "preset": "lab", "ssim": {"convention": "wang", "ssim": {"mean": 0.6123, "std": 0.0456, "n": 500}, "psnr": {"mean": 21.0, "std": 1.0, "n": 500}}, "train_s": 100.0, "eval_s": 5.0}),
+        ),
+        (
+            "c1",
+            config(Kind::Critic, "lab/stoch-conv/seed1", None),
+            json!({"kind": "critic", "model": "stoch-conv", "preset": "lab", "closed_loop": closed_loop(7, 10, 12.5), "train_s": 50.0, "eval_s": 20.0}),
+        ),
+        (
+            "b1",
+            config(Kind::Bc, "lab/bc/seed1", None),
+            json!({"kind": "bc", "model": "bc", "preset": "lab", "closed_loop": closed_loop(4, 10, 30.75), "train_s": 10.0, "eval_s": 2.0}),
+        ),
+    ];
+    for (id, cfg, res) in runs {
+        let dir = root.join(id);
+        fs::create_dir_all(&dir).unwrap();
+        fs::write(dir.join("config.toml"), cfg.to_toml()).unwrap();
+        fs::write(dir.join("results.json"), res.to_string()).unwrap();
+        done(&dir);
+        let metrics: String = (1..=20)
+            .map(|s| format!("{{\"step\":{},\"split\":\"train\",\"loss\":{}}}\n", s * 10, 1.0 / s as f64))
+            .collect();
+        fs::write(dir.join("metrics.jsonl"), metrics).unwrap();
+        if id != "p1" {
+            let trial = json!({"preset": "lab", "class": "cone", "scenario_seed": 42, "distractor": false, "outcome": "success", "steps": 3,
+                "path": [[0.0, 0.0, 0.0], [0.2, 0.05, 0.1], [0.4, 0.1, 0.1]], "expert_path": [[0.0, 0.0], [0.2, 0.0], [0.45, 0.05]],
+                "target": [0.8, 0.1], "dtw": 0.3, "decision_ms_median": 20.0});
+            fs::write(dir.join("trials.jsonl"), format!("{trial}\n")).unwrap();
+        }
+    }
+}
+
+#[test]
+fn report_cells_hold_the_fixture_numbers_and_figures_are_real() {
+    let d = tempfile::tempdir().unwrap();
+    let root = d.path().join("runs/fixture");
+    fixture(&root);
+    let out = ok(d.path(), &["report", "runs/fixture", "--out", "rep"]);
+    assert!(out.contains("rep/report.md"), "{out}");
+    let md = fs::read_to_string(d.path().join("rep/report.md")).unwrap();
+    let row = |label: &str| {
+        md.lines()
+            .find(|l| l.starts_with(&format!("| {label} |")))
+            .unwrap_or_else(|| panic!("no row {label}:\n{md}"))
+            .to_string()
+    };
+    // Table 1: the predictor's SSIM beside the paper's.
+    let ssim = row("Stoch Conv State");
+    assert!(ssim.contains("| 0.6123 ± 0.0456 |") && ssim.contains("0.7436 ± 0.0153"), "{ssim}");
+    assert!(row("Det Conv State").contains("no data"));
+    // Table 2: per-target cells, the mean with its Wilson interval and count, the paper beside.
+    let sc = md.lines().find(|l| l.starts_with("| Stoch. Conv State |")).unwrap();
+    assert!(sc.contains("| 100% [44–100] (3/3) | 0% [0–56] (0/3) | 25% [5–70] (1/4) | 70% [40–89] (7/10) |"), "{sc}");
+    assert!(sc.ends_with("| 100% | 89% | 94% | 94% |"), "{sc}");
+    let bc = md.lines().find(|l| l.starts_with("| Behavioral Cloning |") && l.contains("(4/10)")).unwrap();
+    assert!(bc.contains("40% [17–69] (4/10)"), "{bc}");
+    assert!(row("Det. Linear State").contains("no data"));
+    // DTW, distractor and latency.
+    let dtw_row = md.lines().find(|l| l.starts_with("| Stoch. Conv State |") && l.contains("12.50 ± 1.25")).unwrap();
+    assert!(dtw_row.contains("9.50 ± 0.50") && dtw_row.contains("5.98 (FutureSim-Stoch)"), "{dtw_row}");
+    assert!(
+        md.contains("| Stoch. Conv State | 21.5 | 30.2 |") || md.contains("| Stoch. Conv State | 21.5 | 30.3 |"),
+        "latency row"
+    );
+    // An honest line where the paper lies outside fisx's interval (BC 37% is inside [17-69]; stoch-conv 94% is outside [40-89]).
+    assert!(md.contains("Stoch. Conv State on `lab`: fisx measures 70% where the paper reports 94%"), "{md}");
+    // CSV and JSON.
+    let csv = fs::read_to_string(d.path().join("rep/ssim.csv")).unwrap();
+    assert!(csv.lines().next().unwrap().starts_with("Model,fisx lab"));
+    let js: serde_json::Value =
+        serde_json::from_str(&fs::read_to_string(d.path().join("rep/report.json")).unwrap()).unwrap();
+    assert_eq!(js["runs"].as_array().unwrap().len(), 3);
+    // Figures decode and are not blank.
+    let mut n = 0;
+    for e in fs::read_dir(d.path().join("rep")).unwrap().flatten() {
+        if e.path().extension().is_some_and(|x| x == "png") {
+            let img = image::open(e.path()).unwrap().to_rgb8();
+            let first = img.get_pixel(0, 0).0;
+            assert!(img.pixels().any(|p| p.0 != first), "{} is blank", e.path().display());
+            n += 1;
+        }
+    }
+    assert!(n >= 3, "curves, success bars and trajectories: {n} figures");
+}

@@ -1,0 +1,207 @@
+//! `fisx sweep` end to end: strict spec errors, the plan, interrupt and resume, the lock.
+
+mod common;
+use common::*;
+use std::fs;
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+fn write(dir: &Path, name: &str, text: &str) {
+    fs::write(dir.join(name), text).unwrap();
+}
+
+const BASE: &str = r#"name = "t"
+seeds = [1]
+[datasets.lab]
+preset = "lab"
+trajectories = 2
+test = 1
+"#;
+
+#[test]
+fn spec_errors_name_file_line_column_and_suggest() {
+    let d = tempfile::tempdir().unwrap();
+    let cases = [
+        (
+            format!("{BASE}[variants.bc]\nkind = \"bc\"\ntrain = {{ stepz = 3 }}\n"),
+            "s.toml:9:11: unknown key `stepz` in [variants.bc.train]; did you mean `steps`?",
+        ),
+        (format!("seed = [1]\n{BASE}"), "s.toml:1:1: unknown key `seed` at the top level; did you mean `seeds`?"),
+        (format!("{BASE}[variants.bc]\nkind = \"bcc\"\n"), "s.toml:8:1: unknown kind `bcc`; did you mean `bc`?"),
+        (
+            format!("{BASE}[variants.bc]\nkind = \"bc\"\ntrain = {{ steps = \"many\" }}\n"),
+            "s.toml:9:11: bad value for `steps`",
+        ),
+        (
+            format!("{BASE}[variants.x]\nkind = \"critic\"\npredictor = {{ state = \"conv\", stochastik = true }}\n"),
+            "unknown key `stochastik` in [variants.x.predictor]; did you mean `stochastic`?",
+        ),
+        (
+            format!("{BASE}[variants.bc]\nkind = \"bc\"\n[variants.bc.eval]\ntrials = 3\n"),
+            "s.toml:10:1: unknown key `trials` in [variants.bc.eval]; did you mean `trials_per_class`?",
+        ),
+    ];
+    for (text, want) in cases {
+        write(d.path(), "s.toml", &text);
+        let o = run(d.path(), &["sweep", "s.toml", "--no-tui"]);
+        assert!(!o.status.success());
+        assert!(stderr(&o).contains(want), "expected `{want}` in:\n{}", stderr(&o));
+        assert!(!d.path().join("runs").exists(), "a bad spec wrote runs/");
+    }
+}
+
+#[test]
+fn dry_run_prints_the_plan_and_shares_stages() {
+    let d = tempfile::tempdir().unwrap();
+    let spec = format!(
+        "{BASE}[variants.a]\nkind = \"critic\"\npredictor = {{ state = \"conv\", stochastic = false }}\n\
+         [variants.b]\nkind = \"critic\"\npredictor = {{ state = \"conv\", stochastic = false }}\ntrain = {{ steps = 5 }}\n"
+    );
+    write(d.path(), "s.toml", &spec);
+    let out = ok(d.path(), &["sweep", "s.toml", "--dry-run"]);
+    // One dataset, one predictor shared by both critics, two critics.
+    assert!(out.contains("4 runs"), "{out}");
+    assert_eq!(out.matches(" predictor ").count(), 1, "{out}");
+    assert!(out.contains("estimated time"), "{out}");
+    assert!(!d.path().join("runs").exists(), "--dry-run writes nothing");
+}
+
+const SMALL: &str = r#"name = "small"
+seeds = [1]
+[datasets.lab]
+preset = "lab"
+trajectories = 2
+test = 1
+[defaults.train]
+batch = 4
+log_every = 2
+eval_every = 20
+eval_batches = 1
+checkpoint_every = 5
+[defaults.eval]
+ssim_pairs = 4
+trials_per_class = 1
+classes = ["cone"]
+dtw_placements = 1
+distractor_placements = 0
+candidates = { count = 4 }
+[variants.bc]
+kind = "bc"
+train = { steps = 4 }
+[variants.handcrafted]
+kind = "handcrafted"
+train = { steps = 1500, candidates = 4 }
+"#;
+
+fn status_of(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&fs::read_to_string(dir.join("status.json")).unwrap_or_else(|_| "null".into())).unwrap()
+}
+
+#[test]
+fn interrupted_sweeps_resume_without_retraining() {
+    let d = tempfile::tempdir().unwrap();
+    write(d.path(), "s.toml", SMALL);
+    let mut child = fisx()
+        .current_dir(d.path())
+        .args(["sweep", "s.toml", "--no-tui", "--no-report"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    // Wait until bc is done and the long handcrafted run has checkpointed.
+    let root = d.path().join("runs/small");
+    let t0 = Instant::now();
+    let (mut bc, mut hc) = (None, None);
+    loop {
+        assert!(t0.elapsed() < Duration::from_secs(120), "the sweep did not get going");
+        std::thread::sleep(Duration::from_millis(100));
+        for e in fs::read_dir(&root).into_iter().flatten().flatten() {
+            let cfg = fs::read_to_string(e.path().join("config.toml")).unwrap_or_default();
+            if cfg.contains("kind = \"bc\"") {
+                bc = Some(e.path());
+            }
+            if cfg.contains("kind = \"handcrafted\"") {
+                hc = Some(e.path());
+            }
+        }
+        let (Some(b), Some(h)) = (&bc, &hc) else { continue };
+        if status_of(b)["state"] == "done" && status_of(h)["step"].as_u64().unwrap_or(0) >= 10 {
+            break;
+        }
+    }
+    let (bc, hc) = (bc.unwrap(), hc.unwrap());
+    unsafe { libc_kill(child.id()) };
+    let code = child.wait().unwrap();
+    assert!(!code.success(), "an interrupted sweep exits non-zero");
+    assert_eq!(status_of(&hc)["state"], "stopped");
+    let bc_metrics = fs::read_to_string(bc.join("metrics.jsonl")).unwrap();
+    let bc_status = fs::read_to_string(bc.join("status.json")).unwrap();
+    // Run the same spec again: the stopped run resumes where it stopped.
+    let stopped_at = status_of(&hc)["step"].as_u64().unwrap();
+    let o = fisx().current_dir(d.path()).args(["sweep", "s.toml", "--no-tui", "--no-report"]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stdout));
+    // The dataset and bc were done before; only the stopped run ran again.
+    assert!(stdout(&o).contains("1 run(s) done now, 2 done before"), "{}", stdout(&o));
+    assert_eq!(fs::read_to_string(bc.join("metrics.jsonl")).unwrap(), bc_metrics, "the finished run was retrained");
+    assert_eq!(fs::read_to_string(bc.join("status.json")).unwrap(), bc_status);
+    let log = fs::read_to_string(hc.join("log.txt")).unwrap();
+    assert!(log.contains(&format!("at step {stopped_at}")), "{log}");
+    assert_eq!(status_of(&hc)["state"], "done");
+}
+
+/// SIGINT to a process (what Ctrl-C sends).
+unsafe fn libc_kill(pid: u32) {
+    extern "C" {
+        fn kill(pid: i32, sig: i32) -> i32;
+    }
+    unsafe {
+        kill(pid as i32, 2);
+    }
+}
+
+#[test]
+fn a_second_sweep_on_the_same_runs_folder_is_refused() {
+    let d = tempfile::tempdir().unwrap();
+    write(d.path(), "s.toml", SMALL);
+    let root = d.path().join("runs/small");
+    fs::create_dir_all(&root).unwrap();
+    // A live process holds the lock.
+    let mut holder = std::process::Command::new("sleep").arg("30").spawn().unwrap();
+    fs::write(root.join(".sweep.lock"), holder.id().to_string()).unwrap();
+    let o = run(d.path(), &["sweep", "s.toml", "--no-tui"]);
+    holder.kill().unwrap();
+    let _ = holder.wait();
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains(&format!("another sweep (process {}) is running in runs/small", holder.id())),
+        "{}",
+        stderr(&o)
+    );
+    // A stale lock (its process gone) is taken over.
+    write(d.path(), "s2.toml", &SMALL.replace("steps = 1500", "steps = 4"));
+    let o = run(d.path(), &["sweep", "s2.toml", "--no-tui", "--no-report"]);
+    assert!(o.status.success(), "{}\n{}", stdout(&o), stderr(&o));
+}
+
+#[test]
+fn the_smoke_sweep_runs_every_model_and_writes_its_report() {
+    let d = tempfile::tempdir().unwrap();
+    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/smoke.toml");
+    let o = fisx().current_dir(d.path()).arg("sweep").arg(&spec).arg("--no-tui").output().unwrap();
+    assert!(o.status.success(), "{}\n{}", stdout(&o), stderr(&o));
+    assert!(stdout(&o).contains("24 run(s) done now, 0 done before, 0 stopped, 0 failed"), "{}", stdout(&o));
+    let md = fs::read_to_string(d.path().join("reports/smoke/report.md")).unwrap();
+    for label in [
+        "Behavioral Cloning",
+        "Forward Consistency",
+        "Critic Learning-Hand",
+        "Det. Linear State",
+        "Det. Conv State",
+        "Stoch. Linear State",
+        "Stoch. Conv State",
+    ] {
+        let rows: Vec<&str> = md.lines().filter(|l| l.starts_with(&format!("| {label} |"))).collect();
+        assert!(rows.len() >= 3, "{label}: {rows:?}");
+        assert!(rows.iter().all(|r| !r.contains("no data")), "{label} has an empty cell: {rows:?}");
+    }
+}

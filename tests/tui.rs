@@ -1,0 +1,166 @@
+//! Dashboard snapshots (ratatui's TestBackend, insta) of each view at 80x24 and 120x40, built
+//! from a fixture runs folder; and a tmux-driven test that starts the real TUI and reads the
+//! screen.
+
+mod common;
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use fisx::eval::EvalConfig;
+use fisx::models::TrunkConfig;
+use fisx::rundir::config::RUN_FORMAT_VERSION;
+use fisx::rundir::{Kind, RunConfig, RunState, Status};
+use fisx::sim::Preset;
+use fisx::train::TrainConfig;
+use fisx::tui::{view, App};
+use ratatui::backend::TestBackend;
+use ratatui::Terminal;
+use std::path::Path;
+
+fn fixture(root: &Path) {
+    let runs = [
+        ("aaaaaaaaaaaa", "lab/bc/seed1", RunState::Done, 1500, 1500, Some(0.0342)),
+        ("bbbbbbbbbbbb", "lab/handcrafted/seed1", RunState::Running, 600, 1200, Some(0.1873)),
+        ("cccccccccccc", "sim/bc/seed1", RunState::Failed, 40, 1500, Some(f64::NAN)),
+        ("dddddddddddd", "sim/handcrafted/seed1", RunState::Pending, 0, 1200, None),
+    ];
+    for (i, (id, name, state, step, total, loss)) in runs.iter().enumerate() {
+        let dir = root.join(id);
+        std::fs::create_dir_all(&dir).unwrap();
+        let kind = if name.contains("handcrafted") { Kind::Handcrafted } else { Kind::Bc };
+        let cfg = RunConfig {
+            format_version: RUN_FORMAT_VERSION,
+            kind,
+            name: name.to_string(),
+            seed: 1,
+            dataset: Some("../data".into()),
+            predictor_run: None,
+            generate: None,
+            predictor: None,
+            trunk: Some(TrunkConfig::default()),
+            train: Some(TrainConfig::paper(kind, Preset::Lab)),
+            eval: Some(EvalConfig::paper(Preset::Lab)),
+        };
+        std::fs::write(dir.join("config.toml"), cfg.to_toml()).unwrap();
+        if *state == RunState::Pending {
+            continue;
+        }
+        let st = Status {
+            state: *state,
+            stage: if *state == RunState::Done { "done".into() } else { "train".into() },
+            step: *step,
+            total_steps: *total,
+            last_loss: loss.filter(|l| l.is_finite()),
+            eta_s: if *state == RunState::Running { Some(95.0) } else { None },
+            started_s: 0.0,
+            updated_s: 0.0,
+            pid: 1,
+            host: "fixture".into(),
+            message: if *state == RunState::Failed {
+                "step 40: loss term `loss` is not finite (NaN)".into()
+            } else {
+                String::new()
+            },
+        };
+        std::fs::write(dir.join("status.json"), serde_json::to_string(&st).unwrap()).unwrap();
+        let mut m = String::new();
+        for s in (10..=*step).step_by(10) {
+            let l = 1.0 / (1.0 + s as f64 / 50.0) + 0.01 * i as f64;
+            m.push_str(&format!("{{\"step\":{s},\"split\":\"train\",\"loss\":{l}}}\n"));
+            if s % 100 == 0 {
+                m.push_str(&format!("{{\"step\":{s},\"split\":\"test\",\"loss\":{}}}\n", l * 1.1));
+            }
+        }
+        std::fs::write(dir.join("metrics.jsonl"), m).unwrap();
+        std::fs::write(dir.join("log.txt"), format!("[0] run {id} ({name}) starting\n[1] loading dataset\n")).unwrap();
+    }
+}
+
+fn render(app: &App, w: u16, h: u16) -> String {
+    let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
+    t.draw(|f| view::draw(f, app)).unwrap();
+    format!("{}", t.backend())
+}
+
+fn key(app: &mut App, code: KeyCode) {
+    app.on_key(KeyEvent::new(code, KeyModifiers::NONE));
+}
+
+#[test]
+fn snapshots_of_each_view() {
+    let d = tempfile::tempdir().unwrap();
+    fixture(d.path());
+    for (w, h) in [(80u16, 24u16), (120, 40)] {
+        let mut app = App::new(d.path().to_path_buf(), "fisx sweep fixture".into(), true);
+        key(&mut app, KeyCode::Down); // select the running run
+        app.push_event("started  lab/handcrafted/seed1 (bbbbbbbbbbbb)".into());
+        insta::assert_snapshot!(format!("main_{w}x{h}"), render(&app, w, h));
+        key(&mut app, KeyCode::Char('l'));
+        insta::assert_snapshot!(format!("log_scale_{w}x{h}"), render(&app, w, h));
+        key(&mut app, KeyCode::Enter);
+        insta::assert_snapshot!(format!("details_{w}x{h}"), render(&app, w, h));
+        key(&mut app, KeyCode::Esc);
+        key(&mut app, KeyCode::Char('?'));
+        insta::assert_snapshot!(format!("help_{w}x{h}"), render(&app, w, h));
+        key(&mut app, KeyCode::Esc);
+        key(&mut app, KeyCode::Char('q'));
+        insta::assert_snapshot!(format!("quit_{w}x{h}"), render(&app, w, h));
+        key(&mut app, KeyCode::Char('b'));
+        assert_eq!(app.exit, Some(fisx::tui::Exit::Background));
+    }
+}
+
+#[test]
+fn keys_move_the_selection_and_quit_when_watching() {
+    let d = tempfile::tempdir().unwrap();
+    fixture(d.path());
+    let mut app = App::new(d.path().to_path_buf(), "watch".into(), false);
+    assert_eq!(app.runs.len(), 4);
+    for _ in 0..10 {
+        key(&mut app, KeyCode::Down);
+    }
+    assert_eq!(app.selected, 3, "the selection stops at the last run");
+    key(&mut app, KeyCode::Tab);
+    assert_eq!(app.focus, fisx::tui::app::Pane::Chart);
+    key(&mut app, KeyCode::Char('q'));
+    assert_eq!(app.exit, Some(fisx::tui::Exit::Quit), "watching never asks to stop anything");
+}
+
+fn tmux(args: &[&str]) -> std::process::Output {
+    std::process::Command::new("tmux").args(args).output().expect("tmux runs")
+}
+
+#[test]
+fn tmux_drives_the_real_dashboard() {
+    if std::process::Command::new("tmux").arg("-V").output().is_err() {
+        panic!("tmux is needed for this test (.ci/run installs it)");
+    }
+    let d = tempfile::tempdir().unwrap();
+    fixture(d.path());
+    let session = format!("fisx-test-{}", std::process::id());
+    let cmd = format!("{} watch {}", env!("CARGO_BIN_EXE_fisx"), d.path().display());
+    assert!(tmux(&["new-session", "-d", "-s", &session, "-x", "100", "-y", "30", &cmd]).status.success());
+    let screen = || String::from_utf8_lossy(&tmux(&["capture-pane", "-p", "-t", &session]).stdout).into_owned();
+    let wait_for = |needle: &str| {
+        let t0 = std::time::Instant::now();
+        loop {
+            let s = screen();
+            if s.contains(needle) {
+                return s;
+            }
+            assert!(t0.elapsed().as_secs() < 20, "`{needle}` never appeared:\n{s}");
+            std::thread::sleep(std::time::Duration::from_millis(100));
+        }
+    };
+    let s = wait_for("lab/handcrafted/seed1");
+    assert!(s.contains("4 runs") && s.contains("running"), "{s}");
+    tmux(&["send-keys", "-t", &session, "?"]);
+    wait_for("this help");
+    tmux(&["send-keys", "-t", &session, "Escape"]);
+    tmux(&["resize-window", "-t", &session, "-x", "80", "-y", "24"]);
+    tmux(&["send-keys", "-t", &session, "q"]);
+    // The dashboard exits and restores the terminal: the session ends with the command.
+    let t0 = std::time::Instant::now();
+    while tmux(&["has-session", "-t", &session]).status.success() {
+        assert!(t0.elapsed().as_secs() < 10, "the dashboard did not quit on q:\n{}", screen());
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+}
