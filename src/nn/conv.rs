@@ -151,6 +151,15 @@ fn col2im(cols: &[f32], e: Extents, g: ConvGeom, x: &mut [f32]) {
     }
 }
 
+/// The gradient at a layer's pre-activation (taken from its output `y`), after adding the
+/// bias gradient of each channel's `plane` elements.
+fn output_grad(grads: &mut Grads, y: &T4, b: &T4, act: Act, plane: usize) -> Vec<f32> {
+    let mut dz = take_grad(grads, y);
+    act_backward(&mut dz, data(y), act);
+    bias_grad(grad_mut(grads, b), &dz, plane);
+    dz
+}
+
 /// y = act(conv(x, w) + b). `x` is (Cin, N, H, W), `w` (Cout, Cin, K, K) as PyTorch stores it,
 /// `b` (Cout, 1, 1, 1). With `input_grad` false the backward skips dL/dx (first layers,
 /// whose input is data).
@@ -170,9 +179,7 @@ pub fn conv2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom, act: Act
     if T::OWNS_TAPE {
         let (w, b, y) = (w.clone(), b.clone(), y.clone());
         tape.add_backward_op(move |grads| {
-            let mut dz = take_grad(grads, &y);
-            act_backward(&mut dz, data(&y), act);
-            bias_grad(grad_mut(grads, &b), &dz, npx);
+            let dz = output_grad(grads, &y, &b, act, npx);
             let cols_ref = cols.as_deref().unwrap_or(data(&x));
             matmul(cout, ckk, npx, &dz, false, cols_ref, true, grad_mut(grads, &w), true);
             if input_grad {
@@ -211,9 +218,7 @@ pub fn conv_transpose2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom
     if T::OWNS_TAPE {
         let (w, b, y) = (w.clone(), b.clone(), y.clone());
         tape.add_backward_op(move |grads| {
-            let mut dz = take_grad(grads, &y);
-            act_backward(&mut dz, data(&y), act);
-            bias_grad(grad_mut(grads, &b), &dz, n * ho * wo);
+            let dz = output_grad(grads, &y, &b, act, n * ho * wo);
             let cols_y = im2col(&dz, e, g);
             matmul(cin, nin, ckk, data(&w), false, &cols_y, false, grad_mut(grads, &x), true);
             matmul(cin, ckk, nin, data(&x), false, &cols_y, true, grad_mut(grads, &w), true);

@@ -140,8 +140,11 @@ pub fn resolve_all(spec: &SweepSpec, p: &Parser) -> Result<Vec<PlannedRun>, Spec
                         let layers =
                             [(d("predictor_train"), vec!["defaults", "predictor_train"]), (train_table, train_path)];
                         let pt = p.resolve(&base_train(Kind::Predictor, preset), &layers)?;
-                        let mut pcfg =
-                            base(Kind::Predictor, format!("{}/predictor-{}/seed{seed}", ds.name, pc.name()), seed);
+                        // A predictor variant is named after itself; a critic's predictor after its
+                        // widths (one predictor can serve several critics).
+                        let pname =
+                            if v.kind == Kind::Predictor { v.name.clone() } else { format!("predictor-{}", pc.name()) };
+                        let mut pcfg = base(Kind::Predictor, format!("{}/{pname}/seed{seed}", ds.name), seed);
                         pcfg.dataset = Some(dataset_ref.clone());
                         pcfg.predictor = Some(pc);
                         pcfg.train = Some(pt);

@@ -158,20 +158,14 @@ impl Objective for CriticObjective {
             CriticTarget::TrueNext => per_sample_l1(data(&pred), b.frames_at(1), b.batch * k, k, px),
             CriticTarget::PredictedExpert => {
                 // The expert's prediction is candidate 0 of each state.
-                let p = data(&pred);
-                let n = b.batch * k;
-                (0..n)
-                    .map(|i| {
-                        let e = i - i % k;
-                        let mut s = 0f32;
-                        for c in 0..3 {
-                            let pa = &p[(c * n + i) * px..(c * n + i + 1) * px];
-                            let pe = &p[(c * n + e) * px..(c * n + e + 1) * px];
-                            s += pa.iter().zip(pe).map(|(x, y)| (x - y).abs()).sum::<f32>();
-                        }
-                        s / (3 * px) as f32
+                let (p, n) = (data(&pred), b.batch * k);
+                let expert: Vec<f32> = (0..3)
+                    .flat_map(|c| {
+                        (0..b.batch)
+                            .flat_map(move |s| p[(c * n + s * k) * px..(c * n + s * k + 1) * px].iter().copied())
                     })
-                    .collect()
+                    .collect();
+                per_sample_l1(p, &expert, n, k, px)
             }
         };
         let n = b.batch * k;
