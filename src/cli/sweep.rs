@@ -162,6 +162,9 @@ fn print_summary(s: &Summary) {
         s.failed.len(),
         s.blocked
     );
+    if s.not_started > 0 {
+        println!("  stopped before {} run(s) started; run the sweep again to continue", s.not_started);
+    }
     for f in &s.failed {
         println!("  failed: {f} (see its log.txt and console.txt)");
     }

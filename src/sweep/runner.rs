@@ -85,12 +85,14 @@ pub struct Summary {
     pub failed: Vec<String>,
     pub stopped: usize,
     pub blocked: usize,
+    /// Runs never started because the sweep was stopped first.
+    pub not_started: usize,
     pub seconds: f64,
 }
 
 impl Summary {
     pub fn ok(&self) -> bool {
-        self.failed.is_empty() && self.blocked == 0 && self.stopped == 0
+        self.failed.is_empty() && self.blocked == 0 && self.stopped == 0 && self.not_started == 0
     }
 }
 
@@ -237,6 +239,17 @@ pub fn run(
             summary.failed.push(r.name.clone());
             let _ = events.send(Event::Note(format!("{} failed earlier; pass --retry-failed to run it again", r.name)));
         }
+    }
+    if stopping {
+        summary.not_started = plan
+            .runs
+            .iter()
+            .filter(|r| {
+                !started.contains(&r.id)
+                    && !blocked.contains(&r.id)
+                    && !matches!(state[&r.id], RunState::Done | RunState::Failed)
+            })
+            .count();
     }
     summary.seconds = t0.elapsed().as_secs_f64();
     Ok(summary)
