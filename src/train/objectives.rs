@@ -45,6 +45,13 @@ impl Batches {
     }
 }
 
+/// An L1 regression term onto `target` (no gradient), with its value for the log.
+fn l1_term(pred: T4<Taped>, target: &T4, name: &'static str) -> (Scalar<Taped>, Vec<(&'static str, f32)>) {
+    let loss = distance(pred, target, crate::nn::loss::Distance::L1);
+    let value = loss.array();
+    (loss, vec![(name, value)])
+}
+
 fn frames(dev: &Dev, b: &SequenceBatch, t: usize) -> T4 {
     tensor(dev, b.frames_at(t).to_vec(), [3, b.batch, b.size, b.size])
 }
@@ -170,10 +177,7 @@ impl Objective for CriticObjective {
         };
         let n = b.batch * k;
         let v = self.critic.forward(ps, pred.leaky_traced(), mode(train));
-        let t = tensor(&dev, target, [1, n, 1, 1]);
-        let loss = distance(v, &t, crate::nn::loss::Distance::L1);
-        let l = loss.array();
-        (loss, vec![("critic_l1", l)])
+        l1_term(v, &tensor(&dev, target, [1, n, 1, 1]), "critic_l1")
     }
     fn samples(&self) -> usize {
         self.batches.batch * self.cfg.candidates
@@ -198,10 +202,7 @@ impl Objective for BcObjective {
         let (b, _) = self.batches.draw(ds, split, seed);
         let dev = ps.device().clone();
         let a = self.net.forward(ps, frames(&dev, &b, 0).leaky_traced(), mode(train));
-        let expert = actions_tensor(&dev, b.actions_at(0), b.batch);
-        let loss = distance(a, &expert, crate::nn::loss::Distance::L1);
-        let l = loss.array();
-        (loss, vec![("action_l1", l)])
+        l1_term(a, &actions_tensor(&dev, b.actions_at(0), b.batch), "action_l1")
     }
     fn samples(&self) -> usize {
         self.batches.batch
@@ -237,10 +238,7 @@ impl Objective for HandcraftedObjective {
             k,
             mode(train),
         );
-        let t = tensor(&dev, target, [1, b.batch * k, 1, 1]);
-        let loss = distance(q, &t, crate::nn::loss::Distance::L1);
-        let l = loss.array();
-        (loss, vec![("q_l1", l)])
+        l1_term(q, &tensor(&dev, target, [1, b.batch * k, 1, 1]), "q_l1")
     }
     fn samples(&self) -> usize {
         self.batches.batch * self.cfg.candidates
