@@ -98,6 +98,37 @@ impl Drop for TempDirGuard {
     }
 }
 
+/// A lock file holding the owner's pid, removed on drop. A lock whose process is gone is
+/// stale and taken over; a live one is an error built by `busy` from the owner's pid.
+pub struct PidLock(PathBuf);
+
+impl PidLock {
+    pub fn take(path: &Path, busy: impl Fn(u32) -> String) -> Result<PidLock> {
+        for _ in 0..2 {
+            match fs::OpenOptions::new().write(true).create_new(true).open(path) {
+                Ok(mut f) => {
+                    write!(f, "{}", std::process::id()).with_context(|| format!("cannot write {}", path.display()))?;
+                    return Ok(PidLock(path.to_path_buf()));
+                }
+                Err(_) => {
+                    let pid: u32 = fs::read_to_string(path).ok().and_then(|s| s.trim().parse().ok()).unwrap_or(0);
+                    if pid != 0 && Path::new(&format!("/proc/{pid}")).exists() {
+                        anyhow::bail!("{}", busy(pid));
+                    }
+                    let _ = fs::remove_file(path);
+                }
+            }
+        }
+        anyhow::bail!("cannot take the lock {}", path.display())
+    }
+}
+
+impl Drop for PidLock {
+    fn drop(&mut self) {
+        let _ = fs::remove_file(&self.0);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -22,38 +22,6 @@ use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 use std::time::Instant;
 
-/// Marks a folder as being executed by this process; removed on drop.
-struct RunLock(PathBuf);
-
-impl RunLock {
-    fn take(run: &Path) -> Result<RunLock> {
-        let path = run.join(".lock");
-        for _ in 0..2 {
-            match std::fs::OpenOptions::new().write(true).create_new(true).open(&path) {
-                Ok(mut f) => {
-                    use std::io::Write;
-                    let _ = write!(f, "{}", std::process::id());
-                    return Ok(RunLock(path));
-                }
-                Err(_) => {
-                    let pid: u32 = std::fs::read_to_string(&path).ok().and_then(|s| s.trim().parse().ok()).unwrap_or(0);
-                    if pid != 0 && Path::new(&format!("/proc/{pid}")).exists() {
-                        bail!("{} is being run by process {pid}; wait for it or stop it first", run.display());
-                    }
-                    let _ = std::fs::remove_file(&path); // stale: its process is gone
-                }
-            }
-        }
-        bail!("cannot lock {}", run.display())
-    }
-}
-
-impl Drop for RunLock {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_file(&self.0);
-    }
-}
-
 /// Executes the run in `dir`. Returns the state it ended in.
 pub fn execute(dir: &Path, stop: Arc<AtomicBool>) -> Result<RunState> {
     let cfg = RunConfig::read(dir)?;
@@ -63,7 +31,9 @@ pub fn execute(dir: &Path, stop: Arc<AtomicBool>) -> Result<RunState> {
             return Ok(RunState::Done);
         }
     }
-    let _lock = RunLock::take(dir)?;
+    let _lock = crate::atomic::PidLock::take(&dir.join(".lock"), |pid| {
+        format!("{} is being run by process {pid}; wait for it or stop it first", dir.display())
+    })?;
     let run = RunDir::new(dir, stop);
     std::fs::create_dir_all(dir.join(rundir::CHECKPOINTS))?;
     run.log(&format!("run {} ({}) starting: {}", cfg.id(), cfg.name, cfg.kind.name()));

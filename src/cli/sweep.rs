@@ -2,7 +2,7 @@
 
 use crate::rundir::{RunState, Status};
 use crate::sweep::plan::{estimate_s, plan, state_of, Plan};
-use crate::sweep::runner::{self, Event, RunnerOptions, Summary, SweepLock};
+use crate::sweep::runner::{self, Event, RunnerOptions, Summary};
 use crate::sweep::SweepSpec;
 use anyhow::{Context, Result};
 use clap::Args;
@@ -89,7 +89,7 @@ pub fn sweep(a: SweepArgs) -> Result<i32> {
         print_plan(&plan, &root);
         return Ok(0);
     }
-    let _lock = SweepLock::take(&root)?;
+    let _lock = runner::lock(&root)?;
     runner::prepare(&plan, &root)?;
     let stop = Arc::new(AtomicBool::new(false));
     let threads = a.threads.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(2));

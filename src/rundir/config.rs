@@ -106,35 +106,23 @@ impl RunConfig {
                 bail!("a {} run needs `{key}`", self.kind.name())
             }
         };
-        match self.kind {
-            Kind::Dataset => need(self.generate.is_some(), "[generate]"),
-            Kind::Predictor => {
-                need(self.dataset.is_some(), "dataset")?;
-                need(self.predictor.is_some(), "[predictor]")?;
-                need(self.train.is_some(), "[train]")?;
-                need(self.eval.is_some(), "[eval]")
-            }
-            Kind::Critic => {
-                need(self.dataset.is_some(), "dataset")?;
-                need(self.predictor_run.is_some(), "predictor_run")?;
-                need(self.trunk.is_some(), "[trunk]")?;
-                need(self.train.is_some(), "[train]")?;
-                need(self.eval.is_some(), "[eval]")
-            }
-            Kind::Bc | Kind::Handcrafted => {
-                need(self.dataset.is_some(), "dataset")?;
-                need(self.trunk.is_some(), "[trunk]")?;
-                need(self.train.is_some(), "[train]")?;
-                need(self.eval.is_some(), "[eval]")
-            }
-            Kind::ForwardConsistency => {
-                need(self.dataset.is_some(), "dataset")?;
-                need(self.trunk.is_some(), "[trunk]")?;
-                need(self.predictor.is_some(), "[predictor]")?;
-                need(self.train.is_some(), "[train]")?;
-                need(self.eval.is_some(), "[eval]")
-            }
+        if self.kind == Kind::Dataset {
+            return need(self.generate.is_some(), "[generate]");
         }
+        // Every model trains on a dataset and is evaluated.
+        need(self.dataset.is_some(), "dataset")?;
+        need(self.train.is_some(), "[train]")?;
+        need(self.eval.is_some(), "[eval]")?;
+        if matches!(self.kind, Kind::Predictor | Kind::ForwardConsistency) {
+            need(self.predictor.is_some(), "[predictor]")?;
+        }
+        if self.kind != Kind::Predictor {
+            need(self.trunk.is_some(), "[trunk]")?;
+        }
+        if self.kind == Kind::Critic {
+            need(self.predictor_run.is_some(), "predictor_run")?;
+        }
+        Ok(())
     }
 
     pub fn to_toml(&self) -> String {

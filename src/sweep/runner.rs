@@ -4,7 +4,7 @@
 
 use super::plan::{state_of, Plan};
 use crate::rundir::{self, RunState};
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -16,41 +16,16 @@ use std::time::{Duration, Instant};
 pub const PLAN_FILE: &str = "sweep.json";
 pub const LOCK_FILE: &str = ".sweep.lock";
 
-/// Holds runs/<sweep>/.sweep.lock while a sweep runs there.
-pub struct SweepLock(PathBuf);
-
-impl SweepLock {
-    pub fn take(root: &Path) -> Result<SweepLock> {
-        std::fs::create_dir_all(root).with_context(|| format!("cannot create {}", root.display()))?;
-        let path = root.join(LOCK_FILE);
-        for _ in 0..2 {
-            match std::fs::OpenOptions::new().write(true).create_new(true).open(&path) {
-                Ok(mut f) => {
-                    use std::io::Write;
-                    write!(f, "{}", std::process::id())?;
-                    return Ok(SweepLock(path));
-                }
-                Err(_) => {
-                    let pid: u32 = std::fs::read_to_string(&path).ok().and_then(|s| s.trim().parse().ok()).unwrap_or(0);
-                    if pid != 0 && Path::new(&format!("/proc/{pid}")).exists() {
-                        bail!(
-                            "another sweep (process {pid}) is running in {}; watch it with `fisx watch {}` or stop it first",
-                            root.display(),
-                            root.display()
-                        );
-                    }
-                    let _ = std::fs::remove_file(&path);
-                }
-            }
-        }
-        bail!("cannot lock {}", root.display())
-    }
-}
-
-impl Drop for SweepLock {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_file(&self.0);
-    }
+/// Takes runs/<sweep>/.sweep.lock: one sweep at a time per runs folder.
+pub fn lock(root: &Path) -> Result<crate::atomic::PidLock> {
+    std::fs::create_dir_all(root).with_context(|| format!("cannot create {}", root.display()))?;
+    crate::atomic::PidLock::take(&root.join(LOCK_FILE), |pid| {
+        format!(
+            "another sweep (process {pid}) is running in {}; watch it with `fisx watch {}` or stop it first",
+            root.display(),
+            root.display()
+        )
+    })
 }
 
 /// Writes every run's config.toml (new runs only) and the plan file.
