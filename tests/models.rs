@@ -6,6 +6,7 @@ mod runs;
 use dfdx::prelude::*;
 use fisx::data::{Dataset, Split};
 use fisx::models::policy::{BcPolicy, CriticPolicy, GoalConditionedPolicy, HandcraftedPolicy};
+use fisx::models::predictor::VggWidths;
 use fisx::models::trunk::{GoalPolicy, HandcraftedCritic, TrunkHead};
 use fisx::models::{CandidateConfig, Policy, Predictor, PredictorConfig, StateKind, TrunkConfig};
 use fisx::nn::params::ParamStore;
@@ -63,6 +64,51 @@ fn every_model_has_the_documented_shapes() {
     assert_eq!(dims(&q.forward(&mut ps, x(), a, 4, Mode::Train)), [1, 8, 1, 1]);
     let g = GoalPolicy::new(&mut ps.scope("g"), &t);
     assert_eq!(dims(&g.forward(&mut ps, x(), x(), Mode::Train)), [3, 2, 1, 1]);
+}
+
+/// A module whose output does not reach the loss trains silently on nothing; this catches it.
+fn assert_every_trainable_tensor_has_a_gradient(ps: &ParamStore, g: &mut fisx::nn::tensor::Grads) {
+    for e in ps.entries().iter().filter(|e| e.kind == fisx::nn::params::Kind::Trainable) {
+        let grad = fisx::nn::tensor::grad_mut(g, &e.tensor);
+        assert!(grad.iter().any(|v| *v != 0.0), "{} gets no gradient", e.name);
+    }
+}
+
+#[test]
+fn every_trainable_tensor_of_every_model_gets_a_gradient() {
+    let (_d, ds) = dataset();
+    let batches = Batches::new(&ds, 3, 8, 2).unwrap();
+    let (b, mut rng) = batches.draw(&ds, Split::Train, 1);
+    for (state, stochastic) in
+        [(StateKind::Conv, false), (StateKind::Conv, true), (StateKind::Linear, false), (StateKind::Linear, true)]
+    {
+        let cfg = PredictorConfig { state, stochastic, ..small() };
+        let mut ps = ParamStore::new(1);
+        let p = Predictor::new(&mut ps.scope("pred"), &cfg);
+        let (loss, _) = p.sequence_loss(&mut ps, &b, 1e-4, fisx::nn::loss::Distance::L1, &mut rng, Mode::Train);
+        assert_every_trainable_tensor_has_a_gradient(&ps, &mut loss.backward());
+    }
+    let t = TrunkConfig { nf: 8, ..Default::default() };
+    let dev = Cpu::default();
+    let x = || fisx::nn::tensor(&dev, b.frames_at(0).to_vec(), [3, 2, 64, 64]).leaky_traced();
+    let sum = |y: fisx::nn::tensor::T4<OwnedTape<f32, Cpu>>| y.sum::<Rank0, _>();
+    let mut ps = ParamStore::new(2);
+    let v = TrunkHead::new(&mut ps.scope("v"), &t, 1);
+    let loss = sum(v.forward(&mut ps, x(), Mode::Train));
+    assert_every_trainable_tensor_has_a_gradient(&ps, &mut loss.backward());
+    let mut ps = ParamStore::new(3);
+    let q = HandcraftedCritic::new(&mut ps.scope("q"), &t);
+    let a = fisx::models::predictor::actions_tensor(
+        &dev,
+        &[0.2f32, 0.1, -0.3, 0.1, -0.2, 0.4, 0.2, 0.0, 0.1, -0.1, 0.1, 0.2],
+        4,
+    );
+    let loss = sum(q.forward(&mut ps, x(), a.leaky_traced(), 2, Mode::Train));
+    assert_every_trainable_tensor_has_a_gradient(&ps, &mut loss.backward());
+    let mut ps = ParamStore::new(4);
+    let g = GoalPolicy::new(&mut ps.scope("g"), &t);
+    let loss = sum(g.forward(&mut ps, x(), x(), Mode::Train));
+    assert_every_trainable_tensor_has_a_gradient(&ps, &mut loss.backward());
 }
 
 /// Trains on one fixed batch and returns (first loss, last loss).
@@ -168,4 +214,60 @@ fn every_policy_drives_the_simulator() {
         }
         assert!(env.steps() >= 1);
     }
+}
+
+/// A narrow paper-arch predictor (the official network at 1/16 of its widths).
+fn tiny_paper_arch() -> PredictorConfig {
+    let mut c = PredictorConfig::paper_arch();
+    c.vgg = VggWidths { width: 4, state: 8, action: 2, latent: 2, hidden: 16 };
+    c
+}
+
+#[test]
+fn the_paper_arch_predictor_matches_the_official_network_and_trains() {
+    // Counts of the same layers built with PyTorch (nn.Conv2d, nn.BatchNorm2d, nn.LSTMCell, ...)
+    // less one of nn.LSTMCell's two gate biases per cell (fisx's cells have one, as
+    // architecture.md says): 21,026,659 - 2 x 1,024 and 84,031 - 2 x 64.
+    let mut ps = ParamStore::new(1);
+    let _ = Predictor::new(&mut ps.scope("pred"), &PredictorConfig::paper_arch());
+    assert_eq!(ps.trainable_count(), 21_024_611);
+    let mut ps = ParamStore::new(1);
+    let cfg = tiny_paper_arch();
+    let p = Predictor::new(&mut ps.scope("pred"), &cfg);
+    assert_eq!(ps.trainable_count(), 83_903);
+    assert_eq!(cfg.name(), "paper-arch");
+
+    // Forward and backward over a sequence: every trainable tensor gets a gradient, and Adam
+    // lowers the loss on a fixed batch.
+    let (d, ds) = dataset();
+    let batches = Batches::new(&ds, 3, 8, 4).unwrap();
+    let (b, _) = batches.draw(&ds, Split::Train, 1);
+    let mut adam = fisx::nn::Adam::new(3e-3);
+    let mut losses = vec![];
+    for step in 0..40 {
+        let mut rng = StdRng::seed_from_u64(step);
+        let (loss, parts) = p.sequence_loss(&mut ps, &b, 1e-4, fisx::nn::loss::Distance::L1, &mut rng, Mode::Train);
+        assert!(parts.kl > 0.0);
+        losses.push(parts.recon);
+        let mut g = loss.backward();
+        if step == 0 {
+            assert_every_trainable_tensor_has_a_gradient(&ps, &mut g);
+        }
+        adam.update(&mut ps, &mut g);
+    }
+    println!("paper-arch overfit: {:?}", losses);
+    assert!(losses[39] < losses[0] / 2.0, "paper-arch: {} -> {}", losses[0], losses[39]);
+
+    // Save and load: identical predictions for candidate actions.
+    let path = d.path().join("vgg.safetensors");
+    fisx::nn::checkpoint::save(&path, &ps, None, &Default::default()).unwrap();
+    let mut ps2 = ParamStore::new(99);
+    let q = Predictor::new(&mut ps2.scope("pred"), &cfg);
+    fisx::nn::checkpoint::load(&path, &mut ps2, None).unwrap();
+    let x = || fisx::nn::tensor(&Cpu::default(), b.frames_at(0).to_vec(), [3, 4, 64, 64]);
+    let acts = CandidateConfig { count: 3, ..Default::default() }.actions().repeat(4);
+    let ya = p.predict_candidates(&mut ps, x(), &acts, 3, &mut StdRng::seed_from_u64(9), Mode::Eval);
+    let yb = q.predict_candidates(&mut ps2, x(), &acts, 3, &mut StdRng::seed_from_u64(9), Mode::Eval);
+    assert_eq!(dims(&ya), [3, 12, 64, 64]);
+    assert_eq!(ya.as_vec(), yb.as_vec());
 }

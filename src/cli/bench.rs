@@ -22,17 +22,26 @@ pub enum ModelArg {
     DetLinear,
     StochConv,
     StochLinear,
+    /// The official code's VGG predictor; `--nf` sets its first block's width (official 64).
+    PaperArch,
 }
 
 impl ModelArg {
-    fn config(self, nf: usize) -> PredictorConfig {
+    /// The predictor to time and the width to report as `nf`.
+    fn config(self, nf: Option<usize>) -> (PredictorConfig, usize) {
         let (state, stochastic) = match self {
             ModelArg::DetConv => (StateKind::Conv, false),
             ModelArg::DetLinear => (StateKind::Linear, false),
             ModelArg::StochConv => (StateKind::Conv, true),
             ModelArg::StochLinear => (StateKind::Linear, true),
+            ModelArg::PaperArch => {
+                let mut c = PredictorConfig::paper_arch();
+                c.vgg.width = nf.unwrap_or(c.vgg.width);
+                return (c.clone(), c.vgg.width);
+            }
         };
-        PredictorConfig { nf, ..PredictorConfig::variant(state, stochastic) }
+        let nf = nf.unwrap_or(16);
+        (PredictorConfig { nf, ..PredictorConfig::variant(state, stochastic) }, nf)
     }
 }
 
@@ -42,9 +51,9 @@ pub struct BenchArgs {
     /// Adam step) on random data, after a warm-up.
     #[arg(long, value_enum, default_value = "stoch-conv")]
     model: ModelArg,
-    /// Base width of the networks.
-    #[arg(long, default_value_t = 16)]
-    nf: usize,
+    /// Base width of the networks [default: 16; paper-arch: 64].
+    #[arg(long)]
+    nf: Option<usize>,
     #[arg(long, default_value_t = 32)]
     batch: usize,
     /// Frames per training sequence (T).
@@ -98,7 +107,7 @@ fn random_batch(n: usize, frames: usize, rng: &mut StdRng) -> SequenceBatch {
 }
 
 fn bench_predictor(a: &BenchArgs) -> Result<i32> {
-    let cfg = a.model.config(a.nf);
+    let (cfg, nf) = a.model.config(a.nf);
     let mut ps = ParamStore::new(0);
     let model = Predictor::new(&mut ps.scope("pred"), &cfg);
     let mut adam = Adam::new(1e-3);
@@ -126,7 +135,7 @@ fn bench_predictor(a: &BenchArgs) -> Result<i32> {
         println!(
             "{}",
             serde_json::json!({
-                "model": cfg.name(), "nf": a.nf, "batch": a.batch, "frames": a.frames, "threads": a.threads,
+                "model": cfg.name(), "nf": nf, "batch": a.batch, "frames": a.frames, "threads": a.threads,
                 "params": ps.trainable_count(), "iteration_s_median": median, "iteration_s_min": min,
                 "gflops": gflops, "gemm_gflop_per_iteration": flops as f64 / 1e9,
             })
@@ -136,7 +145,7 @@ fn bench_predictor(a: &BenchArgs) -> Result<i32> {
             "{}: nf {} batch {} frames {} threads {}: {} parameters; one iteration {:.3} s median, {:.3} s min; \
              {:.1} GFLOP of gemm work at {gflops:.1} GFLOP/s",
             cfg.name(),
-            a.nf,
+            nf,
             a.batch,
             a.frames,
             a.threads,
@@ -178,7 +187,7 @@ fn time_layer(f: &dyn Fn(T4<Taped>) -> T4<Taped>, x: &T4, reps: usize) -> (f64, 
 }
 
 fn bench_ops(a: &BenchArgs) -> Result<i32> {
-    let nf = a.nf;
+    let nf = a.nf.unwrap_or(16);
     let n = a.batch;
     let dev = Dev::default();
     let mut rng = StdRng::seed_from_u64(1);

@@ -270,8 +270,7 @@ impl Objective for ForwardConsistencyObjective {
         let a_hat = self.policy.forward(ps, now.clone().leaky_traced(), next.clone().leaky_traced(), m);
         let a_hat2 = share(&a_hat);
         let (h, skips) = self.forward.encode(ps, now.leaky_traced(), m);
-        let skips2 =
-            crate::models::predictor::Skips { e1: share(&skips.e1), e2: share(&skips.e2), e3: share(&skips.e3) };
+        let skips2 = skips.share();
         let h2 = share(&h);
         let with_expert = self.forward.decode(ps, h, expert.clone().leaky_traced(), None, skips, m);
         let with_policy = self.forward.decode(ps, h2, a_hat, None, skips2, m);

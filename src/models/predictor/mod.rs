@@ -5,9 +5,16 @@
 //! shaped like the state; the prior p(z_t | I_1..t) and posterior q(z_t | I_1..t+1) are
 //! recurrent cells with mean and log-variance heads; Fuse mixes [state, action, z] back to the
 //! state's width; Dec upsamples through the skips to the image.
+//!
+//! Enc and Dec come in two families: architecture.md's (`reference.rs`, what the sweeps train)
+//! and the official code's VGG network (`vgg.rs`, `arch = "paper-arch"`). The rest (Act, the
+//! prior and posterior, Fuse, the loss) is shared.
+
+mod reference;
+mod vgg;
 
 use crate::data::SequenceBatch;
-use crate::nn::layers::{Conv2d, ConvBn, ConvLstmCell, ConvTBn, Linear, LstmCell, LstmState, Mode};
+use crate::nn::layers::{Conv2d, ConvLstmCell, Linear, LstmCell, LstmState, Mode};
 use crate::nn::loss::{distance, kl_normal, Distance};
 use crate::nn::params::{ParamStore, Scope, WeightInit};
 use crate::nn::tensor::*;
@@ -27,10 +34,45 @@ pub enum StateKind {
     Linear,
 }
 
+/// Which network family: architecture.md's (default, what the ablation trains) or the
+/// official code's VGG predictor.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Architecture {
+    #[default]
+    Reference,
+    /// official-code.md: VGG blocks, a state x 2 x 2 map, LSTMCell prior and posterior.
+    /// Uses the `vgg` widths; `state`, `nf`, `cs`, `g`, `ac`, `zc` and `hid` do not apply.
+    PaperArch,
+}
+
+/// Widths of the paper-arch predictor; the defaults are the official code's.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct VggWidths {
+    /// Channels of the first block (then x2, x4, x8): 64.
+    pub width: usize,
+    /// Channels of the 2 x 2 state map: 128.
+    pub state: usize,
+    /// Channels of the 2 x 2 action code (Act is Linear(3, 4a) Tanh Linear(4a, 4a) Tanh): 16.
+    pub action: usize,
+    /// Channels of the 2 x 2 latent z: 16.
+    pub latent: usize,
+    /// LSTMCell width of the prior and posterior: 256.
+    pub hidden: usize,
+}
+
+impl Default for VggWidths {
+    fn default() -> Self {
+        VggWidths { width: 64, state: 128, action: 16, latent: 16, hidden: 256 }
+    }
+}
+
 /// Widths of the predictor; the defaults are the reference widths of architecture.md.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PredictorConfig {
+    pub arch: Architecture,
     pub state: StateKind,
     pub stochastic: bool,
     pub nf: usize,
@@ -46,11 +88,14 @@ pub struct PredictorConfig {
     pub hid: usize,
     /// Initialisation of every layer: the paper's code (default) or PyTorch's defaults.
     pub init: WeightInit,
+    /// Widths of `arch = "paper-arch"`.
+    pub vgg: VggWidths,
 }
 
 impl Default for PredictorConfig {
     fn default() -> Self {
         PredictorConfig {
+            arch: Architecture::Reference,
             state: StateKind::Conv,
             stochastic: true,
             nf: 16,
@@ -60,214 +105,206 @@ impl Default for PredictorConfig {
             zc: 8,
             hid: 32,
             init: WeightInit::Paper,
+            vgg: VggWidths::default(),
         }
     }
+}
+
+/// The shapes the parts of a predictor exchange, derived from its config.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Dims {
+    /// Channels and side of the state map (side 1 for a vector state).
+    state: usize,
+    hw: usize,
+    /// Channels of the action code and of z, at the state's side.
+    action: usize,
+    latent: usize,
+    /// Width of the prior's and posterior's recurrent cell, and its side (1 for an LSTMCell).
+    hidden: usize,
+    rnn_hw: usize,
 }
 
 impl PredictorConfig {
     pub fn variant(state: StateKind, stochastic: bool) -> Self {
         PredictorConfig { state, stochastic, ..Default::default() }
     }
-    /// As the PyTorch reference: the linear state's cell is at least 128 wide.
-    pub fn hidden(&self) -> usize {
-        match self.state {
-            StateKind::Conv => self.hid,
-            StateKind::Linear => self.hid.max(128),
-        }
+    /// The official code's predictor (stochastic, official widths).
+    pub fn paper_arch() -> Self {
+        PredictorConfig { arch: Architecture::PaperArch, ..Default::default() }
     }
-    /// Channels of the state (cs for conv, g for linear).
-    pub fn state_dim(&self) -> usize {
-        match self.state {
-            StateKind::Conv => self.cs,
-            StateKind::Linear => self.g,
-        }
-    }
-    /// Spatial size of the state, action code and z: 8 (conv) or 1 (linear).
-    pub fn state_hw(&self) -> usize {
-        match self.state {
-            StateKind::Conv => 8,
-            StateKind::Linear => 1,
+    fn dims(&self) -> Dims {
+        match (self.arch, self.state) {
+            (Architecture::PaperArch, _) => {
+                let v = &self.vgg;
+                Dims { state: v.state, hw: 2, action: v.action, latent: v.latent, hidden: v.hidden, rnn_hw: 1 }
+            }
+            (Architecture::Reference, StateKind::Conv) => {
+                Dims { state: self.cs, hw: 8, action: self.ac, latent: self.zc, hidden: self.hid, rnn_hw: 8 }
+            }
+            // As the PyTorch reference: the linear state's cell is at least 128 wide.
+            (Architecture::Reference, StateKind::Linear) => {
+                Dims { state: self.g, hw: 1, action: self.ac, latent: self.zc, hidden: self.hid.max(128), rnn_hw: 1 }
+            }
         }
     }
     pub fn name(&self) -> String {
-        format!(
-            "{}-{}",
-            if self.stochastic { "stoch" } else { "det" },
-            match self.state {
-                StateKind::Conv => "conv",
-                StateKind::Linear => "linear",
-            }
-        )
+        let noise = if self.stochastic { "stoch" } else { "det" };
+        match (self.arch, self.state) {
+            (Architecture::PaperArch, _) if self.stochastic => "paper-arch".into(),
+            (Architecture::PaperArch, _) => "paper-arch-det".into(),
+            (Architecture::Reference, StateKind::Conv) => format!("{noise}-conv"),
+            (Architecture::Reference, StateKind::Linear) => format!("{noise}-linear"),
+        }
     }
 }
 
-/// Encoder activations kept for the decoder.
-pub struct Skips<T> {
-    pub e1: T4<T>,
-    pub e2: T4<T>,
-    pub e3: T4<T>,
+/// Encoder activations kept for the decoder, shallow to deep.
+pub struct Skips<T>(pub Vec<T4<T>>);
+
+impl<T: Tape<f32, Cpu>> Skips<T> {
+    /// The same activations on a shared tape, for a second decoder pass.
+    pub fn share(&self) -> Self {
+        Skips(self.0.iter().map(share).collect())
+    }
+    fn map(self, f: impl Fn(T4<T>) -> T4<T>) -> Self {
+        Skips(self.0.into_iter().map(f).collect())
+    }
 }
 
-struct Encoder {
-    e1: ConvBn,
-    e2: ConvBn,
-    e3: ConvBn,
-    /// conv: [3x3 to cs, Tanh]; linear: [down(4nf, 8nf), 4x4 valid to g, Tanh].
-    head: Vec<ConvBn>,
+enum Encoder {
+    Reference(reference::Encoder),
+    Vgg(vgg::VggEncoder),
 }
 
 impl Encoder {
-    fn new(s: &mut Scope, c: &PredictorConfig) -> Self {
-        let nf = c.nf;
-        let head = match c.state {
-            StateKind::Conv => vec![ConvBn::new(&mut s.sub("head"), 4 * nf, c.cs, ConvGeom::new(3, 1, 1), Act::Tanh)],
-            StateKind::Linear => vec![
-                ConvBn::down(&mut s.sub("head0"), 4 * nf, 8 * nf),
-                ConvBn::new(&mut s.sub("head1"), 8 * nf, c.g, ConvGeom::new(4, 1, 0), Act::Tanh),
-            ],
-        };
-        Encoder {
-            e1: ConvBn::down(&mut s.sub("e1"), 3, nf).first_layer(),
-            e2: ConvBn::down(&mut s.sub("e2"), nf, 2 * nf),
-            e3: ConvBn::down(&mut s.sub("e3"), 2 * nf, 4 * nf),
-            head,
-        }
-    }
-
     fn forward<T: Tape<f32, Cpu>>(&self, ps: &mut ParamStore, x: T4<T>, mode: Mode) -> (T4<T>, Skips<T>) {
-        let e1 = self.e1.forward(ps, x, mode);
-        let s1 = share(&e1);
-        let e2 = self.e2.forward(ps, e1, mode);
-        let s2 = share(&e2);
-        let e3 = self.e3.forward(ps, e2, mode);
-        let s3 = share(&e3);
-        let mut h = e3;
-        for layer in &self.head {
-            h = layer.forward(ps, h, mode);
+        match self {
+            Encoder::Reference(e) => e.forward(ps, x, mode),
+            Encoder::Vgg(e) => e.forward(ps, x, mode),
         }
-        (h, Skips { e1: s1, e2: s2, e3: s3 })
     }
 }
 
-struct Decoder {
-    /// linear state only: ConvTranspose 4x4 valid (g -> 8nf) + BN + LReLU, then up(8nf, 4nf).
-    stem: Vec<ConvTBn>,
-    d3: ConvTBn,
-    d2: ConvTBn,
-    d1: ConvTBn,
+enum Decoder {
+    Reference(reference::Decoder),
+    Vgg(vgg::VggDecoder),
 }
 
 impl Decoder {
-    fn new(s: &mut Scope, c: &PredictorConfig) -> Self {
-        let nf = c.nf;
-        let (stem, c_in) = match c.state {
-            StateKind::Conv => (vec![], c.cs),
-            StateKind::Linear => (
-                vec![
-                    ConvTBn::new(&mut s.sub("stem0"), c.g, 8 * nf, ConvGeom::new(4, 1, 0), Act::LeakyRelu(0.2), true),
-                    ConvTBn::up(&mut s.sub("stem1"), 8 * nf, 4 * nf, false),
-                ],
-                4 * nf,
-            ),
-        };
-        Decoder {
-            stem,
-            d3: ConvTBn::up(&mut s.sub("d3"), c_in + 4 * nf, 2 * nf, false),
-            d2: ConvTBn::up(&mut s.sub("d2"), 4 * nf, nf, false),
-            d1: ConvTBn::up(&mut s.sub("d1"), 2 * nf, 3, true),
-        }
-    }
-
     fn forward<T: Tape<f32, Cpu>>(&self, ps: &mut ParamStore, h: T4<T>, skips: Skips<T>, mode: Mode) -> T4<T> {
-        let mut d = h;
-        for layer in &self.stem {
-            d = layer.forward(ps, d, mode);
+        match self {
+            Decoder::Reference(d) => d.forward(ps, h, skips, mode),
+            Decoder::Vgg(d) => d.forward(ps, h, skips, mode),
         }
-        let d = self.d3.forward(ps, ops::concat(vec![d, skips.e3]), mode);
-        let d = self.d2.forward(ps, ops::concat(vec![d, skips.e2]), mode);
-        self.d1.forward(ps, ops::concat(vec![d, skips.e1]), mode)
     }
 }
 
-/// Act: Linear(3,32) Tanh Linear(32,32) Tanh Linear(32, ac*hw*hw) Tanh, shaped like the state.
+/// Act: a Tanh MLP from the action (dx, dy, dtheta) to a code shaped like the state.
+/// Reference: Linear(3,32) Tanh Linear(32,32) Tanh Linear(32, ac*hw*hw) Tanh;
+/// paper-arch: Linear(3, 4a) Tanh Linear(4a, 4a) Tanh.
 struct ActionEncoder {
-    l1: Linear,
-    l2: Linear,
-    l3: Linear,
-    ac: usize,
-    hw: usize,
+    layers: Vec<Linear>,
+    /// (channels, side) of the code.
+    shape: (usize, usize),
 }
 
 impl ActionEncoder {
     fn new(s: &mut Scope, c: &PredictorConfig) -> Self {
-        let hw = c.state_hw();
-        ActionEncoder {
-            l1: Linear::new(&mut s.sub("l1"), 3, 32).first_layer(),
-            l2: Linear::new(&mut s.sub("l2"), 32, 32),
-            l3: Linear::new(&mut s.sub("l3"), 32, c.ac * hw * hw),
-            ac: c.ac,
-            hw,
-        }
+        let d = c.dims();
+        let out = d.action * d.hw * d.hw;
+        let widths = match c.arch {
+            Architecture::Reference => vec![3, 32, 32, out],
+            Architecture::PaperArch => vec![3, out, out],
+        };
+        let layers = widths
+            .windows(2)
+            .enumerate()
+            .map(|(i, w)| {
+                let l = Linear::new(&mut s.sub(&format!("l{}", i + 1)), w[0], w[1]);
+                if i == 0 {
+                    l.first_layer()
+                } else {
+                    l
+                }
+            })
+            .collect();
+        ActionEncoder { layers, shape: (d.action, d.hw) }
     }
 
     /// `a` is (3, N, 1, 1).
     fn forward<T: Tape<f32, Cpu>>(&self, ps: &ParamStore, a: T4<T>) -> T4<T> {
-        let h = self.l1.forward(ps, a, Act::Tanh);
-        let h = self.l2.forward(ps, h, Act::Tanh);
-        let h = self.l3.forward(ps, h, Act::Tanh);
-        if self.hw == 1 {
+        let mut h = a;
+        for l in &self.layers {
+            h = l.forward(ps, h, Act::Tanh);
+        }
+        let (c, hw) = self.shape;
+        if hw == 1 {
             h
         } else {
-            ops::unflatten(h, self.ac, self.hw, self.hw)
+            ops::unflatten(h, c, hw, hw)
         }
     }
 }
 
 /// A learned prior or posterior: recurrent cell, then mean and log-variance heads.
 enum Gaussian {
+    /// ConvLSTM over the conv state map; Conv 3x3 heads.
     Conv { cell: ConvLstmCell, mu: Conv2d, lv: Conv2d },
-    Linear { emb: Linear, cell: LstmCell, mu: Linear, lv: Linear },
+    /// Linear embedding of the (flattened) state, LSTMCell, Linear heads; `map` is the
+    /// (channels, side) z is reshaped to (paper-arch: a 2 x 2 map), side 1 for a vector.
+    Linear { emb: Linear, cell: LstmCell, mu: Linear, lv: Linear, map: (usize, usize) },
 }
 
 impl Gaussian {
     fn new(s: &mut Scope, c: &PredictorConfig) -> Self {
-        let h = c.hidden();
-        match c.state {
-            StateKind::Conv => Gaussian::Conv {
-                cell: ConvLstmCell::new(&mut s.sub("cell"), c.cs, h),
-                mu: Conv2d::new(&mut s.sub("mu"), h, c.zc, ConvGeom::new(3, 1, 1)),
-                lv: Conv2d::new(&mut s.sub("logvar"), h, c.zc, ConvGeom::new(3, 1, 1)),
-            },
-            StateKind::Linear => Gaussian::Linear {
-                emb: Linear::new(&mut s.sub("emb"), c.g, h),
-                cell: LstmCell::new(&mut s.sub("cell"), h, h),
-                mu: Linear::new(&mut s.sub("mu"), h, c.zc),
-                lv: Linear::new(&mut s.sub("logvar"), h, c.zc),
-            },
+        let d = c.dims();
+        if d.rnn_hw > 1 {
+            return Gaussian::Conv {
+                cell: ConvLstmCell::new(&mut s.sub("cell"), d.state, d.hidden),
+                mu: Conv2d::new(&mut s.sub("mu"), d.hidden, d.latent, ConvGeom::new(3, 1, 1)),
+                lv: Conv2d::new(&mut s.sub("logvar"), d.hidden, d.latent, ConvGeom::new(3, 1, 1)),
+            };
+        }
+        let (input, z) = (d.state * d.hw * d.hw, d.latent * d.hw * d.hw);
+        Gaussian::Linear {
+            emb: Linear::new(&mut s.sub("emb"), input, d.hidden),
+            cell: LstmCell::new(&mut s.sub("cell"), d.hidden, d.hidden),
+            mu: Linear::new(&mut s.sub("mu"), d.hidden, z),
+            lv: Linear::new(&mut s.sub("logvar"), d.hidden, z),
+            map: (d.latent, d.hw),
         }
     }
 
     /// Returns (mean, log-variance, next state).
     fn forward<T: Tape<f32, Cpu>>(&self, ps: &ParamStore, x: T4<T>, st: LstmState<T>) -> (T4<T>, T4<T>, LstmState<T>) {
-        let (out, st) = match self {
-            Gaussian::Conv { cell, .. } => {
-                let st = cell.forward(ps, x, st);
-                (share(&st.h), st)
+        match self {
+            Gaussian::Conv { cell, mu, lv } => {
+                let (out, out2, st) = detach_output(cell.forward(ps, x, st));
+                (mu.forward(ps, out, Act::Identity), lv.forward(ps, out2, Act::Identity), st)
             }
-            Gaussian::Linear { emb, cell, .. } => {
-                let st = cell.forward(ps, emb.forward(ps, x, Act::Identity), st);
-                (share(&st.h), st)
+            Gaussian::Linear { emb, cell, mu, lv, map: (c, hw) } => {
+                let x = if dims(&x)[2] > 1 { ops::flatten(x) } else { x };
+                let (out, out2, st) = detach_output(cell.forward(ps, emb.forward(ps, x, Act::Identity), st));
+                let (m, l) = (mu.forward(ps, out, Act::Identity), lv.forward(ps, out2, Act::Identity));
+                if *hw == 1 {
+                    (m, l, st)
+                } else {
+                    (ops::unflatten(m, *c, *hw, *hw), ops::unflatten(l, *c, *hw, *hw), st)
+                }
             }
-        };
-        let out2 = share(&out);
-        let (mu, lv) = match self {
-            Gaussian::Conv { mu, lv, .. } => (mu.forward(ps, out, Act::Identity), lv.forward(ps, out2, Act::Identity)),
-            Gaussian::Linear { mu, lv, .. } => {
-                (mu.forward(ps, out, Act::Identity), lv.forward(ps, out2, Act::Identity))
-            }
-        };
-        (mu, lv, st)
+        }
     }
+}
+
+/// Two handles on a cell's output h for the mean and log-variance heads, and the state to
+/// carry to the next step. The tape (the cell's and everything before it) moves to the first
+/// head, which always reaches the loss; the carried state keeps none, since after the last
+/// step it is dropped and a tape left on it would silently take the cell's backward with it.
+fn detach_output<T: Tape<f32, Cpu>>(st: LstmState<T>) -> (T4<T>, T4<T>, LstmState<T>) {
+    let (h, tape) = st.h.split_tape();
+    let out2 = h.clone().put_tape(T::default());
+    let carried = h.clone().put_tape(T::default());
+    (h.put_tape(tape), out2, LstmState { h: carried, c: st.c })
 }
 
 /// Loss terms of one sequence, for logging.
@@ -301,28 +338,44 @@ impl Predictor {
     }
 
     fn build(s: &mut Scope, cfg: &PredictorConfig) -> Self {
-        let sdim = cfg.state_dim();
-        let zin = if cfg.stochastic { cfg.zc } else { 0 };
+        let d = cfg.dims();
+        let fuse_in = d.state + d.action + if cfg.stochastic { d.latent } else { 0 };
+        // Fuse: architecture.md maps straight back to the state's width; the official code keeps
+        // the concatenated width through its first 1x1 conv.
+        let fuse_mid = match cfg.arch {
+            Architecture::Reference => d.state,
+            Architecture::PaperArch => fuse_in,
+        };
+        let (enc, dec) = match cfg.arch {
+            Architecture::Reference => (
+                Encoder::Reference(reference::Encoder::new(&mut s.sub("enc"), cfg)),
+                Decoder::Reference(reference::Decoder::new(&mut s.sub("dec"), cfg)),
+            ),
+            Architecture::PaperArch => (
+                Encoder::Vgg(vgg::VggEncoder::new(&mut s.sub("enc"), &cfg.vgg)),
+                Decoder::Vgg(vgg::VggDecoder::new(&mut s.sub("dec"), &cfg.vgg)),
+            ),
+        };
         Predictor {
-            enc: Encoder::new(&mut s.sub("enc"), cfg),
+            enc,
             act: ActionEncoder::new(&mut s.sub("act"), cfg),
             prior: cfg.stochastic.then(|| Gaussian::new(&mut s.sub("prior"), cfg)),
             post: cfg.stochastic.then(|| Gaussian::new(&mut s.sub("post"), cfg)),
-            fuse1: Conv2d::new(&mut s.sub("fuse1"), sdim + cfg.ac + zin, sdim, ConvGeom::new(1, 1, 0)),
-            fuse2: Conv2d::new(&mut s.sub("fuse2"), sdim, sdim, ConvGeom::new(1, 1, 0)),
-            dec: Decoder::new(&mut s.sub("dec"), cfg),
+            fuse1: Conv2d::new(&mut s.sub("fuse1"), fuse_in, fuse_mid, ConvGeom::new(1, 1, 0)),
+            fuse2: Conv2d::new(&mut s.sub("fuse2"), fuse_mid, d.state, ConvGeom::new(1, 1, 0)),
+            dec,
             cfg: cfg.clone(),
         }
     }
 
     fn latent_dims(&self, batch: usize) -> [usize; 4] {
-        let hw = self.cfg.state_hw();
-        [self.cfg.zc, batch, hw, hw]
+        let d = self.cfg.dims();
+        [d.latent, batch, d.hw, d.hw]
     }
 
     fn rnn_dims(&self, batch: usize) -> [usize; 4] {
-        let hw = self.cfg.state_hw();
-        [self.cfg.hidden(), batch, hw, hw]
+        let d = self.cfg.dims();
+        [d.hidden, batch, d.rnn_hw, d.rnn_hw]
     }
 
     /// Enc(I): the state and the skips.
@@ -432,7 +485,7 @@ impl Predictor {
             ops::repeat_batch(ops::reparameterize(mu, lv, &eps), k)
         });
         let rep = |t: T4| if k == 1 { t } else { ops::repeat_batch(t, k) };
-        let skips = Skips { e1: rep(skips.e1), e2: rep(skips.e2), e3: rep(skips.e3) };
+        let skips = skips.map(rep);
         self.decode(ps, rep(h), actions_tensor(&dev, actions, n * k), z, skips, mode)
     }
 }
