@@ -346,26 +346,22 @@ impl Predictor {
             Architecture::Reference => d.state,
             Architecture::PaperArch => fuse_in,
         };
-        let (enc, dec) = match cfg.arch {
-            Architecture::Reference => (
-                Encoder::Reference(reference::Encoder::new(&mut s.sub("enc"), cfg)),
-                Decoder::Reference(reference::Decoder::new(&mut s.sub("dec"), cfg)),
-            ),
-            Architecture::PaperArch => (
-                Encoder::Vgg(vgg::VggEncoder::new(&mut s.sub("enc"), &cfg.vgg)),
-                Decoder::Vgg(vgg::VggDecoder::new(&mut s.sub("dec"), &cfg.vgg)),
-            ),
+        // Registration order fixes the initial values (one seeded stream): enc, act, prior,
+        // post, fuse, dec.
+        let enc = match cfg.arch {
+            Architecture::Reference => Encoder::Reference(reference::Encoder::new(&mut s.sub("enc"), cfg)),
+            Architecture::PaperArch => Encoder::Vgg(vgg::VggEncoder::new(&mut s.sub("enc"), &cfg.vgg)),
         };
-        Predictor {
-            enc,
-            act: ActionEncoder::new(&mut s.sub("act"), cfg),
-            prior: cfg.stochastic.then(|| Gaussian::new(&mut s.sub("prior"), cfg)),
-            post: cfg.stochastic.then(|| Gaussian::new(&mut s.sub("post"), cfg)),
-            fuse1: Conv2d::new(&mut s.sub("fuse1"), fuse_in, fuse_mid, ConvGeom::new(1, 1, 0)),
-            fuse2: Conv2d::new(&mut s.sub("fuse2"), fuse_mid, d.state, ConvGeom::new(1, 1, 0)),
-            dec,
-            cfg: cfg.clone(),
-        }
+        let act = ActionEncoder::new(&mut s.sub("act"), cfg);
+        let prior = cfg.stochastic.then(|| Gaussian::new(&mut s.sub("prior"), cfg));
+        let post = cfg.stochastic.then(|| Gaussian::new(&mut s.sub("post"), cfg));
+        let fuse1 = Conv2d::new(&mut s.sub("fuse1"), fuse_in, fuse_mid, ConvGeom::new(1, 1, 0));
+        let fuse2 = Conv2d::new(&mut s.sub("fuse2"), fuse_mid, d.state, ConvGeom::new(1, 1, 0));
+        let dec = match cfg.arch {
+            Architecture::Reference => Decoder::Reference(reference::Decoder::new(&mut s.sub("dec"), cfg)),
+            Architecture::PaperArch => Decoder::Vgg(vgg::VggDecoder::new(&mut s.sub("dec"), &cfg.vgg)),
+        };
+        Predictor { enc, act, prior, post, fuse1, fuse2, dec, cfg: cfg.clone() }
     }
 
     fn latent_dims(&self, batch: usize) -> [usize; 4] {
