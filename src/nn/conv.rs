@@ -91,6 +91,17 @@ fn im2col(x: &[f32], e: Extents, g: ConvGeom) -> Vec<f32> {
                     for (d, s) in dst[lo..hi].iter_mut().zip(&src[first..first + (hi - lo)]) {
                         d.write(*s);
                     }
+                } else if g.stride == 2 {
+                    // Pairs of inputs per output: chunks the compiler turns into shuffles.
+                    let n = hi - lo;
+                    let src = &src[first..];
+                    let full = n.min(src.len() / 2);
+                    for (d, s) in dst[lo..lo + full].iter_mut().zip(src.chunks_exact(2)) {
+                        d.write(s[0]);
+                    }
+                    for (i, d) in dst[lo + full..hi].iter_mut().enumerate() {
+                        d.write(src[2 * (full + i)]);
+                    }
                 } else {
                     for (i, d) in dst[lo..hi].iter_mut().enumerate() {
                         d.write(src[first + i * g.stride]);
@@ -134,6 +145,16 @@ fn col2im(cols: &[f32], e: Extents, g: ConvGeom, x: &mut [f32]) {
                     if g.stride == 1 {
                         for (d, s) in dst[first..first + (hi - lo)].iter_mut().zip(&src[lo..hi]) {
                             *d += s;
+                        }
+                    } else if g.stride == 2 {
+                        let n = hi - lo;
+                        let dst = &mut dst[first..];
+                        let full = n.min(dst.len() / 2);
+                        for (d, s) in dst.chunks_exact_mut(2).zip(&src[lo..lo + full]) {
+                            d[0] += s;
+                        }
+                        for (i, s) in src[lo + full..hi].iter().enumerate() {
+                            dst[2 * (full + i)] += s;
                         }
                     } else {
                         for (i, s) in src[lo..hi].iter().enumerate() {

@@ -93,6 +93,79 @@ unsafe fn raw_matmul(
         });
         return;
     }
+    // Deep products with a small result (weight gradients: cout x cin*k*k summed over batch x
+    // pixels) give gemm too few output blocks to share between cores; split the sum instead:
+    // one core accumulates the first part into c, the others into scratch that is added after.
+    if threads > 1 && k >= 2048 * threads && m * n <= 256 * 256 && work >= 1 << 20 {
+        let chunk = k.div_ceil(threads).div_ceil(64) * 64;
+        let parts: Vec<(usize, usize)> = (0..k).step_by(chunk).map(|k0| (k0, chunk.min(k - k0))).collect();
+        let (ap, bp) = (a.as_ptr() as usize, b.as_ptr() as usize);
+        let part_ptrs = move |k0: usize| {
+            let a_off = if a_t { k0 * m } else { k0 };
+            let b_off = if b_t { k0 } else { k0 * n };
+            ((ap as *const f32).add(a_off), (bp as *const f32).add(b_off))
+        };
+        let cp = c as usize;
+        let mut scratch: Vec<Vec<f32>> = parts[1..].iter().map(|_| Vec::with_capacity(m * n)).collect();
+        rayon::scope(|s| {
+            let (k0, kn) = parts[0];
+            s.spawn(move |_| {
+                // SAFETY: the K-chunks stay inside a and b; c is written by this task only.
+                unsafe {
+                    let (ap, bp) = part_ptrs(k0);
+                    gemm_call(
+                        m,
+                        n,
+                        kn,
+                        cp as *mut f32,
+                        n as isize,
+                        accumulate,
+                        ap,
+                        a_cs,
+                        a_rs,
+                        bp,
+                        b_cs,
+                        b_rs,
+                        gemm::Parallelism::None,
+                    )
+                }
+            });
+            for (buf, &(k0, kn)) in scratch.iter_mut().zip(&parts[1..]) {
+                let dst = buf.as_mut_ptr() as usize;
+                s.spawn(move |_| {
+                    // SAFETY: each scratch buffer has capacity m*n and is written whole (no
+                    // accumulation) by this task only.
+                    unsafe {
+                        let (ap, bp) = part_ptrs(k0);
+                        gemm_call(
+                            m,
+                            n,
+                            kn,
+                            dst as *mut f32,
+                            n as isize,
+                            false,
+                            ap,
+                            a_cs,
+                            a_rs,
+                            bp,
+                            b_cs,
+                            b_rs,
+                            gemm::Parallelism::None,
+                        )
+                    }
+                });
+            }
+        });
+        // SAFETY: c is valid for m*n reads and writes; the scratch buffers were written whole.
+        let c = unsafe { std::slice::from_raw_parts_mut(c, m * n) };
+        for mut buf in scratch {
+            unsafe { buf.set_len(m * n) };
+            for (d, v) in c.iter_mut().zip(&buf) {
+                *d += v;
+            }
+        }
+        return;
+    }
     let par =
         if threads > 1 && work >= 32 * 32 * 32 { gemm::Parallelism::Rayon(threads) } else { gemm::Parallelism::None };
     unsafe { gemm_call(m, n, k, c, n as isize, accumulate, a.as_ptr(), a_cs, a_rs, b.as_ptr(), b_cs, b_rs, par) }
@@ -159,6 +232,28 @@ mod tests {
             }
         }
         c
+    }
+
+    /// Deep products with a small result take the split-K path: each core sums part of K.
+    #[test]
+    fn split_k_products_match_the_naive_sum() {
+        let (m, n, k) = (24, 40, 13_001);
+        let a: Vec<f32> = (0..m * k).map(|i| ((i % 97) as f32 * 0.37).sin()).collect();
+        let b: Vec<f32> = (0..k * n).map(|i| ((i % 89) as f32 * 0.11).cos()).collect();
+        for threads in [2, 3] {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            for a_t in [false, true] {
+                for b_t in [false, true] {
+                    let want = naive(m, n, k, &a, a_t, &b, b_t);
+                    let mut c = vec![1.0; m * n];
+                    pool.install(|| matmul(m, n, k, &a, a_t, &b, b_t, &mut c, true));
+                    let fresh = pool.install(|| matmul_new(m, n, k, &a, a_t, &b, b_t));
+                    for ((x, f), y) in c.iter().zip(&fresh).zip(&want) {
+                        assert!((x - 1.0 - y).abs() < 1e-2 && (f - y).abs() < 1e-2, "{x} {f} vs {y}");
+                    }
+                }
+            }
+        }
     }
 
     #[test]

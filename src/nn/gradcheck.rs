@@ -201,6 +201,7 @@ fn conv_transpose2d_gradients() {
 fn batch_norm_gradients_train_and_eval() {
     let dev = Dev::default();
     let mut rng = StdRng::seed_from_u64(5);
+    let mut rng_segments = StdRng::seed_from_u64(15);
     for act in [Act::Identity, Act::LeakyRelu(0.2), Act::Tanh] {
         let inputs = vec![
             randn(&dev, [3, 2, 3, 4], 1.0, &mut rng),
@@ -209,7 +210,16 @@ fn batch_norm_gradients_train_and_eval() {
         ];
         check(&format!("batch_norm train {act:?}"), inputs.clone(), &|v| {
             let (x, r) = first_and_rest(v);
-            Out::Map(batch_norm(x, &r[0], &r[1], BnStats::Batch, act).0)
+            Out::Map(batch_norm(x, &r[0], &r[1], BnStats::Batch { segments: 1 }, act).0)
+        });
+        let stacked = vec![
+            randn(&dev, [3, 6, 2, 3], 1.0, &mut rng_segments),
+            randn(&dev, [3, 1, 1, 1], 0.5, &mut rng_segments),
+            randn(&dev, [3, 1, 1, 1], 0.5, &mut rng_segments),
+        ];
+        check(&format!("batch_norm train, 3 segments {act:?}"), stacked, &|v| {
+            let (x, r) = first_and_rest(v);
+            Out::Map(batch_norm(x, &r[0], &r[1], BnStats::Batch { segments: 3 }, act).0)
         });
         check(&format!("batch_norm eval {act:?}"), inputs, &|v| {
             let (x, r) = first_and_rest(v);
@@ -226,7 +236,7 @@ fn batch_norm_forward_normalises_each_channel() {
     let x = randn(&dev, [2, 4, 3, 3], 3.0, &mut rng);
     let gamma = tensor(&dev, vec![1.0, 2.0], [2, 1, 1, 1]);
     let beta = tensor(&dev, vec![0.0, 1.0], [2, 1, 1, 1]);
-    let (y, m) = batch_norm(x.clone(), &gamma, &beta, BnStats::Batch, Act::Identity);
+    let (y, m) = batch_norm(x.clone(), &gamma, &beta, BnStats::Batch { segments: 1 }, Act::Identity);
     let y = data(&y);
     let plane = 36;
     for c in 0..2 {
@@ -259,6 +269,11 @@ fn pointwise_and_layout_op_gradients() {
     }
     let cat = vec![randn(&dev, [2, 3, 2, 2], 1.0, &mut rng), randn(&dev, [3, 3, 2, 2], 1.0, &mut rng)];
     check("concat", cat, &|v| Out::Map(ops::concat(v)));
+    let steps = vec![randn(&dev, [2, 3, 2, 2], 1.0, &mut rng), randn(&dev, [2, 1, 2, 2], 1.0, &mut rng)];
+    check("concat_batch", steps, &|v| Out::Map(ops::concat_batch(v)));
+    check("slice_batch", vec![randn(&dev, [2, 5, 2, 3], 1.0, &mut rng)], &|v| {
+        Out::Map(ops::slice_batch(v.into_iter().next().unwrap(), 1, 3))
+    });
     check("flatten", vec![randn(&dev, [3, 2, 2, 3], 1.0, &mut rng)], &|v| {
         Out::Map(ops::flatten(v.into_iter().next().unwrap()))
     });
@@ -279,6 +294,52 @@ fn pointwise_and_layout_op_gradients() {
     });
 }
 
+/// Steps stacked along N with `Mode::TrainSteps` give what running the steps one after the
+/// other gives: outputs, gradients and running averages.
+#[test]
+fn stacked_steps_equal_sequential_steps() {
+    use super::layers::{BatchNorm2d, Mode};
+    use super::params::ParamStore;
+    let dev = Dev::default();
+    let mut rng = StdRng::seed_from_u64(11);
+    let steps: Vec<T4> = (0..3).map(|_| randn(&dev, [2, 4, 3, 3], 2.0, &mut rng)).collect();
+    let run = |stacked: bool| {
+        let mut ps = ParamStore::new(1);
+        let bn = BatchNorm2d::new(&mut ps.scope("bn"), 2);
+        let xs: Vec<T4<OwnedTape<f32, Cpu>>> = steps.iter().map(|x| x.clone().leaky_traced()).collect();
+        let ys = if stacked {
+            let y = bn.forward(&mut ps, ops::concat_batch(xs), Mode::TrainSteps(3), Act::LeakyRelu(0.2));
+            let later: Vec<_> = (1..3).map(|_| share(&y)).collect();
+            let mut ys = vec![ops::slice_batch(y, 0, 4)];
+            for (t, y) in later.into_iter().enumerate() {
+                ys.push(ops::slice_batch(y, 4 * (t + 1), 4));
+            }
+            ys
+        } else {
+            xs.into_iter().map(|x| bn.forward(&mut ps, x, Mode::Train, Act::LeakyRelu(0.2))).collect()
+        };
+        let weights = [1.0f32, -2.0, 0.5];
+        let outs: Vec<Vec<f32>> = ys.iter().map(|y| data(y).to_vec()).collect();
+        let loss = ys.into_iter().zip(weights).map(|(y, w)| (y * w).sum::<Rank0, _>()).reduce(|a, b| a + b).unwrap();
+        let g = loss.backward();
+        let grads: Vec<Vec<f32>> = steps.iter().map(|x| g.get(x).as_vec()).collect();
+        let e = ps.entries();
+        (outs, grads, e.iter().map(|e| data(&e.tensor).to_vec()).collect::<Vec<_>>(), g.get(&e[0].tensor).as_vec())
+    };
+    let (a, b) = (run(true), run(false));
+    let close = |x: &[Vec<f32>], y: &[Vec<f32>], what: &str| {
+        for (u, v) in x.iter().zip(y) {
+            for (p, q) in u.iter().zip(v) {
+                assert!((p - q).abs() < 1e-4, "{what}: {p} vs {q}");
+            }
+        }
+    };
+    close(&a.0, &b.0, "outputs");
+    close(&a.1, &b.1, "input gradients");
+    close(&a.2, &b.2, "parameters and running averages");
+    close(&[a.3], &[b.3], "gamma gradient");
+}
+
 #[test]
 fn layout_ops_forward() {
     let dev = Dev::default();
@@ -296,6 +357,12 @@ fn layout_ops_forward() {
     assert_eq!(data(&up), &[1.0, 1.0, 2.0, 2.0, 1.0, 1.0, 2.0, 2.0]);
     let r = ops::repeat_batch(tensor(&dev, vec![1.0, 2.0], [1, 2, 1, 1]), 3);
     assert_eq!(data(&r), &[1.0, 1.0, 1.0, 2.0, 2.0, 2.0]);
+    // Two channels, batches of 1 and 2: each channel's planes follow one another.
+    let a = tensor(&dev, vec![1.0, 2.0], [2, 1, 1, 1]);
+    let b = tensor(&dev, vec![3.0, 4.0, 5.0, 6.0], [2, 2, 1, 1]);
+    let cat = ops::concat_batch(vec![a, b]);
+    assert_eq!(data(&cat), &[1.0, 3.0, 4.0, 2.0, 5.0, 6.0]);
+    assert_eq!(data(&ops::slice_batch(cat, 1, 2)), &[3.0, 4.0, 5.0, 6.0]);
 }
 
 #[test]

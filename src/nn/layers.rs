@@ -14,7 +14,17 @@ use dfdx::prelude::*;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Mode {
     Train,
+    /// Train mode over this many independent batches stacked along N (the steps of a
+    /// sequence run as one batch): each gets its own statistics and running-average update,
+    /// in order, exactly as if they had been run one after the other.
+    TrainSteps(usize),
     Eval,
+}
+
+impl Mode {
+    pub fn is_train(self) -> bool {
+        !matches!(self, Mode::Eval)
+    }
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -107,14 +117,18 @@ impl BatchNorm2d {
     pub fn forward<T: Tape<f32, Cpu>>(&self, ps: &mut ParamStore, x: T4<T>, mode: Mode, act: Act) -> T4<T> {
         let (gamma, beta) = (ps.get(self.gamma).clone(), ps.get(self.beta).clone());
         match mode {
-            Mode::Train => {
-                let (y, moments) = batch_norm(x, &gamma, &beta, BnStats::Batch, act);
+            Mode::Train | Mode::TrainSteps(_) => {
+                let segments = if let Mode::TrainSteps(k) = mode { k } else { 1 };
+                let (y, moments) = batch_norm(x, &gamma, &beta, BnStats::Batch { segments }, act);
                 let mo = moments.expect("train mode yields moments");
-                for (r, b) in ps.data_mut(self.running_mean).iter_mut().zip(&mo.mean) {
-                    *r = (1.0 - BN_MOMENTUM) * *r + BN_MOMENTUM * b;
-                }
-                for (r, b) in ps.data_mut(self.running_var).iter_mut().zip(&mo.var_unbiased) {
-                    *r = (1.0 - BN_MOMENTUM) * *r + BN_MOMENTUM * b;
+                let k = mo.segments;
+                for s in 0..k {
+                    for (ch, r) in ps.data_mut(self.running_mean).iter_mut().enumerate() {
+                        *r = (1.0 - BN_MOMENTUM) * *r + BN_MOMENTUM * mo.mean[ch * k + s];
+                    }
+                    for (ch, r) in ps.data_mut(self.running_var).iter_mut().enumerate() {
+                        *r = (1.0 - BN_MOMENTUM) * *r + BN_MOMENTUM * mo.var_unbiased[ch * k + s];
+                    }
                 }
                 y
             }

@@ -1,5 +1,9 @@
 //! BatchNorm2d fused with the activation that follows it, as one tape op. In CNHW each
 //! channel's statistics run over one contiguous plane of N*H*W values.
+//!
+//! A batch can hold several independent batches stacked along N (`segments`, one per step of a
+//! sequence, so that a layer runs once for all steps); each is normalised by its own
+//! statistics, exactly as if the layer had run on them one after the other.
 
 use super::act::{Act, PAR_MIN};
 use super::tensor::*;
@@ -12,14 +16,17 @@ pub const BN_MOMENTUM: f32 = 0.1;
 /// Which statistics normalise the batch.
 #[derive(Clone, Copy, Debug)]
 pub enum BnStats<'a> {
-    /// The batch's own mean and (biased) variance, as PyTorch in train mode.
-    Batch,
+    /// The batch's own mean and (biased) variance, as PyTorch in train mode, per each of
+    /// `segments` equal parts of N.
+    Batch { segments: usize },
     /// Fixed running averages, as PyTorch in eval mode.
     Running { mean: &'a [f32], var: &'a [f32] },
 }
 
-/// Batch statistics of a train-mode pass, for the running averages: mean and unbiased variance.
+/// Batch statistics of a train-mode pass, for the running averages: mean and unbiased variance,
+/// indexed [channel * segments + segment].
 pub struct BatchMoments {
+    pub segments: usize,
     pub mean: Vec<f32>,
     pub var_unbiased: Vec<f32>,
 }
@@ -59,14 +66,21 @@ pub fn batch_norm<T: Tape<f32, Cpu>>(
     let (x, mut tape) = split(x);
     let d = dims(&x);
     let c = d[0];
-    let m = d[1] * d[2] * d[3];
+    // Statistics run over `planes` contiguous blocks of `m` values: channel-major, then segment.
+    let segments = match stats {
+        BnStats::Batch { segments } => segments.max(1),
+        BnStats::Running { .. } => 1,
+    };
+    assert_eq!(d[1] % segments, 0, "batch_norm: batch {} in {segments} segments", d[1]);
+    let planes = c * segments;
+    let m = d[1] / segments * d[2] * d[3];
     let xs = data(&x);
     let (mean, inv, moments) = match stats {
-        BnStats::Batch => {
-            let per: Vec<(f32, f32)> = (0..c)
+        BnStats::Batch { .. } => {
+            let per: Vec<(f32, f32)> = (0..planes)
                 .into_par_iter()
-                .map(|ch| {
-                    let p = &xs[ch * m..(ch + 1) * m];
+                .map(|pl| {
+                    let p = &xs[pl * m..(pl + 1) * m];
                     let mu = (sum_f32(p.iter().copied()) / m as f64) as f32;
                     let var = (sum_f32(p.iter().map(|&v| (v - mu) * (v - mu))) / m as f64) as f32;
                     (mu, var)
@@ -75,7 +89,7 @@ pub fn batch_norm<T: Tape<f32, Cpu>>(
             let mean: Vec<f32> = per.iter().map(|p| p.0).collect();
             let inv: Vec<f32> = per.iter().map(|p| 1.0 / (p.1 + BN_EPS).sqrt()).collect();
             let unbiased = per.iter().map(|p| p.1 * m as f32 / (m.max(2) - 1) as f32).collect();
-            (mean.clone(), inv, Some(BatchMoments { mean, var_unbiased: unbiased }))
+            (mean.clone(), inv, Some(BatchMoments { segments, mean, var_unbiased: unbiased }))
         }
         BnStats::Running { mean, var } => {
             (mean.to_vec(), var.iter().map(|v| 1.0 / (v + BN_EPS).sqrt()).collect(), None)
@@ -83,26 +97,26 @@ pub fn batch_norm<T: Tape<f32, Cpu>>(
     };
     let (g, bt) = (data(gamma), data(beta));
     let mut y = vec![0f32; xs.len()];
-    for_channels(&mut y, m, |ch, out| {
-        let (mu, iv, ga, be) = (mean[ch], inv[ch], g[ch], bt[ch]);
+    for_channels(&mut y, m, |pl, out| {
+        let (mu, iv, ga, be) = (mean[pl], inv[pl], g[pl / segments], bt[pl / segments]);
         let (scale, shift) = (ga * iv, be - ga * iv * mu);
-        let xc = &xs[ch * m..(ch + 1) * m];
+        let xc = &xs[pl * m..(pl + 1) * m];
         super::act::apply_into(out, act, |i| xc[i] * scale + shift);
     });
     let y = tensor(x.device(), y, d);
-    let batch_stats = matches!(stats, BnStats::Batch);
+    let batch_stats = matches!(stats, BnStats::Batch { .. });
     if T::OWNS_TAPE {
         let (gamma, beta, y) = (gamma.clone(), beta.clone(), y.clone());
         tape.add_backward_op(move |grads| {
             let mut dz = take_grad(grads, &y);
             super::act::act_backward(&mut dz, data(&y), act);
             let xs = data(&x);
-            // Per channel: sum(dz) and sum(dz * xhat).
-            let sums: Vec<(f32, f32)> = (0..c)
+            // Per plane: sum(dz) and sum(dz * xhat).
+            let sums: Vec<(f32, f32)> = (0..planes)
                 .into_par_iter()
-                .map(|ch| {
-                    let (mu, iv) = (mean[ch], inv[ch]);
-                    let (d, x) = (&dz[ch * m..(ch + 1) * m], &xs[ch * m..(ch + 1) * m]);
+                .map(|pl| {
+                    let (mu, iv) = (mean[pl], inv[pl]);
+                    let (d, x) = (&dz[pl * m..(pl + 1) * m], &xs[pl * m..(pl + 1) * m]);
                     let s = sum_f32(d.iter().copied());
                     let sx = sum_f32(d.iter().zip(x).map(|(&g, &v)| g * (v - mu))) * iv as f64;
                     (s as f32, sx as f32)
@@ -110,24 +124,24 @@ pub fn batch_norm<T: Tape<f32, Cpu>>(
                 .collect();
             {
                 let dg = grad_mut(grads, &gamma);
-                for ch in 0..c {
-                    dg[ch] += sums[ch].1;
+                for (pl, s) in sums.iter().enumerate() {
+                    dg[pl / segments] += s.1;
                 }
             }
             {
                 let db = grad_mut(grads, &beta);
-                for ch in 0..c {
-                    db[ch] += sums[ch].0;
+                for (pl, s) in sums.iter().enumerate() {
+                    db[pl / segments] += s.0;
                 }
             }
             let g = data(&gamma);
             let dx = grad_mut(grads, &x);
-            for_channels(dx, m, |ch, out| {
-                let (mu, iv, ga) = (mean[ch], inv[ch], g[ch]);
-                let dzc = &dz[ch * m..(ch + 1) * m];
-                let xc = &xs[ch * m..(ch + 1) * m];
+            for_channels(dx, m, |pl, out| {
+                let (mu, iv, ga) = (mean[pl], inv[pl], g[pl / segments]);
+                let dzc = &dz[pl * m..(pl + 1) * m];
+                let xc = &xs[pl * m..(pl + 1) * m];
                 if batch_stats {
-                    let (s, sx) = (sums[ch].0 / m as f32, sums[ch].1 / m as f32);
+                    let (s, sx) = (sums[pl].0 / m as f32, sums[pl].1 / m as f32);
                     for ((o, &gz), &v) in out.iter_mut().zip(dzc).zip(xc) {
                         let xhat = (v - mu) * iv;
                         *o += ga * iv * (gz - s - xhat * sx);

@@ -84,6 +84,78 @@ pub fn concat<T: Tape<f32, Cpu>>(xs: Vec<T4<T>>) -> T4<T> {
     y.put_tape(tape)
 }
 
+/// Concatenation along the batch: the steps of a sequence stacked so that a layer runs once
+/// for all of them. In CNHW each channel's planes of the inputs follow one another.
+pub fn concat_batch<T: Tape<f32, Cpu>>(xs: Vec<T4<T>>) -> T4<T> {
+    assert!(!xs.is_empty());
+    let (xs, mut tape) = merge_tapes(xs);
+    let d0 = dims(&xs[0]);
+    let (c, p) = (d0[0], d0[2] * d0[3]);
+    let mut n = 0;
+    for x in &xs {
+        let d = dims(x);
+        assert!(d[0] == c && d[2..] == d0[2..], "concat_batch: {d:?} vs {d0:?}");
+        n += d[1];
+    }
+    let mut y = Vec::with_capacity(c * n * p);
+    for ch in 0..c {
+        for x in &xs {
+            let block = dims(x)[1] * p;
+            y.extend_from_slice(&data(x)[ch * block..(ch + 1) * block]);
+        }
+    }
+    let y = tensor(xs[0].device(), y, [c, n, d0[2], d0[3]]);
+    if T::OWNS_TAPE {
+        let y2 = y.clone();
+        tape.add_backward_op(move |grads| {
+            let dy = take_grad(grads, &y2);
+            let mut off = 0;
+            for x in &xs {
+                let block = dims(x)[1] * p;
+                let dx = grad_mut(grads, x);
+                for ch in 0..c {
+                    let src = &dy[ch * n * p + off..ch * n * p + off + block];
+                    for (d, s) in dx[ch * block..(ch + 1) * block].iter_mut().zip(src) {
+                        *d += s;
+                    }
+                }
+                off += block;
+            }
+            Ok(())
+        });
+    }
+    y.put_tape(tape)
+}
+
+/// Samples `start .. start + len` of the batch.
+pub fn slice_batch<T: Tape<f32, Cpu>>(x: T4<T>, start: usize, len: usize) -> T4<T> {
+    let (x, mut tape) = split(x);
+    let [c, n, h, w] = dims(&x);
+    assert!(start + len <= n, "slice_batch {start}..{} of {n}", start + len);
+    let p = h * w;
+    let xs = data(&x);
+    let mut y = Vec::with_capacity(c * len * p);
+    for ch in 0..c {
+        y.extend_from_slice(&xs[(ch * n + start) * p..(ch * n + start + len) * p]);
+    }
+    let y = tensor(x.device(), y, [c, len, h, w]);
+    if T::OWNS_TAPE {
+        let y2 = y.clone();
+        tape.add_backward_op(move |grads| {
+            let dy = take_grad(grads, &y2);
+            let dx = grad_mut(grads, &x);
+            for ch in 0..c {
+                let dst = &mut dx[(ch * n + start) * p..(ch * n + start + len) * p];
+                for (d, s) in dst.iter_mut().zip(&dy[ch * len * p..(ch + 1) * len * p]) {
+                    *d += s;
+                }
+            }
+            Ok(())
+        });
+    }
+    y.put_tape(tape)
+}
+
 /// Reorders (C, N, H, W) to (C*H*W, N, 1, 1): per sample, the features in PyTorch's
 /// `flatten(1)` order of an NCHW tensor (channel-major).
 pub fn flatten<T: Tape<f32, Cpu>>(x: T4<T>) -> T4<T> {

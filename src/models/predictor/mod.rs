@@ -400,6 +400,12 @@ impl Predictor {
     /// The training loss over a batch of sequences: for t = 1..T, the distance between the
     /// frame predicted from (I_{t-1}, a_{t-1}, z) and I_t, plus beta * KL(q || p) with z from
     /// the posterior, which reads I_t.
+    ///
+    /// With teacher forcing the steps depend on one another only through the prior's and
+    /// posterior's cells, so Enc runs once over all frames and Dec once over all steps, the
+    /// steps stacked along the batch (`Mode::TrainSteps`: BatchNorm keeps per-step statistics,
+    /// so this computes what running the steps one by one does, with fewer, larger products).
+    /// Only the small recurrent cells step through time.
     pub fn sequence_loss(
         &self,
         ps: &mut ParamStore,
@@ -410,51 +416,52 @@ impl Predictor {
         mode: Mode,
     ) -> (Scalar<Taped>, LossParts) {
         let dev = ps.device().clone();
-        let (n, size) = (batch.batch, batch.size);
-        let frame = |t: usize| tensor(&dev, batch.frames_at(t).to_vec(), [3, n, size, size]);
-        let mut total: Option<Scalar<Taped>> = None;
+        let n = batch.batch;
+        let steps = batch.seq_len.checked_sub(1).filter(|&s| s > 0).expect("sequences have at least 2 frames");
+        let stacked = |k: usize| if mode.is_train() { Mode::TrainSteps(k) } else { mode };
+        let actions: Vec<f32> = (0..steps).flat_map(|t| batch.actions_at(t).iter().copied()).collect();
+        let actions = actions_tensor(&dev, &actions, steps * n).leaky_traced();
+        let targets = stack_frames(&dev, batch, 1, steps + 1);
         let mut parts = LossParts::default();
-        let mut prior_st = LstmState::zeros(&dev, self.rnn_dims(n));
-        let mut post_st = LstmState::zeros(&dev, self.rnn_dims(n));
-        // The posterior encodes I_t; in train mode that is exactly Enc(I_t) of the next step
-        // (BatchNorm uses the same batch statistics), so it is kept rather than recomputed.
-        let mut next_enc: Option<(T4<Taped>, Skips<Taped>)> = None;
-        for t in 1..batch.seq_len {
-            let (h, skips) = match next_enc.take() {
-                Some(e) => e,
-                None => self.encode(ps, frame(t - 1).leaky_traced(), mode),
-            };
-            let action = actions_tensor(&dev, batch.actions_at(t - 1), n).leaky_traced();
-            let target = frame(t);
-            let z = if let (Some(prior), Some(post)) = (&self.prior, &self.post) {
-                let (ht, skips_t) = self.encode(ps, target.clone().leaky_traced(), mode);
-                let ht_next = share(&ht);
-                next_enc = Some((ht_next, skips_t));
-                let (mu, lv, st) = post.forward(ps, ht, post_st);
+        let mut kl_total: Option<Scalar<Taped>> = None;
+        let (h, skips, z) = if let (Some(prior), Some(post)) = (&self.prior, &self.post) {
+            // Enc of every frame: the prior reads Enc(I_{t-1}), the posterior Enc(I_t).
+            let frames = stack_frames(&dev, batch, 0, steps + 1).leaky_traced();
+            let (h_all, skips_all) = self.encode(ps, frames, stacked(steps + 1));
+            let mut prior_st = LstmState::zeros(&dev, self.rnn_dims(n));
+            let mut post_st = LstmState::zeros(&dev, self.rnn_dims(n));
+            let mut zs = Vec::with_capacity(steps);
+            for t in 1..=steps {
+                let (mu, lv, st) = post.forward(ps, ops::slice_batch(share(&h_all), t * n, n), post_st);
                 post_st = st;
-                let (mu_p, lv_p, st) = prior.forward(ps, share(&h), prior_st);
+                let (mu_p, lv_p, st) = prior.forward(ps, ops::slice_batch(share(&h_all), (t - 1) * n, n), prior_st);
                 prior_st = st;
                 let eps = standard_normal(&dev, self.latent_dims(n), rng);
-                let z = ops::reparameterize(share(&mu), share(&lv), &eps);
+                zs.push(ops::reparameterize(share(&mu), share(&lv), &eps));
                 let kl = kl_normal(mu, lv, mu_p, lv_p);
                 parts.kl += kl.array();
-                total = Some(match total {
-                    Some(s) => s + kl * beta,
-                    None => kl * beta,
+                kl_total = Some(match kl_total {
+                    Some(s) => s + kl,
+                    None => kl,
                 });
-                Some(z)
-            } else {
-                None
-            };
-            let pred = self.decode(ps, h, action, z, skips, mode);
-            let rec = distance(pred, &target, dist);
-            parts.recon += rec.array();
-            total = Some(match total {
-                Some(s) => s + rec,
-                None => rec,
-            });
-        }
-        (total.expect("sequences have at least 2 frames"), parts)
+            }
+            let inputs = steps * n;
+            let skips = skips_all.map(|s| ops::slice_batch(s, 0, inputs));
+            (ops::slice_batch(h_all, 0, inputs), skips, Some(ops::concat_batch(zs)))
+        } else {
+            let frames = stack_frames(&dev, batch, 0, steps).leaky_traced();
+            let (h, skips) = self.encode(ps, frames, stacked(steps));
+            (h, skips, None)
+        };
+        let pred = self.decode(ps, h, actions, z, skips, stacked(steps));
+        // The mean over all steps' pixels times the step count: the sum of per-step means.
+        let rec = distance(pred, &targets, dist) * steps as f32;
+        parts.recon = rec.array();
+        let total = match kl_total {
+            Some(kl) => rec + kl * beta,
+            None => rec,
+        };
+        (total, parts)
     }
 
     /// One prediction step without a tape for `k` candidate actions per frame: `frames` is
@@ -484,6 +491,18 @@ impl Predictor {
         let skips = skips.map(rep);
         self.decode(ps, rep(h), actions_tensor(&dev, actions, n * k), z, skips, mode)
     }
+}
+
+/// Frames `from..to` of a batch of sequences stacked along N, step-major: (3, (to-from)*N, H, W).
+fn stack_frames(dev: &Dev, batch: &SequenceBatch, from: usize, to: usize) -> T4 {
+    let (n, px) = (batch.batch, batch.size * batch.size);
+    let mut v = Vec::with_capacity(3 * (to - from) * n * px);
+    for c in 0..3 {
+        for t in from..to {
+            v.extend_from_slice(&batch.frames_at(t)[c * n * px..(c + 1) * n * px]);
+        }
+    }
+    tensor(dev, v, [3, (to - from) * n, batch.size, batch.size])
 }
 
 /// Actions (N x 3, row per sample) as a (3, N, 1, 1) tensor.
