@@ -99,8 +99,8 @@ fn load_trajectory(dir: &Path, size: usize) -> Result<Trajectory> {
     })
 }
 
-/// A batch of sequences laid out time-major, as the predictor consumes them:
-/// `frames[t][b][c][h][w]` in [0, 1] and `actions[t][b][3]` for the step from frame t to t+1.
+/// A batch of sequences laid out time-major, each step in the networks' CNHW layout:
+/// `frames[t][c][b][h][w]` in [0, 1] and `actions[t][b][3]` for the step from frame t to t+1.
 #[derive(Clone, Debug)]
 pub struct SequenceBatch {
     pub seq_len: usize,
@@ -112,7 +112,7 @@ pub struct SequenceBatch {
 }
 
 impl SequenceBatch {
-    /// Frame t of every sequence: a (batch, 3, size, size) slice.
+    /// Frame t of every sequence: a (3, batch, size, size) slice, a CNHW tensor's data.
     pub fn frames_at(&self, t: usize) -> &[f32] {
         let n = self.batch * 3 * self.size * self.size;
         &self.frames[t * n..(t + 1) * n]
@@ -197,8 +197,8 @@ impl SequenceSampler {
             let traj = &trajs[ti];
             for t in 0..t_len {
                 let src = traj.frame(s + t * skip, size);
-                let dst = &mut frames[((t * batch + b) * 3) * px..((t * batch + b) * 3 + 3) * px];
-                hwc_to_chw(src, dst, px);
+                let step = &mut frames[t * 3 * batch * px..(t + 1) * 3 * batch * px];
+                hwc_into_cnhw(src, step, batch, b, px);
                 if t + 1 < t_len {
                     let a = traj.poses[s + t * skip].action_to(traj.poses[s + (t + 1) * skip]);
                     actions[(t * batch + b) * 3..(t * batch + b) * 3 + 3].copy_from_slice(&a);
@@ -206,6 +206,16 @@ impl SequenceSampler {
             }
         }
         SequenceBatch { seq_len: t_len, batch, size, frames, actions }
+    }
+}
+
+/// HWC u8 image `b` of a batch of `n` into CNHW f32 in [0, 1].
+pub fn hwc_into_cnhw(src: &[u8], dst: &mut [f32], n: usize, b: usize, px: usize) {
+    for c in 0..3 {
+        let plane = &mut dst[(c * n + b) * px..(c * n + b + 1) * px];
+        for (i, d) in plane.iter_mut().enumerate() {
+            *d = src[i * 3 + c] as f32 * (1.0 / 255.0);
+        }
     }
 }
 
