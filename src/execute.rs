@@ -174,6 +174,7 @@ fn train_and_drive(run: &RunDir, cfg: &RunConfig) -> Result<Ended> {
     let mut ps = ParamStore::new(cfg.seed);
     let t0 = Instant::now();
     let mut model_name = cfg.kind.name().to_string();
+    let mut ranking = None;
     let (ended, params, mut policy): (Ended, usize, Box<dyn Policy>) = match cfg.kind {
         Kind::Critic => {
             let pred_dir = RunConfig::resolve(&run.path, cfg.predictor_run.as_ref().unwrap());
@@ -190,7 +191,29 @@ fn train_and_drive(run: &RunDir, cfg: &RunConfig) -> Result<Ended> {
             let mut obj = CriticObjective { predictor, predictor_ps: pred_ps, critic, batches, cfg: tc.clone() };
             let ended = train_loop(run, &tc, cfg.seed, &mut ps, &ds, &mut obj)?;
             let params = ps.trainable_count();
-            let CriticObjective { predictor, predictor_ps, critic, .. } = obj;
+            let CriticObjective { predictor, mut predictor_ps, critic, .. } = obj;
+            if ended == Ended::Finished {
+                let r = crate::eval::ranking::critic_ranking(
+                    &predictor,
+                    &mut predictor_ps,
+                    &critic,
+                    &mut ps,
+                    &ds,
+                    tc.skip,
+                    64,
+                    tc.candidate_max_deg,
+                    cfg.seed ^ 0x4a4e,
+                )?;
+                run.log(&format!(
+                    "expert action in the top {} of {} on training states: critic {:.0}%, oracle {:.0}%, chance {:.0}%",
+                    r.top,
+                    r.candidates,
+                    100.0 * r.critic.rate,
+                    100.0 * r.oracle.rate,
+                    100.0 * r.chance
+                ));
+                ranking = Some(r);
+            }
             let p = CriticPolicy {
                 predictor,
                 predictor_ps,
@@ -255,10 +278,12 @@ fn train_and_drive(run: &RunDir, cfg: &RunConfig) -> Result<Ended> {
         result.dtw.mean,
         result.decision_ms_median
     ));
-    run.write_json(
-        rundir::RESULTS,
-        &serde_json::json!({"kind": cfg.kind.name(), "name": cfg.name, "model": model_name, "preset": preset.name(),
-            "params": params, "closed_loop": result, "train_s": train_s, "eval_s": t1.elapsed().as_secs_f64()}),
-    )?;
+    let mut results = serde_json::json!({"kind": cfg.kind.name(), "name": cfg.name, "model": model_name,
+        "preset": preset.name(), "params": params, "closed_loop": result, "train_s": train_s,
+        "eval_s": t1.elapsed().as_secs_f64()});
+    if let Some(r) = ranking {
+        results["ranking"] = serde_json::json!(r);
+    }
+    run.write_json(rundir::RESULTS, &results)?;
     Ok(Ended::Finished)
 }

@@ -13,7 +13,7 @@ use fisx::nn::params::ParamStore;
 use fisx::nn::{dims, Mode};
 use fisx::rundir::Kind;
 use fisx::sim::{Env, Preset, Scenario, ScenarioSpec};
-use fisx::train::objectives::{Batches, BcObjective, PredictorObjective};
+use fisx::train::objectives::{Batches, BcObjective, CriticObjective, PredictorObjective};
 use fisx::train::{Objective, TrainConfig};
 use rand::rngs::StdRng;
 use rand::SeedableRng;
@@ -270,4 +270,63 @@ fn the_paper_arch_predictor_matches_the_official_network_and_trains() {
     let yb = q.predict_candidates(&mut ps2, x(), &acts, 3, &mut StdRng::seed_from_u64(9), Mode::Eval);
     assert_eq!(dims(&ya), [3, 12, 64, 64]);
     assert_eq!(ya.as_vec(), yb.as_vec());
+}
+
+/// Trains on freshly drawn batches (seed = step) and returns the last loss.
+fn train(obj: &mut dyn Objective, ps: &mut ParamStore, ds: &Dataset, steps: usize, lr: f32) -> f32 {
+    let mut adam = fisx::nn::Adam::new(lr);
+    let mut last = 0.0;
+    for step in 0..steps {
+        let (loss, _) = obj.loss(ps, ds, Split::Train, step as u64, true);
+        last = loss.array();
+        let mut g = loss.backward();
+        adam.update(ps, &mut g);
+    }
+    last
+}
+
+/// After brief training the predictor tells the actions apart: among 16 candidates, the
+/// prediction for the expert's action is the closest to the true next frame far more often
+/// than chance (the oracle of `critic_ranking`). The critic's own rate is printed, not
+/// asserted: at this budget V_hat does not yet order the candidates within a state (issue #4).
+#[test]
+fn after_brief_training_the_expert_action_predicts_the_next_frame_best() {
+    // Six demonstrations per target, and 8 frames (about 0.2 m) between the frames of a pair:
+    // enough motion that the short predictor schedule learns what an action does.
+    let d = tempfile::tempdir().unwrap();
+    let mut o = fisx::data::generate::GenerateOptions::paper_defaults(Preset::Lab);
+    (o.per_class, o.test_per_class, o.out) = (6, 1, d.path().join("lab"));
+    fisx::data::generate::generate(&o, fisx::progress::Progress::quiet()).unwrap();
+    let ds = Dataset::load(&o.out).unwrap();
+    let skip = 8;
+    let mut pps = ParamStore::new(21);
+    let cfg = PredictorConfig { state: StateKind::Conv, stochastic: false, ..small() };
+    let model = Predictor::new(&mut pps.scope("pred"), &cfg);
+    let mut tc = TrainConfig::paper(Kind::Predictor, Preset::Lab);
+    tc.seq_len = 2;
+    let mut pred = PredictorObjective { model, batches: Batches::new(&ds, 2, skip, 16).unwrap(), cfg: tc };
+    train(&mut pred, &mut pps, &ds, 800, 2e-3);
+
+    let mut cps = ParamStore::new(22);
+    let critic = TrunkHead::new(&mut cps.scope("critic"), &TrunkConfig { nf: 8, ..Default::default() }, 1);
+    let mut tc = TrainConfig::paper(Kind::Critic, Preset::Lab);
+    (tc.candidates, tc.lr) = (8, 2e-3);
+    let batches = Batches::new(&ds, 2, skip, 8).unwrap();
+    let mut obj = CriticObjective { predictor: pred.model, predictor_ps: pps, critic, batches, cfg: tc.clone() };
+    train(&mut obj, &mut cps, &ds, 250, tc.lr);
+
+    let r = fisx::eval::ranking::critic_ranking(
+        &obj.predictor,
+        &mut obj.predictor_ps,
+        &obj.critic,
+        &mut cps,
+        &ds,
+        skip,
+        48,
+        tc.candidate_max_deg,
+        5,
+    )
+    .unwrap();
+    println!("{r:?}");
+    assert!(r.oracle.rate > 2.0 * r.chance, "oracle {:.2}, chance {:.2}", r.oracle.rate, r.chance);
 }

@@ -3,6 +3,7 @@
 //! per-trial records and aggregates into the run directory.
 
 pub mod metrics;
+pub mod ranking;
 
 use crate::data::{Dataset, SequenceSampler, Split};
 use crate::models::{CandidateConfig, Policy, Predictor};

@@ -249,6 +249,38 @@ pub fn write(root: &Path, out: &Path) -> Result<PathBuf> {
     }
     let _ = writeln!(md, "{}", t1.markdown());
     tables.push(t1);
+    // The critics' preference for the expert action.
+    let _ = writeln!(md, "## Does the critic prefer the expert's action?\n");
+    let _ = writeln!(
+        md,
+        "On 64 training states, the expert action and 15 others at its step length (headings spread evenly around the \
+         expert's over the critic's candidate range) go through the predictor and V_hat. Cells: how often the expert's \
+         action is among the 3 lowest scores (ties count against it; chance 3/16 = 19%) [Wilson 95%]. The oracle ranks by \
+         the true distance of each prediction to the next frame, the quantity V_hat regresses: an oracle near chance means \
+         the predictor does not tell the actions apart; a critic below its oracle has not learned the ordering within a \
+         state. Correlation: corr(V_hat, true distance) within a state, mean ± std over states.\n"
+    );
+    let mut tr = Table { name: "critic_ranking".into(), header: vec!["Model".into()], rows: vec![] };
+    for d in lab_ds.iter().chain(&sim_ds) {
+        tr.header.extend([format!("critic {d}"), format!("oracle {d}"), format!("correlation {d}")]);
+    }
+    for (key, label) in PREDICTORS {
+        let mut row = vec![label.to_string()];
+        for d in lab_ds.iter().chain(&sim_ds) {
+            let runs = runs_of(&recs, key, d, &[Kind::Critic]);
+            row.push(rate_cell(&runs, |r| Some(r["ranking"]["critic"].clone())));
+            row.push(rate_cell(&runs, |r| Some(r["ranking"]["oracle"].clone())));
+            let corr = &["ranking", "within_state_correlation"];
+            row.push(cell_mean(
+                &runs,
+                |r| Some((r[corr[0]][corr[1]]["mean"].as_f64()?, r[corr[0]][corr[1]]["std"].as_f64()?)),
+                2,
+            ));
+        }
+        tr.rows.push(row);
+    }
+    let _ = writeln!(md, "{}", tr.markdown());
+    tables.push(tr);
     // Tables 2 and 3: success.
     for (preset, title, dsets) in [
         ("lab", "Target approach success (paper Table 2)", &lab_ds),
