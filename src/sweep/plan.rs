@@ -3,6 +3,7 @@
 //! of its resolved config. A stage shared by several variants is one run.
 
 use super::spec::{base_eval, base_predictor, base_train, base_trunk, DatasetSource, Parser, SpecError, SweepSpec};
+use crate::models::predictor::Architecture;
 use crate::models::{PredictorConfig, StateKind};
 use crate::rundir::config::{GenerateSpec, RUN_FORMAT_VERSION};
 use crate::rundir::{Kind, RunConfig, RunState, Status};
@@ -211,7 +212,16 @@ pub fn estimate_s(r: &PlannedRun) -> f64 {
         Kind::Predictor => {
             let t = c.train.as_ref().unwrap();
             let pc = c.predictor.as_ref().unwrap();
-            let per_seq = if pc.stochastic { 0.0062 } else { 0.0055 } * (t.seq_len as f64 - 1.0) / 4.0;
+            // Seconds per sequence step at the reference widths (ablation runs, 2 threads);
+            // convolution work grows with the square of the width.
+            let (per_step, width) = match (pc.arch, pc.state, pc.stochastic) {
+                (Architecture::PaperArch, _, _) => (0.25, pc.vgg.width as f64 / 64.0),
+                (_, StateKind::Conv, false) => (0.0017, pc.nf as f64 / 16.0),
+                (_, StateKind::Conv, true) => (0.0029, pc.nf as f64 / 16.0),
+                (_, StateKind::Linear, false) => (0.0021, pc.nf as f64 / 16.0),
+                (_, StateKind::Linear, true) => (0.0022, pc.nf as f64 / 16.0),
+            };
+            let per_seq = per_step * width * width * (t.seq_len as f64 - 1.0);
             t.steps as f64 * t.batch as f64 * per_seq + eval.map(|e| e.ssim_pairs as f64 * 0.002).unwrap_or(0.0)
         }
         Kind::Critic => {
