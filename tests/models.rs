@@ -330,3 +330,53 @@ fn after_brief_training_the_expert_action_predicts_the_next_frame_best() {
     println!("{r:?}");
     assert!(r.oracle.rate > 2.0 * r.chance, "oracle {:.2}, chance {:.2}", r.oracle.rate, r.chance);
 }
+
+/// The whole sequence loss of the stochastic predictors against central differences, for a
+/// weight of each recurrent cell and of the encoder: gradients that cross steps (the carried
+/// LSTM state, the posterior reading Enc(I_t)) arrive whole. PyTorch's init keeps them far
+/// above f32 rounding; eval mode fixes BatchNorm, and z's noise is reseeded per evaluation.
+#[test]
+fn stochastic_sequence_gradients_match_finite_differences() {
+    for state in [StateKind::Linear, StateKind::Conv] {
+        let init = fisx::nn::params::WeightInit::Pytorch;
+        let cfg = PredictorConfig {
+            nf: 4,
+            cs: 8,
+            g: 16,
+            ac: 2,
+            zc: 2,
+            hid: 8,
+            init,
+            ..PredictorConfig::variant(state, true)
+        };
+        let mut ps = ParamStore::new(3);
+        let p = Predictor::new(&mut ps.scope("pred"), &cfg);
+        let n = 3;
+        let b = fisx::data::SequenceBatch {
+            seq_len: 4,
+            batch: n,
+            size: 64,
+            frames: (0..4 * n * 3 * 4096).map(|i| ((i * 7919) % 1000) as f32 / 1000.0).collect(),
+            actions: (0..3 * n * 3).map(|i| (i as f32 * 0.37).sin() * 0.2).collect(),
+        };
+        let loss = |ps: &mut ParamStore| {
+            let mut rng = StdRng::seed_from_u64(9);
+            p.sequence_loss(ps, &b, 1.0, fisx::nn::loss::Distance::L1, &mut rng, Mode::Eval).0
+        };
+        let mut g = loss(&mut ps).backward();
+        for name in ["pred.post.cell.gates.weight", "pred.prior.cell.gates.weight", "pred.enc.e2.conv.weight"] {
+            let pid = ps.find(name).unwrap();
+            let analytic = fisx::nn::tensor::grad_mut(&mut g, ps.get(pid)).clone();
+            let i = (0..analytic.len()).max_by(|&a, &b| analytic[a].abs().total_cmp(&analytic[b].abs())).unwrap();
+            let (orig, eps) = (ps.data(pid)[i], 1e-2);
+            ps.data_mut(pid)[i] = orig + eps;
+            let up = loss(&mut ps).array() as f64;
+            ps.data_mut(pid)[i] = orig - eps;
+            let down = loss(&mut ps).array() as f64;
+            ps.data_mut(pid)[i] = orig;
+            let numeric = (up - down) / (2.0 * eps as f64);
+            let a = analytic[i] as f64;
+            assert!((a - numeric).abs() <= 0.03 * a.abs().max(1e-4), "{state:?} {name}[{i}]: {a:e} vs {numeric:e}");
+        }
+    }
+}
