@@ -285,12 +285,13 @@ fn train(obj: &mut dyn Objective, ps: &mut ParamStore, ds: &Dataset, steps: usiz
     last
 }
 
-/// After brief training the predictor tells the actions apart: among 16 candidates, the
-/// prediction for the expert's action is the closest to the true next frame far more often
-/// than chance (the oracle of `critic_ranking`). The critic's own rate is printed, not
-/// asserted: at this budget V_hat does not yet order the candidates within a state (issue #4).
+/// After brief training the critic ranks the expert action in the top 3 of 16 candidates on
+/// training states more often than chance (the lower end of its 95% interval is above 3/16),
+/// and the predictor under it tells the actions apart (the true-distance oracle is far above
+/// chance). V_hat needs many candidates per step to learn the ordering within a state: 16
+/// states x 16 candidates for 600 steps here.
 #[test]
-fn after_brief_training_the_expert_action_predicts_the_next_frame_best() {
+fn after_brief_training_the_critic_ranks_the_expert_action_above_chance() {
     // Six demonstrations per target, and 8 frames (about 0.2 m) between the frames of a pair:
     // enough motion that the short predictor schedule learns what an action does.
     let d = tempfile::tempdir().unwrap();
@@ -310,10 +311,10 @@ fn after_brief_training_the_expert_action_predicts_the_next_frame_best() {
     let mut cps = ParamStore::new(22);
     let critic = TrunkHead::new(&mut cps.scope("critic"), &TrunkConfig { nf: 8, ..Default::default() }, 1);
     let mut tc = TrainConfig::paper(Kind::Critic, Preset::Lab);
-    (tc.candidates, tc.lr) = (8, 2e-3);
-    let batches = Batches::new(&ds, 2, skip, 8).unwrap();
+    (tc.candidates, tc.lr) = (16, 1e-3);
+    let batches = Batches::new(&ds, 2, skip, 16).unwrap();
     let mut obj = CriticObjective { predictor: pred.model, predictor_ps: pps, critic, batches, cfg: tc.clone() };
-    train(&mut obj, &mut cps, &ds, 250, tc.lr);
+    train(&mut obj, &mut cps, &ds, 600, tc.lr);
 
     let r = fisx::eval::ranking::critic_ranking(
         &obj.predictor,
@@ -322,13 +323,14 @@ fn after_brief_training_the_expert_action_predicts_the_next_frame_best() {
         &mut cps,
         &ds,
         skip,
-        48,
+        64,
         tc.candidate_max_deg,
         5,
     )
     .unwrap();
     println!("{r:?}");
     assert!(r.oracle.rate > 2.0 * r.chance, "oracle {:.2}, chance {:.2}", r.oracle.rate, r.chance);
+    assert!(r.critic.ci95.0 > r.chance, "critic {:.2} {:?}, chance {:.2}", r.critic.rate, r.critic.ci95, r.chance);
 }
 
 /// The whole sequence loss of the stochastic predictors against central differences, for a
