@@ -44,7 +44,7 @@ fn every_model_has_the_documented_shapes() {
         let (loss, parts) = p.sequence_loss(&mut ps, &b, 1e-4, fisx::nn::loss::Distance::L1, &mut rng, Mode::Train);
         assert!(loss.array().is_finite() && parts.recon > 0.0);
         assert_eq!(parts.kl > 0.0, stochastic, "{}: KL only for stochastic models", cfg.name());
-        let _ = loss.backward();
+        assert_every_trainable_tensor_has_a_gradient(&ps, &mut loss.backward());
         let x = fisx::nn::tensor(ps.device(), b.frames_at(0).to_vec(), [3, 2, 64, 64]);
         let acts = CandidateConfig { count: 5, ..Default::default() }.actions();
         let acts: Vec<f32> = acts.iter().chain(acts.iter()).copied().collect();
@@ -74,20 +74,13 @@ fn assert_every_trainable_tensor_has_a_gradient(ps: &ParamStore, g: &mut fisx::n
     }
 }
 
+/// Critic, handcrafted critic and goal policy; the predictors are checked in
+/// `every_model_has_the_documented_shapes`.
 #[test]
-fn every_trainable_tensor_of_every_model_gets_a_gradient() {
+fn every_trainable_tensor_of_the_trunk_models_gets_a_gradient() {
     let (_d, ds) = dataset();
     let batches = Batches::new(&ds, 3, 8, 2).unwrap();
-    let (b, mut rng) = batches.draw(&ds, Split::Train, 1);
-    for (state, stochastic) in
-        [(StateKind::Conv, false), (StateKind::Conv, true), (StateKind::Linear, false), (StateKind::Linear, true)]
-    {
-        let cfg = PredictorConfig { state, stochastic, ..small() };
-        let mut ps = ParamStore::new(1);
-        let p = Predictor::new(&mut ps.scope("pred"), &cfg);
-        let (loss, _) = p.sequence_loss(&mut ps, &b, 1e-4, fisx::nn::loss::Distance::L1, &mut rng, Mode::Train);
-        assert_every_trainable_tensor_has_a_gradient(&ps, &mut loss.backward());
-    }
+    let (b, _) = batches.draw(&ds, Split::Train, 1);
     let t = TrunkConfig { nf: 8, ..Default::default() };
     let dev = Cpu::default();
     let x = || fisx::nn::tensor(&dev, b.frames_at(0).to_vec(), [3, 2, 64, 64]).leaky_traced();

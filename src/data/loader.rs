@@ -218,12 +218,3 @@ pub fn hwc_into_cnhw(src: &[u8], dst: &mut [f32], n: usize, b: usize, px: usize)
         }
     }
 }
-
-/// HWC u8 to CHW f32 in [0, 1].
-pub fn hwc_to_chw(src: &[u8], dst: &mut [f32], px: usize) {
-    for i in 0..px {
-        for c in 0..3 {
-            dst[c * px + i] = src[i * 3 + c] as f32 * (1.0 / 255.0);
-        }
-    }
-}

@@ -111,7 +111,7 @@ pub fn evaluate_ssim(
         left -= n;
         let b = sampler.sample(ds, n, &mut rng);
         let px = b.size * b.size;
-        let x = tensor(&dev, b.frames_at(0).to_vec(), [3, n, b.size, b.size]);
+        let x = crate::models::predictor::sequence_frames(&dev, &b, 0, 1);
         let out = pred.predict_candidates(ps, x, b.actions_at(0), 1, &mut rng, Mode::Eval);
         let (o, t) = (data(&out), b.frames_at(1));
         for i in 0..n {
@@ -131,7 +131,7 @@ pub fn evaluate_ssim(
                 [r * phi.cos(), -r * phi.sin(), -phi, r * phi.cos(), r * phi.sin(), phi]
             })
             .collect();
-        let x = tensor(&dev, b.frames_at(0).to_vec(), [3, n, b.size, b.size]);
+        let x = crate::models::predictor::sequence_frames(&dev, &b, 0, 1);
         let out = pred.predict_candidates(ps, x, &turns, 2, &mut rng, Mode::Eval);
         let o = data(&out);
         for i in 0..n {

@@ -9,8 +9,9 @@ use super::{MeanStd, Rate};
 use crate::data::{Dataset, SequenceSampler, Split};
 use crate::models::trunk::TrunkHead;
 use crate::models::Predictor;
+use crate::nn::loss::per_sample_l1;
 use crate::nn::params::ParamStore;
-use crate::nn::{data, tensor, Mode};
+use crate::nn::{data, Mode};
 use anyhow::Result;
 use rand::rngs::StdRng;
 use rand::SeedableRng;
@@ -60,31 +61,19 @@ pub fn critic_ranking(
             cands.extend_from_slice(&[r * phi.cos(), r * phi.sin(), phi]);
         }
     }
-    let x = tensor(predictor_ps.device(), b.frames_at(0).to_vec(), [3, n, b.size, b.size]);
+    let x = crate::models::predictor::sequence_frames(predictor_ps.device(), &b, 0, 1);
     let imgs = predictor.predict_candidates(predictor_ps, x, &cands, k, &mut rng, Mode::Eval);
-    let pred = data(&imgs).to_vec();
+    // The true distance of every prediction to its state's next frame.
+    let truth = per_sample_l1(data(&imgs), b.frames_at(1), n * k, k, px);
     let v = data(&critic.forward(critic_ps, imgs, Mode::Eval)).to_vec();
-    let next = b.frames_at(1);
     let in_top = |scores: &[f32]| scores[1..].iter().filter(|&&o| o <= scores[0]).count() < top;
     let (mut hits, mut oracle_hits, mut corr) = (0, 0, Vec::with_capacity(n));
     for s in 0..n {
-        let truth: Vec<f32> = (0..k)
-            .map(|j| {
-                let i = s * k + j;
-                let d: f32 = (0..3)
-                    .map(|c| {
-                        let p = &pred[(c * n * k + i) * px..(c * n * k + i + 1) * px];
-                        let t = &next[(c * n + s) * px..(c * n + s + 1) * px];
-                        p.iter().zip(t).map(|(a, b)| (a - b).abs()).sum::<f32>()
-                    })
-                    .sum();
-                d / (3 * px) as f32
-            })
-            .collect();
+        let truth = &truth[s * k..(s + 1) * k];
         let vs = &v[s * k..(s + 1) * k];
         hits += in_top(vs) as usize;
-        oracle_hits += in_top(&truth) as usize;
-        corr.push(correlation(vs, &truth));
+        oracle_hits += in_top(truth) as usize;
+        corr.push(correlation(vs, truth));
     }
     Ok(Ranking {
         candidates: k,

@@ -50,7 +50,7 @@ impl CandidateConfig {
 pub fn frame_tensor(dev: &Dev, frame: &[u8], size: usize) -> T4 {
     let px = size * size;
     let mut v = vec![0f32; 3 * px];
-    crate::data::loader::hwc_to_chw(frame, &mut v, px);
+    crate::data::loader::hwc_into_cnhw(frame, &mut v, 1, 0, px);
     tensor(dev, v, [3, 1, size, size])
 }
 

@@ -105,53 +105,21 @@ unsafe fn raw_matmul(
             let b_off = if b_t { k0 } else { k0 * n };
             ((ap as *const f32).add(a_off), (bp as *const f32).add(b_off))
         };
-        let cp = c as usize;
         let mut scratch: Vec<Vec<f32>> = parts[1..].iter().map(|_| Vec::with_capacity(m * n)).collect();
+        // The first chunk accumulates into c as asked; the others write their scratch whole.
+        let dsts: Vec<(usize, bool)> = std::iter::once((c as usize, accumulate))
+            .chain(scratch.iter_mut().map(|buf| (buf.as_mut_ptr() as usize, false)))
+            .collect();
         rayon::scope(|s| {
-            let (k0, kn) = parts[0];
-            s.spawn(move |_| {
-                // SAFETY: the K-chunks stay inside a and b; c is written by this task only.
-                unsafe {
-                    let (ap, bp) = part_ptrs(k0);
-                    gemm_call(
-                        m,
-                        n,
-                        kn,
-                        cp as *mut f32,
-                        n as isize,
-                        accumulate,
-                        ap,
-                        a_cs,
-                        a_rs,
-                        bp,
-                        b_cs,
-                        b_rs,
-                        gemm::Parallelism::None,
-                    )
-                }
-            });
-            for (buf, &(k0, kn)) in scratch.iter_mut().zip(&parts[1..]) {
-                let dst = buf.as_mut_ptr() as usize;
+            for (&(dst, acc), &(k0, kn)) in dsts.iter().zip(&parts) {
                 s.spawn(move |_| {
-                    // SAFETY: each scratch buffer has capacity m*n and is written whole (no
-                    // accumulation) by this task only.
+                    // SAFETY: the K-chunks stay inside a and b; each destination holds m*n
+                    // elements (c, or a scratch buffer of that capacity) and is written by
+                    // this task only.
                     unsafe {
                         let (ap, bp) = part_ptrs(k0);
-                        gemm_call(
-                            m,
-                            n,
-                            kn,
-                            dst as *mut f32,
-                            n as isize,
-                            false,
-                            ap,
-                            a_cs,
-                            a_rs,
-                            bp,
-                            b_cs,
-                            b_rs,
-                            gemm::Parallelism::None,
-                        )
+                        let none = gemm::Parallelism::None;
+                        gemm_call(m, n, kn, dst as *mut f32, n as isize, acc, ap, a_cs, a_rs, bp, b_cs, b_rs, none)
                     }
                 });
             }

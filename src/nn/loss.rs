@@ -114,3 +114,21 @@ pub fn kl_normal<T: Tape<f32, Cpu>>(mu_q: T4<T>, lv_q: T4<T>, mu_p: T4<T>, lv_p:
     }
     out.put_tape(tape)
 }
+
+/// Per-candidate (no gradient) mean absolute difference between `a` (3, N*k, H, W) and `b` (3, N, H, W)
+/// repeated k times (or (3, N*k, ...) when `k` is 1 and the shapes agree).
+pub fn per_sample_l1(a: &[f32], b: &[f32], n_a: usize, k: usize, px: usize) -> Vec<f32> {
+    let n_b = n_a / k;
+    (0..n_a)
+        .map(|i| {
+            let j = i / k;
+            let mut s = 0f32;
+            for c in 0..3 {
+                let pa = &a[(c * n_a + i) * px..(c * n_a + i + 1) * px];
+                let pb = &b[(c * n_b + j) * px..(c * n_b + j + 1) * px];
+                s += pa.iter().zip(pb).map(|(x, y)| (x - y).abs()).sum::<f32>();
+            }
+            s / (3 * px) as f32
+        })
+        .collect()
+}

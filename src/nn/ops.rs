@@ -114,10 +114,7 @@ pub fn concat_batch<T: Tape<f32, Cpu>>(xs: Vec<T4<T>>) -> T4<T> {
                 let block = dims(x)[1] * p;
                 let dx = grad_mut(grads, x);
                 for ch in 0..c {
-                    let src = &dy[ch * n * p + off..ch * n * p + off + block];
-                    for (d, s) in dx[ch * block..(ch + 1) * block].iter_mut().zip(src) {
-                        *d += s;
-                    }
+                    add_into(&mut dx[ch * block..(ch + 1) * block], &dy[ch * n * p + off..ch * n * p + off + block]);
                 }
                 off += block;
             }
@@ -145,10 +142,10 @@ pub fn slice_batch<T: Tape<f32, Cpu>>(x: T4<T>, start: usize, len: usize) -> T4<
             let dy = take_grad(grads, &y2);
             let dx = grad_mut(grads, &x);
             for ch in 0..c {
-                let dst = &mut dx[(ch * n + start) * p..(ch * n + start + len) * p];
-                for (d, s) in dst.iter_mut().zip(&dy[ch * len * p..(ch + 1) * len * p]) {
-                    *d += s;
-                }
+                add_into(
+                    &mut dx[(ch * n + start) * p..(ch * n + start + len) * p],
+                    &dy[ch * len * p..(ch + 1) * len * p],
+                );
             }
             Ok(())
         });

@@ -383,7 +383,7 @@ fn side_by_side(recs: &[&Record], path: &Path) -> Result<bool> {
         .collect();
     let mut cols = vec!["current".to_string(), "true next".to_string()];
     for (lab, p, ps) in preds.iter_mut() {
-        let x = tensor(ps.device(), b.frames_at(0).to_vec(), [3, n, size, size]);
+        let x = crate::models::predictor::sequence_frames(ps.device(), &b, 0, 1);
         let out = p.predict_candidates(ps, x, b.actions_at(0), 1, &mut StdRng::seed_from_u64(5), Mode::Eval);
         for (i, row) in tiles.iter_mut().enumerate() {
             row.push(Some(to_rgb(data(&out), n, i, size)));

@@ -2,10 +2,10 @@
 
 use super::{CandidateMode, CriticTarget, Objective, TrainConfig};
 use crate::data::{Dataset, SequenceBatch, SequenceSampler, Split};
-use crate::models::predictor::{actions_tensor, Predictor};
+use crate::models::predictor::{actions_tensor, sequence_frames, Predictor};
 use crate::models::trunk::{GoalPolicy, HandcraftedCritic, TrunkHead};
 use crate::nn::layers::Mode;
-use crate::nn::loss::distance;
+use crate::nn::loss::{distance, per_sample_l1};
 use crate::nn::params::ParamStore;
 use crate::nn::tensor::*;
 use anyhow::Result;
@@ -53,7 +53,7 @@ fn l1_term(pred: T4<Taped>, target: &T4, name: &'static str) -> (Scalar<Taped>, 
 }
 
 fn frames(dev: &Dev, b: &SequenceBatch, t: usize) -> T4 {
-    tensor(dev, b.frames_at(t).to_vec(), [3, b.batch, b.size, b.size])
+    sequence_frames(dev, b, t, t + 1)
 }
 
 /// The future image predictor: per-step pixel distance plus beta * KL.
@@ -106,24 +106,6 @@ pub fn training_candidates(expert: &[f32], n: usize, mode: CandidateMode, max_de
         }
     }
     out
-}
-
-/// Per-candidate mean absolute difference between `a` (3, N*k, H, W) and `b` (3, N, H, W)
-/// repeated k times (or (3, N*k, ...) when `k` is 1 and the shapes agree).
-fn per_sample_l1(a: &[f32], b: &[f32], n_a: usize, k: usize, px: usize) -> Vec<f32> {
-    let n_b = n_a / k;
-    (0..n_a)
-        .map(|i| {
-            let j = i / k;
-            let mut s = 0f32;
-            for c in 0..3 {
-                let pa = &a[(c * n_a + i) * px..(c * n_a + i + 1) * px];
-                let pb = &b[(c * n_b + j) * px..(c * n_b + j + 1) * px];
-                s += pa.iter().zip(pb).map(|(x, y)| (x - y).abs()).sum::<f32>();
-            }
-            s / (3 * px) as f32
-        })
-        .collect()
 }
 
 /// V_hat on a frozen predictor.

@@ -421,12 +421,12 @@ impl Predictor {
         let stacked = |k: usize| if mode.is_train() { Mode::TrainSteps(k) } else { mode };
         let actions: Vec<f32> = (0..steps).flat_map(|t| batch.actions_at(t).iter().copied()).collect();
         let actions = actions_tensor(&dev, &actions, steps * n).leaky_traced();
-        let targets = stack_frames(&dev, batch, 1, steps + 1);
+        let targets = sequence_frames(&dev, batch, 1, steps + 1);
         let mut parts = LossParts::default();
         let mut kl_total: Option<Scalar<Taped>> = None;
         let (h, skips, z) = if let (Some(prior), Some(post)) = (&self.prior, &self.post) {
             // Enc of every frame: the prior reads Enc(I_{t-1}), the posterior Enc(I_t).
-            let frames = stack_frames(&dev, batch, 0, steps + 1).leaky_traced();
+            let frames = sequence_frames(&dev, batch, 0, steps + 1).leaky_traced();
             let (h_all, skips_all) = self.encode(ps, frames, stacked(steps + 1));
             let mut prior_st = LstmState::zeros(&dev, self.rnn_dims(n));
             let mut post_st = LstmState::zeros(&dev, self.rnn_dims(n));
@@ -449,7 +449,7 @@ impl Predictor {
             let skips = skips_all.map(|s| ops::slice_batch(s, 0, inputs));
             (ops::slice_batch(h_all, 0, inputs), skips, Some(ops::concat_batch(zs)))
         } else {
-            let frames = stack_frames(&dev, batch, 0, steps).leaky_traced();
+            let frames = sequence_frames(&dev, batch, 0, steps).leaky_traced();
             let (h, skips) = self.encode(ps, frames, stacked(steps));
             (h, skips, None)
         };
@@ -493,8 +493,9 @@ impl Predictor {
     }
 }
 
-/// Frames `from..to` of a batch of sequences stacked along N, step-major: (3, (to-from)*N, H, W).
-fn stack_frames(dev: &Dev, batch: &SequenceBatch, from: usize, to: usize) -> T4 {
+/// Frames `from..to` of a batch of sequences stacked along N, step-major: (3, (to-from)*N, H, W);
+/// `from..from + 1` is one step's frames.
+pub fn sequence_frames(dev: &Dev, batch: &SequenceBatch, from: usize, to: usize) -> T4 {
     let (n, px) = (batch.batch, batch.size * batch.size);
     let mut v = Vec::with_capacity(3 * (to - from) * n * px);
     for c in 0..3 {
