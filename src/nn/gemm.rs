@@ -167,6 +167,65 @@ unsafe fn gemm_call(
     }
 }
 
+/// A strided matrix operand: element (i, j) is at `ptr + i*rs + j*cs`. It lets a product
+/// read a block of a larger row-major matrix (a conv's columns for a few images) in place,
+/// transposed or not, without a copy.
+#[derive(Clone, Copy, Debug)]
+pub struct Strided {
+    ptr: *const f32,
+    rs: isize,
+    cs: isize,
+}
+
+impl Strided {
+    /// Columns `j0..j0 + cols` of the row-major `rows` x `row_len` matrix in `data`.
+    pub fn columns(data: &[f32], rows: usize, row_len: usize, j0: usize, cols: usize) -> Strided {
+        assert!(data.len() >= rows * row_len && j0 + cols <= row_len, "block outside its {rows}x{row_len} matrix");
+        Strided { ptr: data[j0..].as_ptr(), rs: row_len as isize, cs: 1 }
+    }
+    /// The whole row-major matrix with rows of `row_len`.
+    pub fn rows(data: &[f32], rows: usize, row_len: usize) -> Strided {
+        Strided::columns(data, rows, row_len, 0, row_len)
+    }
+    /// The transpose, as a view of the same memory.
+    pub fn t(self) -> Strided {
+        Strided { ptr: self.ptr, rs: self.cs, cs: self.rs }
+    }
+}
+
+/// C (m x n, row stride `c_rs`) = A (m x k) B (k x n), plus C when `accumulate`, on the
+/// calling thread: for callers that already share the work out between cores.
+///
+/// # Safety
+/// `a`, `b` must be valid for their m x k and k x n elements, `c` for the m x n block at row
+/// stride `c_rs` (read too when `accumulate`), and no other thread may touch that block.
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn matmul_serial(
+    m: usize,
+    n: usize,
+    k: usize,
+    a: Strided,
+    b: Strided,
+    c: *mut f32,
+    c_rs: usize,
+    accumulate: bool,
+) {
+    if m == 0 || n == 0 {
+        return;
+    }
+    FLOPS.fetch_add(2 * (m * n * k) as u64, Ordering::Relaxed);
+    if k == 0 {
+        if !accumulate {
+            for i in 0..m {
+                unsafe { std::slice::from_raw_parts_mut(c.add(i * c_rs), n).fill(0.0) };
+            }
+        }
+        return;
+    }
+    let none = gemm::Parallelism::None;
+    unsafe { gemm_call(m, n, k, c, c_rs as isize, accumulate, a.ptr, a.cs, a.rs, b.ptr, b.cs, b.rs, none) }
+}
+
 /// A fresh m x n product op(A) op(B), without zero-filling the buffer first: gemm writes
 /// every element when it does not read the destination.
 pub fn matmul_new(m: usize, n: usize, k: usize, a: &[f32], a_t: bool, b: &[f32], b_t: bool) -> Vec<f32> {

@@ -115,85 +115,106 @@ const GEOMS: [(usize, usize, usize); 5] = [(3, 1, 1), (4, 2, 1), (3, 2, 0), (2, 
 
 #[test]
 fn conv2d_forward_matches_direct_loops() {
-    let dev = Dev::default();
-    let mut rng = StdRng::seed_from_u64(1);
-    for &(k, s, p) in &GEOMS {
-        for (n, h, w) in [(1, 7, 5), (3, 6, 9)] {
-            let x = randn(&dev, [3, n, h, w], 1.0, &mut rng);
-            let wt = randn(&dev, [4, 3, k, k], 0.5, &mut rng);
-            let b = randn(&dev, [4, 1, 1, 1], 0.5, &mut rng);
-            let y = conv2d(x.clone(), &wt, &b, ConvGeom::new(k, s, p), Act::Identity, true);
-            let want = conv::reference::conv2d(data(&x), dims(&x), data(&wt), dims(&wt), data(&b), s, p);
-            for (a, e) in data(&y).iter().zip(&want) {
-                assert!((a - e).abs() < 1e-4, "k{k} s{s} p{p}: {a} vs {e}");
+    // Whole batch as one chunk, then one image per chunk (several tasks, partial sums).
+    for budget in [usize::MAX, 1] {
+        conv::with_chunk_budget(budget, || {
+            let dev = Dev::default();
+            let mut rng = StdRng::seed_from_u64(1);
+            for &(k, s, p) in &GEOMS {
+                for (n, h, w) in [(1, 7, 5), (3, 6, 9)] {
+                    let x = randn(&dev, [3, n, h, w], 1.0, &mut rng);
+                    let wt = randn(&dev, [4, 3, k, k], 0.5, &mut rng);
+                    let b = randn(&dev, [4, 1, 1, 1], 0.5, &mut rng);
+                    let y = conv2d(x.clone(), &wt, &b, ConvGeom::new(k, s, p), Act::Identity, true);
+                    let want = conv::reference::conv2d(data(&x), dims(&x), data(&wt), dims(&wt), data(&b), s, p);
+                    for (a, e) in data(&y).iter().zip(&want) {
+                        assert!((a - e).abs() < 1e-4, "k{k} s{s} p{p}: {a} vs {e}");
+                    }
+                }
             }
-        }
+        });
     }
 }
 
 #[test]
 fn conv_transpose2d_forward_matches_direct_loops() {
-    let dev = Dev::default();
-    let mut rng = StdRng::seed_from_u64(2);
-    for &(k, s, p) in &[(4, 2, 1), (3, 1, 1), (4, 1, 0), (3, 2, 1), (2, 2, 0)] {
-        for (n, h, w) in [(1, 4, 3), (2, 5, 5)] {
-            let x = randn(&dev, [3, n, h, w], 1.0, &mut rng);
-            let wt = randn(&dev, [3, 5, k, k], 0.5, &mut rng);
-            let b = randn(&dev, [5, 1, 1, 1], 0.5, &mut rng);
-            let y = conv_transpose2d(x.clone(), &wt, &b, ConvGeom::new(k, s, p), Act::Identity);
-            let want = conv::reference::conv_transpose2d(data(&x), dims(&x), data(&wt), dims(&wt), data(&b), s, p);
-            assert_eq!(numel(dims(&y)), want.len());
-            for (a, e) in data(&y).iter().zip(&want) {
-                assert!((a - e).abs() < 1e-4, "k{k} s{s} p{p}: {a} vs {e}");
+    // Whole batch as one chunk, then one image per chunk (several tasks, partial sums).
+    for budget in [usize::MAX, 1] {
+        conv::with_chunk_budget(budget, || {
+            let dev = Dev::default();
+            let mut rng = StdRng::seed_from_u64(2);
+            for &(k, s, p) in &[(4, 2, 1), (3, 1, 1), (4, 1, 0), (3, 2, 1), (2, 2, 0)] {
+                for (n, h, w) in [(1, 4, 3), (2, 5, 5)] {
+                    let x = randn(&dev, [3, n, h, w], 1.0, &mut rng);
+                    let wt = randn(&dev, [3, 5, k, k], 0.5, &mut rng);
+                    let b = randn(&dev, [5, 1, 1, 1], 0.5, &mut rng);
+                    let y = conv_transpose2d(x.clone(), &wt, &b, ConvGeom::new(k, s, p), Act::Identity);
+                    let want =
+                        conv::reference::conv_transpose2d(data(&x), dims(&x), data(&wt), dims(&wt), data(&b), s, p);
+                    assert_eq!(numel(dims(&y)), want.len());
+                    for (a, e) in data(&y).iter().zip(&want) {
+                        assert!((a - e).abs() < 1e-4, "k{k} s{s} p{p}: {a} vs {e}");
+                    }
+                }
             }
-        }
+        });
     }
 }
 
 #[test]
 fn conv2d_gradients() {
-    let dev = Dev::default();
-    let mut rng = StdRng::seed_from_u64(3);
-    for &(k, s, p) in &GEOMS {
-        for (act, n) in [(Act::Identity, 1), (Act::Tanh, 2), (Act::LeakyRelu(0.2), 2)] {
-            let inputs = vec![
-                randn(&dev, [3, n, 6, 5], 1.0, &mut rng),
-                randn(&dev, [4, 3, k, k], 0.4, &mut rng),
-                randn(&dev, [4, 1, 1, 1], 0.3, &mut rng),
-            ];
-            // Leaky ReLU has a kink: a smaller step keeps the differences from straddling it.
-            let eps = if matches!(act, Act::LeakyRelu(_)) { 1e-3 } else { 1e-2 };
-            check_with(
-                &format!("conv2d k{k} s{s} p{p} {act:?}"),
-                inputs,
-                &|v| {
-                    let (x, r) = first_and_rest(v);
-                    Out::Map(conv2d(x, &r[0], &r[1], ConvGeom::new(k, s, p), act, true))
-                },
-                eps,
-                2e-2,
-                5e-3,
-            );
-        }
+    // Whole batch as one chunk, then one image per chunk (several tasks, partial sums).
+    for budget in [usize::MAX, 1] {
+        conv::with_chunk_budget(budget, || {
+            let dev = Dev::default();
+            let mut rng = StdRng::seed_from_u64(3);
+            for &(k, s, p) in &GEOMS {
+                for (act, n) in [(Act::Identity, 1), (Act::Tanh, 2), (Act::LeakyRelu(0.2), 2)] {
+                    let inputs = vec![
+                        randn(&dev, [3, n, 6, 5], 1.0, &mut rng),
+                        randn(&dev, [4, 3, k, k], 0.4, &mut rng),
+                        randn(&dev, [4, 1, 1, 1], 0.3, &mut rng),
+                    ];
+                    // Leaky ReLU has a kink: a smaller step keeps the differences from straddling it.
+                    let eps = if matches!(act, Act::LeakyRelu(_)) { 1e-3 } else { 1e-2 };
+                    check_with(
+                        &format!("conv2d k{k} s{s} p{p} {act:?}"),
+                        inputs,
+                        &|v| {
+                            let (x, r) = first_and_rest(v);
+                            Out::Map(conv2d(x, &r[0], &r[1], ConvGeom::new(k, s, p), act, true))
+                        },
+                        eps,
+                        2e-2,
+                        5e-3,
+                    );
+                }
+            }
+        });
     }
 }
 
 #[test]
 fn conv_transpose2d_gradients() {
-    let dev = Dev::default();
-    let mut rng = StdRng::seed_from_u64(4);
-    for &(k, s, p) in &[(4, 2, 1), (3, 1, 1), (4, 1, 0), (3, 2, 1)] {
-        for act in [Act::Identity, Act::Sigmoid] {
-            let inputs = vec![
-                randn(&dev, [3, 2, 4, 3], 1.0, &mut rng),
-                randn(&dev, [3, 2, k, k], 0.4, &mut rng),
-                randn(&dev, [2, 1, 1, 1], 0.3, &mut rng),
-            ];
-            check(&format!("conv_transpose2d k{k} s{s} p{p} {act:?}"), inputs, &|v| {
-                let (x, r) = first_and_rest(v);
-                Out::Map(conv_transpose2d(x, &r[0], &r[1], ConvGeom::new(k, s, p), act))
-            });
-        }
+    // Whole batch as one chunk, then one image per chunk (several tasks, partial sums).
+    for budget in [usize::MAX, 1] {
+        conv::with_chunk_budget(budget, || {
+            let dev = Dev::default();
+            let mut rng = StdRng::seed_from_u64(4);
+            for &(k, s, p) in &[(4, 2, 1), (3, 1, 1), (4, 1, 0), (3, 2, 1)] {
+                for act in [Act::Identity, Act::Sigmoid] {
+                    let inputs = vec![
+                        randn(&dev, [3, 2, 4, 3], 1.0, &mut rng),
+                        randn(&dev, [3, 2, k, k], 0.4, &mut rng),
+                        randn(&dev, [2, 1, 1, 1], 0.3, &mut rng),
+                    ];
+                    check(&format!("conv_transpose2d k{k} s{s} p{p} {act:?}"), inputs, &|v| {
+                        let (x, r) = first_and_rest(v);
+                        Out::Map(conv_transpose2d(x, &r[0], &r[1], ConvGeom::new(k, s, p), act))
+                    });
+                }
+            }
+        });
     }
 }
 
