@@ -53,15 +53,6 @@ struct Extents {
     wo: usize,
 }
 
-/// The range of output columns whose input column `ow*s + kw - p` lies in [0, w).
-fn valid_range(g: ConvGeom, kw: usize, w: usize, wo: usize) -> (usize, usize) {
-    let (s, p) = (g.stride as isize, g.pad as isize);
-    let kw = kw as isize;
-    let lo = ((p - kw).max(0) + s - 1) / s;
-    let hi = ((w as isize - 1 + p - kw).div_euclid(s) + 1).clamp(0, wo as isize);
-    (lo.min(hi) as usize, hi.max(0) as usize)
-}
-
 /// Images per chunk: a chunk's im2col matrix (and gemm's packed copy of it) stays in the L2
 /// cache, so the columns are written, packed and multiplied without a trip to memory, and no
 /// matrix ever grows past the allocator's mmap threshold (page faults on every use).
@@ -135,111 +126,214 @@ impl SharedOut {
     }
 }
 
-/// cols[(c, kh, kw), (b, oh, ow)] = x[c, b, oh*s + kh - p, ow*s + kw - p] (0 outside), for the
-/// images `imgs` only. Every element is written exactly once, so the buffer is not zeroed.
-fn im2col(x: &[f32], e: Extents, g: ConvGeom, imgs: Range<usize>) -> Vec<f32> {
-    use std::mem::MaybeUninit;
-    let row = imgs.len() * e.ho * e.wo;
-    let len = e.c * g.k * g.k * row;
-    let mut cols: Vec<f32> = Vec::with_capacity(len);
-    let fill = |(r, out): (usize, &mut [MaybeUninit<f32>])| {
-        let (c, kh, kw) = (r / (g.k * g.k), (r / g.k) % g.k, r % g.k);
-        let (lo, hi) = valid_range(g, kw, e.w, e.wo);
-        for (i, b) in imgs.clone().enumerate() {
-            let plane = &x[(c * e.n + b) * e.h * e.w..(c * e.n + b + 1) * e.h * e.w];
-            for oh in 0..e.ho {
-                let ih = (oh * g.stride + kh) as isize - g.pad as isize;
-                let dst = &mut out[(i * e.ho + oh) * e.wo..(i * e.ho + oh + 1) * e.wo];
-                if ih < 0 || ih >= e.h as isize {
-                    dst.iter_mut().for_each(|d| {
-                        d.write(0.0);
-                    });
-                    continue;
-                }
-                let src = &plane[ih as usize * e.w..(ih as usize + 1) * e.w];
-                dst[..lo].iter_mut().for_each(|d| {
-                    d.write(0.0);
-                });
-                dst[hi..].iter_mut().for_each(|d| {
-                    d.write(0.0);
-                });
-                let first = lo * g.stride + kw - g.pad;
-                if g.stride == 1 {
-                    for (d, s) in dst[lo..hi].iter_mut().zip(&src[first..first + (hi - lo)]) {
-                        d.write(*s);
+/// A chunk's images zero-padded and split by stride phase: plane (c, i, a, a2) holds
+/// xpad[c, imgs.start + i, s*u + a, s*v + a2] at (u, v). Each im2col row (c, kh, kw) is then a
+/// window of plane (c, i, kh % s, kw % s) shifted by (kh / s, kw / s): whole contiguous rows
+/// copied without bounds tests, where the direct form gathers every s-th element and tests
+/// every edge. The input is gathered once here instead of k*k/s^2 times.
+struct Phases {
+    data: Vec<f32>,
+    /// Images in the chunk.
+    n: usize,
+    s: usize,
+    hq: usize,
+    wq: usize,
+}
+
+impl Phases {
+    fn zeros(e: Extents, g: ConvGeom, n: usize) -> Phases {
+        let (s, p) = (g.stride, g.pad);
+        let (hq, wq) = ((e.h + 2 * p).div_ceil(s), (e.w + 2 * p).div_ceil(s));
+        Phases { data: vec![0.0; e.c * n * s * s * hq * wq], n, s, hq, wq }
+    }
+
+    fn plane_at(&self, c: usize, i: usize, a: usize, a2: usize) -> usize {
+        (((c * self.n + i) * self.s + a) * self.s + a2) * self.hq * self.wq
+    }
+
+    /// Visits each input row (c, i, ih) of the chunk with its segments, one per column
+    /// phase: (first input column iw0 of that phase, count of such columns, offset in the
+    /// phases where they go). iw0 runs 0..s in phase order of the input columns.
+    fn for_each_row(&self, e: Extents, g: ConvGeom, mut f: impl FnMut(usize, usize, usize, &[(usize, usize, usize)])) {
+        let (s, p) = (g.stride, g.pad);
+        // Per column phase: (a2, first padded column v0, its input column iw0, count).
+        let mut col_phases: Vec<(usize, usize, usize, usize)> = (0..s)
+            .filter_map(|a2| {
+                let v0 = p.saturating_sub(a2).div_ceil(s);
+                let iw0 = s * v0 + a2 - p;
+                (iw0 < e.w).then(|| (a2, v0, iw0, (e.w - iw0).div_ceil(s)))
+            })
+            .collect();
+        col_phases.sort_by_key(|&(_, _, iw0, _)| iw0);
+        let rows: Vec<(usize, usize)> = (0..e.h).map(|ih| ((ih + p) % s, (ih + p) / s)).collect();
+        let mut segs = Vec::with_capacity(s);
+        for c in 0..e.c {
+            for i in 0..self.n {
+                for (ih, &(a, u)) in rows.iter().enumerate() {
+                    segs.clear();
+                    for &(a2, v0, iw0, count) in &col_phases {
+                        segs.push((iw0, count, self.plane_at(c, i, a, a2) + u * self.wq + v0));
                     }
-                } else if g.stride == 2 {
-                    // Pairs of inputs per output: chunks the compiler turns into shuffles.
-                    let n = hi - lo;
-                    let src = &src[first..];
-                    let full = n.min(src.len() / 2);
-                    for (d, s) in dst[lo..lo + full].iter_mut().zip(src.chunks_exact(2)) {
-                        d.write(s[0]);
-                    }
-                    for (i, d) in dst[lo + full..hi].iter_mut().enumerate() {
-                        d.write(src[2 * (full + i)]);
-                    }
-                } else {
-                    for (i, d) in dst[lo..hi].iter_mut().enumerate() {
-                        d.write(src[first + i * g.stride]);
-                    }
+                    f(c, i, ih, &segs);
                 }
             }
         }
-    };
-    if row > 0 {
-        cols.spare_capacity_mut()[..len].chunks_mut(row).enumerate().for_each(fill);
     }
-    // SAFETY: `fill` wrote every element of every row: dst[..lo], dst[lo..hi] and dst[hi..]
-    // cover each output row segment, and rows out of the input are zero-filled whole.
-    unsafe { cols.set_len(len) };
+
+    /// The phases of x's images `imgs`.
+    fn split(x: &[f32], e: Extents, g: ConvGeom, imgs: Range<usize>) -> Phases {
+        let mut ph = Phases::zeros(e, g, imgs.len());
+        let s = g.stride;
+        let mut data = std::mem::take(&mut ph.data);
+        ph.for_each_row(e, g, |c, i, ih, segs| {
+            let src = &x[((c * e.n + imgs.start + i) * e.h + ih) * e.w..][..e.w];
+            if let [(0, ne, even), (1, no, odd)] = *segs {
+                // Stride 2: even and odd columns in one pass of pairs (vector shuffles).
+                let (ev, od) = two_mut(&mut data, (even, ne), (odd, no));
+                for ((pair, d0), d1) in src.chunks_exact(2).zip(ev.iter_mut()).zip(od.iter_mut()) {
+                    *d0 = pair[0];
+                    *d1 = pair[1];
+                }
+                if ne > no {
+                    ev[no] = src[e.w - 1];
+                }
+                return;
+            }
+            for &(iw0, count, dst) in segs {
+                let dst = &mut data[dst..dst + count];
+                dst.iter_mut().zip(src[iw0..].iter().step_by(s)).for_each(|(d, v)| *d = *v);
+            }
+        });
+        ph.data = data;
+        ph
+    }
+
+    /// x's images `imgs` += these phases, unpadded and interleaved.
+    fn add_into(&self, e: Extents, g: ConvGeom, imgs: Range<usize>, x: SharedOut) {
+        let s = g.stride;
+        self.for_each_row(e, g, |c, i, ih, segs| {
+            // SAFETY: this task alone owns the images `imgs`.
+            let plane = unsafe { x.plane(c, imgs.start + i, e.n, e.h * e.w) };
+            let dst = &mut plane[ih * e.w..(ih + 1) * e.w];
+            if let [(0, ne, even), (1, no, odd)] = *segs {
+                let (ev, od) = (&self.data[even..even + ne], &self.data[odd..odd + no]);
+                for ((pair, v0), v1) in dst.chunks_exact_mut(2).zip(ev).zip(od) {
+                    pair[0] += v0;
+                    pair[1] += v1;
+                }
+                if ne > no {
+                    dst[e.w - 1] += ev[no];
+                }
+                return;
+            }
+            for &(iw0, count, src) in segs {
+                let src = &self.data[src..src + count];
+                dst[iw0..].iter_mut().step_by(s).zip(src).for_each(|(d, v)| *d += v);
+            }
+        });
+    }
+
+    /// Calls `f(row r, image i, offset)` for each (im2col row, image): the ho windows of wo
+    /// elements at `offset + oh * wq` in the phases are that image's part of row r = (c, kh, kw).
+    fn for_each_window(&self, e: Extents, g: ConvGeom, mut f: impl FnMut(usize, usize, usize)) {
+        let (k, s) = (g.k, self.s);
+        // Per kernel tap: its phase plane within a (c, i) group and its shift in that plane.
+        let taps: Vec<(usize, usize)> = (0..k * k)
+            .map(|t| {
+                let (kh, kw) = (t / k, t % k);
+                ((kh % s) * s + kw % s, (kh / s) * self.wq + kw / s)
+            })
+            .collect();
+        let plane = self.hq * self.wq;
+        for c in 0..e.c {
+            for (t, &(phase, shift)) in taps.iter().enumerate() {
+                for i in 0..self.n {
+                    f(c * k * k + t, i, ((c * self.n + i) * s * s + phase) * plane + shift);
+                }
+            }
+        }
+    }
+}
+
+/// Two disjoint mutable ranges (offset, length) of one buffer.
+fn two_mut(data: &mut [f32], a: (usize, usize), b: (usize, usize)) -> (&mut [f32], &mut [f32]) {
+    if a.0 < b.0 {
+        let (lo, hi) = data.split_at_mut(b.0);
+        (&mut lo[a.0..a.0 + a.1], &mut hi[..b.1])
+    } else {
+        let (lo, hi) = data.split_at_mut(a.0);
+        (&mut hi[..a.1], &mut lo[b.0..b.0 + b.1])
+    }
+}
+
+/// Rows of a window: im2col copies ho rows of wo elements out of a phase plane (row stride
+/// wq) into contiguous memory, col2im adds them back. The predictor's rows are 8 to 64 long,
+/// too short for memcpy's fixed cost, so the common widths get a copy of a known length
+/// that compiles to a few vector moves.
+#[derive(Clone, Copy)]
+enum WindowOp {
+    Copy,
+    Add,
+}
+
+fn window_rows<const W: usize>(op: WindowOp, cols: &mut [f32], plane: &mut [f32], rs: usize) {
+    for (oh, c) in cols.chunks_exact_mut(W).enumerate() {
+        let c: &mut [f32; W] = c.try_into().expect("chunk of W");
+        let p: &mut [f32; W] = (&mut plane[oh * rs..oh * rs + W]).try_into().expect("row of W");
+        match op {
+            WindowOp::Copy => *c = *p,
+            WindowOp::Add => p.iter_mut().zip(c.iter()).for_each(|(d, v)| *d += v),
+        }
+    }
+}
+
+/// Applies `op` between the contiguous `cols` (rows of `wo`) and the window of `plane` with
+/// row stride `rs`.
+fn window(op: WindowOp, wo: usize, cols: &mut [f32], plane: &mut [f32], rs: usize) {
+    match wo {
+        8 => window_rows::<8>(op, cols, plane, rs),
+        16 => window_rows::<16>(op, cols, plane, rs),
+        32 => window_rows::<32>(op, cols, plane, rs),
+        64 => window_rows::<64>(op, cols, plane, rs),
+        _ => {
+            for (oh, c) in cols.chunks_exact_mut(wo).enumerate() {
+                let p = &mut plane[oh * rs..oh * rs + wo];
+                match op {
+                    WindowOp::Copy => c.copy_from_slice(p),
+                    WindowOp::Add => p.iter_mut().zip(c.iter()).for_each(|(d, v)| *d += v),
+                }
+            }
+        }
+    }
+}
+
+/// cols[(c, kh, kw), (b, oh, ow)] = x[c, b, oh*s + kh - p, ow*s + kw - p] (0 outside), for the
+/// images `imgs` only.
+fn im2col(x: &[f32], e: Extents, g: ConvGeom, imgs: Range<usize>) -> Vec<f32> {
+    let mut ph = Phases::split(x, e, g, imgs.clone());
+    let (px, wq) = (e.ho * e.wo, ph.wq);
+    let row = imgs.len() * px;
+    let mut cols = vec![0f32; e.c * g.k * g.k * row];
+    let mut data = std::mem::take(&mut ph.data);
+    let span = (e.ho - 1) * wq + e.wo;
+    ph.for_each_window(e, g, |r, i, src| {
+        window(WindowOp::Copy, e.wo, &mut cols[r * row + i * px..][..px], &mut data[src..src + span], wq);
+    });
     cols
 }
 
 /// The adjoint of im2col for the images `imgs`: x[c, b, ih, iw] += cols[(c, kh, kw), (b, oh, ow)].
-fn col2im(cols: &[f32], e: Extents, g: ConvGeom, imgs: Range<usize>, x: SharedOut) {
-    let row = imgs.len() * e.ho * e.wo;
-    for c in 0..e.c {
-        for (i, b) in imgs.clone().enumerate() {
-            // SAFETY: this task alone owns the images `imgs`.
-            let xp = unsafe { x.plane(c, b, e.n, e.h * e.w) };
-            for kh in 0..g.k {
-                for kw in 0..g.k {
-                    let r = (c * g.k + kh) * g.k + kw;
-                    let src_row = &cols[r * row + i * e.ho * e.wo..r * row + (i + 1) * e.ho * e.wo];
-                    let (lo, hi) = valid_range(g, kw, e.w, e.wo);
-                    for oh in 0..e.ho {
-                        let ih = (oh * g.stride + kh) as isize - g.pad as isize;
-                        if ih < 0 || ih >= e.h as isize {
-                            continue;
-                        }
-                        let src = &src_row[oh * e.wo..(oh + 1) * e.wo];
-                        let dst = &mut xp[ih as usize * e.w..(ih as usize + 1) * e.w];
-                        let first = lo * g.stride + kw - g.pad;
-                        if g.stride == 1 {
-                            for (d, s) in dst[first..first + (hi - lo)].iter_mut().zip(&src[lo..hi]) {
-                                *d += s;
-                            }
-                        } else if g.stride == 2 {
-                            let n = hi - lo;
-                            let dst = &mut dst[first..];
-                            let full = n.min(dst.len() / 2);
-                            for (d, s) in dst.chunks_exact_mut(2).zip(&src[lo..lo + full]) {
-                                d[0] += s;
-                            }
-                            for (i, s) in src[lo + full..hi].iter().enumerate() {
-                                dst[2 * (full + i)] += s;
-                            }
-                        } else {
-                            for (i, s) in src[lo..hi].iter().enumerate() {
-                                dst[first + i * g.stride] += s;
-                            }
-                        }
-                    }
-                }
-            }
-        }
-    }
+fn col2im(mut cols: Vec<f32>, e: Extents, g: ConvGeom, imgs: Range<usize>, x: SharedOut) {
+    let mut ph = Phases::zeros(e, g, imgs.len());
+    let (px, wq) = (e.ho * e.wo, ph.wq);
+    let row = imgs.len() * px;
+    let mut data = std::mem::take(&mut ph.data);
+    let span = (e.ho - 1) * wq + e.wo;
+    ph.for_each_window(e, g, |r, i, dst| {
+        window(WindowOp::Add, e.wo, &mut cols[r * row + i * px..][..px], &mut data[dst..dst + span], wq);
+    });
+    ph.data = data;
+    ph.add_into(e, g, imgs, x);
 }
 
 /// Adds the per-group partial weight gradients into `dw`, in group order.
@@ -309,7 +403,7 @@ pub fn conv2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom, act: Act
                         let wt = Strided::rows(data(&w), cout, ckk).t();
                         // SAFETY: dcols holds ckk x nc elements, all written.
                         unsafe { matmul_serial(ckk, nc, cout, wt, dzm, dcols.as_mut_ptr(), nc, false) };
-                        col2im(&dcols, e, g, imgs.clone(), dx_out);
+                        col2im(dcols, e, g, imgs.clone(), dx_out);
                     }
                 }
                 dw
@@ -372,7 +466,7 @@ pub fn conv_transpose2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom
                 matmul_serial(ckk, nc, cin, wt, xm, cols.as_mut_ptr(), nc, false);
                 cols.set_len(ckk * nc);
             }
-            col2im(&cols, e, g, imgs.clone(), out);
+            col2im(cols, e, g, imgs.clone(), out);
         }
     });
     bias_act(&mut y, Some(data(b)), n * ho * wo, act);
