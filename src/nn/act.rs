@@ -103,23 +103,26 @@ pub fn bias_act(y: &mut [f32], bias: Option<&[f32]>, plane: usize, act: Act) {
     }
 }
 
-/// dz = dy * act'(y), in place. One loop per activation so that each vectorises.
-pub fn act_backward(dy: &mut [f32], y: &[f32], act: Act) {
-    fn run(d: &mut [f32], y: &[f32], act: Act) {
-        match act {
-            Act::Identity => {}
-            Act::LeakyRelu(a) => d.iter_mut().zip(y).for_each(|(g, &o)| *g *= if o > 0.0 { 1.0 } else { a }),
-            Act::Tanh => d.iter_mut().zip(y).for_each(|(g, &o)| *g *= 1.0 - o * o),
-            Act::Sigmoid => d.iter_mut().zip(y).for_each(|(g, &o)| *g *= o * (1.0 - o)),
-        }
+/// dz = dy * act'(y), in place, on the calling thread. One loop per activation so that each
+/// vectorises.
+pub fn act_backward_serial(d: &mut [f32], y: &[f32], act: Act) {
+    match act {
+        Act::Identity => {}
+        Act::LeakyRelu(a) => d.iter_mut().zip(y).for_each(|(g, &o)| *g *= if o > 0.0 { 1.0 } else { a }),
+        Act::Tanh => d.iter_mut().zip(y).for_each(|(g, &o)| *g *= 1.0 - o * o),
+        Act::Sigmoid => d.iter_mut().zip(y).for_each(|(g, &o)| *g *= o * (1.0 - o)),
     }
+}
+
+/// dz = dy * act'(y), in place, shared between the cores when large.
+pub fn act_backward(dy: &mut [f32], y: &[f32], act: Act) {
     if act == Act::Identity {
         return;
     }
     if dy.len() >= PAR_MIN {
-        dy.par_chunks_mut(PAR_MIN).zip(y.par_chunks(PAR_MIN)).for_each(|(d, y)| run(d, y, act));
+        dy.par_chunks_mut(PAR_MIN).zip(y.par_chunks(PAR_MIN)).for_each(|(d, y)| act_backward_serial(d, y, act));
     } else {
-        run(dy, y, act);
+        act_backward_serial(dy, y, act);
     }
 }
 

@@ -267,7 +267,7 @@ fn two_mut(data: &mut [f32], a: (usize, usize), b: (usize, usize)) -> (&mut [f32
 }
 
 /// Rows of a window: im2col copies ho rows of wo elements out of a phase plane (row stride
-/// wq) into contiguous memory, col2im adds them back. The predictor's rows are 8 to 64 long,
+/// wq) into contiguous memory, col2im adds them back. The predictor's rows are 1 to 64 long,
 /// too short for memcpy's fixed cost, so the common widths get a copy of a known length
 /// that compiles to a few vector moves.
 #[derive(Clone, Copy)]
@@ -291,6 +291,9 @@ fn window_rows<const W: usize>(op: WindowOp, cols: &mut [f32], plane: &mut [f32]
 /// row stride `rs`.
 fn window(op: WindowOp, wo: usize, cols: &mut [f32], plane: &mut [f32], rs: usize) {
     match wo {
+        1 => window_rows::<1>(op, cols, plane, rs),
+        2 => window_rows::<2>(op, cols, plane, rs),
+        4 => window_rows::<4>(op, cols, plane, rs),
         8 => window_rows::<8>(op, cols, plane, rs),
         16 => window_rows::<16>(op, cols, plane, rs),
         32 => window_rows::<32>(op, cols, plane, rs),

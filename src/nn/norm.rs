@@ -31,19 +31,33 @@ pub struct BatchMoments {
     pub var_unbiased: Vec<f32>,
 }
 
-/// Sum in eight f32 lanes per block of 1024, blocks added in f64: vectorises, and stays
-/// accurate over planes of a million values.
-fn sum_f32(it: impl Iterator<Item = f32>) -> f64 {
-    let mut total = 0f64;
-    let mut lanes = [0f32; 8];
-    for (i, v) in it.enumerate() {
-        lanes[i & 7] += v;
-        if i & 1023 == 1023 {
-            total += lanes.iter().map(|&l| l as f64).sum::<f64>();
-            lanes = [0f32; 8];
+/// Two sums over paired elements, (sum f(a_i, b_i).0, sum f(a_i, b_i).1): eight f32 lanes
+/// per block of 1024 values (they vectorise), blocks added in f64 (accurate over planes of a
+/// million values).
+#[inline(always)]
+fn sums2(a: &[f32], b: &[f32], f: impl Fn(f32, f32) -> (f32, f32)) -> (f64, f64) {
+    assert_eq!(a.len(), b.len());
+    let (mut t0, mut t1) = (0f64, 0f64);
+    for (ab, bb) in a.chunks(1024).zip(b.chunks(1024)) {
+        let (mut l0, mut l1) = ([0f32; 8], [0f32; 8]);
+        let (a8, b8) = (ab.chunks_exact(8), bb.chunks_exact(8));
+        let (ar, br) = (a8.remainder(), b8.remainder());
+        for (x, y) in a8.zip(b8) {
+            for l in 0..8 {
+                let (u, v) = f(x[l], y[l]);
+                l0[l] += u;
+                l1[l] += v;
+            }
         }
+        for (x, y) in ar.iter().zip(br) {
+            let (u, v) = f(*x, *y);
+            l0[0] += u;
+            l1[0] += v;
+        }
+        t0 += l0.iter().map(|&l| l as f64).sum::<f64>();
+        t1 += l1.iter().map(|&l| l as f64).sum::<f64>();
     }
-    total + lanes.iter().map(|&l| l as f64).sum::<f64>()
+    (t0, t1)
 }
 
 fn for_channels<F: Fn(usize, &mut [f32]) + Sync + Send>(buf: &mut [f32], plane: usize, f: F) {
@@ -81,8 +95,8 @@ pub fn batch_norm<T: Tape<f32, Cpu>>(
                 .into_par_iter()
                 .map(|pl| {
                     let p = &xs[pl * m..(pl + 1) * m];
-                    let mu = (sum_f32(p.iter().copied()) / m as f64) as f32;
-                    let var = (sum_f32(p.iter().map(|&v| (v - mu) * (v - mu))) / m as f64) as f32;
+                    let mu = (sums2(p, p, |v, _| (v, 0.0)).0 / m as f64) as f32;
+                    let var = (sums2(p, p, |v, _| ((v - mu) * (v - mu), 0.0)).0 / m as f64) as f32;
                     (mu, var)
                 })
                 .collect();
@@ -109,19 +123,19 @@ pub fn batch_norm<T: Tape<f32, Cpu>>(
         let (gamma, beta, y) = (gamma.clone(), beta.clone(), y.clone());
         tape.add_backward_op(move |grads| {
             let mut dz = take_grad(grads, &y);
-            super::act::act_backward(&mut dz, data(&y), act);
-            let xs = data(&x);
-            // Per plane: sum(dz) and sum(dz * xhat).
-            let sums: Vec<(f32, f32)> = (0..planes)
-                .into_par_iter()
-                .map(|pl| {
-                    let (mu, iv) = (mean[pl], inv[pl]);
-                    let (d, x) = (&dz[pl * m..(pl + 1) * m], &xs[pl * m..(pl + 1) * m]);
-                    let s = sum_f32(d.iter().copied());
-                    let sx = sum_f32(d.iter().zip(x).map(|(&g, &v)| g * (v - mu))) * iv as f64;
-                    (s as f32, sx as f32)
-                })
-                .collect();
+            let (xs, ys) = (data(&x), data(&y));
+            // Per plane: dz *= act'(y) in place, then sum(dz) and sum(dz * xhat) in one pass.
+            let plane_sums = |(pl, d): (usize, &mut [f32])| {
+                super::act::act_backward_serial(d, &ys[pl * m..(pl + 1) * m], act);
+                let mu = mean[pl];
+                let (s, sx) = sums2(d, &xs[pl * m..(pl + 1) * m], |g, v| (g, g * (v - mu)));
+                (s as f32, (sx * inv[pl] as f64) as f32)
+            };
+            let sums: Vec<(f32, f32)> = if dz.len() >= PAR_MIN {
+                dz.par_chunks_mut(m).enumerate().map(plane_sums).collect()
+            } else {
+                dz.chunks_mut(m).enumerate().map(plane_sums).collect()
+            };
             {
                 let dg = grad_mut(grads, &gamma);
                 for (pl, s) in sums.iter().enumerate() {
