@@ -141,10 +141,18 @@ struct Phases {
 }
 
 impl Phases {
-    fn zeros(e: Extents, g: ConvGeom, n: usize) -> Phases {
+    /// The phases of `n` images in `buf`: all zero (`zero_all`), or with at least their zero
+    /// padding. Every plane has its padding at the same places and nothing ever writes
+    /// there, so a reused buffer keeps it.
+    fn in_buffer(e: Extents, g: ConvGeom, n: usize, mut buf: Vec<f32>, zero_all: bool) -> Phases {
         let (s, p) = (g.stride, g.pad);
         let (hq, wq) = ((e.h + 2 * p).div_ceil(s), (e.w + 2 * p).div_ceil(s));
-        Phases { data: vec![0.0; e.c * n * s * s * hq * wq], n, s, hq, wq }
+        let len = e.c * n * s * s * hq * wq;
+        if zero_all {
+            buf.clear();
+        }
+        buf.resize(len, 0.0);
+        Phases { data: buf, n, s, hq, wq }
     }
 
     fn plane_at(&self, c: usize, i: usize, a: usize, a2: usize) -> usize {
@@ -180,9 +188,9 @@ impl Phases {
         }
     }
 
-    /// The phases of x's images `imgs`.
-    fn split(x: &[f32], e: Extents, g: ConvGeom, imgs: Range<usize>) -> Phases {
-        let mut ph = Phases::zeros(e, g, imgs.len());
+    /// The phases of x's images `imgs`, in `buf` (see [`Phases::in_buffer`]).
+    fn split(x: &[f32], e: Extents, g: ConvGeom, imgs: Range<usize>, buf: Vec<f32>) -> Phases {
+        let mut ph = Phases::in_buffer(e, g, imgs.len(), buf, false);
         let s = g.stride;
         let mut data = std::mem::take(&mut ph.data);
         ph.for_each_row(e, g, |c, i, ih, segs| {
@@ -310,33 +318,56 @@ fn window(op: WindowOp, wo: usize, cols: &mut [f32], plane: &mut [f32], rs: usiz
     }
 }
 
+/// Buffers a task reuses from chunk to chunk: allocating and zeroing them for every chunk
+/// cost about as much as filling them.
+#[derive(Default)]
+struct Scratch {
+    /// Phases of the input being im2col'd (their zero padding kept from chunk to chunk).
+    split: Vec<f32>,
+    /// Phases col2im accumulates into (zeroed for every chunk).
+    acc: Vec<f32>,
+    /// The chunk's im2col matrix, or a product of that shape.
+    cols: Vec<f32>,
+}
+
+impl Scratch {
+    /// `cols` with `len` elements, whatever they hold: callers overwrite all of them.
+    fn cols(&mut self, len: usize) -> &mut [f32] {
+        self.cols.resize(len, 0.0);
+        &mut self.cols
+    }
+}
+
 /// cols[(c, kh, kw), (b, oh, ow)] = x[c, b, oh*s + kh - p, ow*s + kw - p] (0 outside), for the
-/// images `imgs` only.
-fn im2col(x: &[f32], e: Extents, g: ConvGeom, imgs: Range<usize>) -> Vec<f32> {
-    let mut ph = Phases::split(x, e, g, imgs.clone());
+/// images `imgs` only, into `sc.cols`.
+fn im2col(x: &[f32], e: Extents, g: ConvGeom, imgs: Range<usize>, sc: &mut Scratch) {
+    let mut ph = Phases::split(x, e, g, imgs.clone(), std::mem::take(&mut sc.split));
     let (px, wq) = (e.ho * e.wo, ph.wq);
     let row = imgs.len() * px;
-    let mut cols = vec![0f32; e.c * g.k * g.k * row];
+    let cols = sc.cols(e.c * g.k * g.k * row);
     let mut data = std::mem::take(&mut ph.data);
     let span = (e.ho - 1) * wq + e.wo;
     ph.for_each_window(e, g, |r, i, src| {
         window(WindowOp::Copy, e.wo, &mut cols[r * row + i * px..][..px], &mut data[src..src + span], wq);
     });
-    cols
+    sc.split = data;
 }
 
-/// The adjoint of im2col for the images `imgs`: x[c, b, ih, iw] += cols[(c, kh, kw), (b, oh, ow)].
-fn col2im(mut cols: Vec<f32>, e: Extents, g: ConvGeom, imgs: Range<usize>, x: SharedOut) {
-    let mut ph = Phases::zeros(e, g, imgs.len());
+/// The adjoint of im2col for the images `imgs`, with `sc.cols` as cols:
+/// x[c, b, ih, iw] += cols[(c, kh, kw), (b, oh, ow)].
+fn col2im(e: Extents, g: ConvGeom, imgs: Range<usize>, sc: &mut Scratch, x: SharedOut) {
+    let mut ph = Phases::in_buffer(e, g, imgs.len(), std::mem::take(&mut sc.acc), true);
     let (px, wq) = (e.ho * e.wo, ph.wq);
     let row = imgs.len() * px;
     let mut data = std::mem::take(&mut ph.data);
     let span = (e.ho - 1) * wq + e.wo;
+    let cols = &mut sc.cols;
     ph.for_each_window(e, g, |r, i, dst| {
         window(WindowOp::Add, e.wo, &mut cols[r * row + i * px..][..px], &mut data[dst..dst + span], wq);
     });
     ph.data = data;
     ph.add_into(e, g, imgs, x);
+    sc.acc = ph.data;
 }
 
 /// Adds the per-group partial weight gradients into `dw`, in group order.
@@ -375,10 +406,11 @@ pub fn conv2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom, act: Act
     let mut y = vec![0f32; cout * npx];
     let out = SharedOut::new(&mut y);
     each_group(&groups, cout * npx * ckk, |chunks| {
+        let mut sc = Scratch::default();
         for imgs in chunks {
-            let cols = im2col(data(&x), e, g, imgs.clone());
+            im2col(data(&x), e, g, imgs.clone(), &mut sc);
             let (j0, nc) = (imgs.start * px, imgs.len() * px);
-            let (wm, cm) = (Strided::rows(data(w), cout, ckk), Strided::rows(&cols, ckk, nc));
+            let (wm, cm) = (Strided::rows(data(w), cout, ckk), Strided::rows(&sc.cols, ckk, nc));
             // SAFETY: each task writes the output columns of its own images only.
             unsafe { matmul_serial(cout, nc, ckk, wm, cm, out.columns(cout, npx, j0, nc), npx, false) };
         }
@@ -393,20 +425,21 @@ pub fn conv2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom, act: Act
             let dx_out = dx.as_deref_mut().map(SharedOut::new);
             // Per group: dW += dZ cols^T over its images, and dX += col2im(W^T dZ).
             let partials = each_group(&groups, 2 * cout * npx * ckk, |chunks| {
-                let mut dw = vec![0f32; cout * ckk];
+                let (mut dw, mut sc) = (vec![0f32; cout * ckk], Scratch::default());
                 for imgs in chunks {
-                    let cols = im2col(data(&x), e, g, imgs.clone());
+                    im2col(data(&x), e, g, imgs.clone(), &mut sc);
                     let (j0, nc) = (imgs.start * px, imgs.len() * px);
                     let dzm = Strided::columns(&dz, cout, npx, j0, nc);
-                    let colsm = Strided::rows(&cols, ckk, nc);
+                    let colsm = Strided::rows(&sc.cols, ckk, nc);
                     // SAFETY: dw is this task's own buffer of cout x ckk.
                     unsafe { matmul_serial(cout, ckk, nc, dzm, colsm.t(), dw.as_mut_ptr(), ckk, true) };
                     if let Some(dx_out) = dx_out {
-                        let mut dcols = cols;
+                        // dcols = W^T dZ, in place of the columns (no longer needed).
                         let wt = Strided::rows(data(&w), cout, ckk).t();
-                        // SAFETY: dcols holds ckk x nc elements, all written.
-                        unsafe { matmul_serial(ckk, nc, cout, wt, dzm, dcols.as_mut_ptr(), nc, false) };
-                        col2im(dcols, e, g, imgs.clone(), dx_out);
+                        let dcols = sc.cols(ckk * nc).as_mut_ptr();
+                        // SAFETY: the columns buffer holds ckk x nc elements, all written.
+                        unsafe { matmul_serial(ckk, nc, cout, wt, dzm, dcols, nc, false) };
+                        col2im(e, g, imgs.clone(), &mut sc, dx_out);
                     }
                 }
                 dw
@@ -460,16 +493,14 @@ pub fn conv_transpose2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom
     let out = SharedOut::new(&mut y);
     // Per chunk of images: cols = W^T x, scattered into the output by col2im.
     each_group(&groups, cout * nin * ckk, |chunks| {
+        let mut sc = Scratch::default();
         for imgs in chunks {
             let (j0, nc) = (imgs.start * px, imgs.len() * px);
-            let mut cols: Vec<f32> = Vec::with_capacity(ckk * nc);
             let (wt, xm) = (Strided::rows(data(w), cin, ckk).t(), Strided::columns(data(&x), cin, nin, j0, nc));
-            // SAFETY: cols has capacity ckk x nc, all of which the product writes.
-            unsafe {
-                matmul_serial(ckk, nc, cin, wt, xm, cols.as_mut_ptr(), nc, false);
-                cols.set_len(ckk * nc);
-            }
-            col2im(cols, e, g, imgs.clone(), out);
+            let cols = sc.cols(ckk * nc).as_mut_ptr();
+            // SAFETY: the columns buffer holds ckk x nc elements, all of which the product writes.
+            unsafe { matmul_serial(ckk, nc, cin, wt, xm, cols, nc, false) };
+            col2im(e, g, imgs.clone(), &mut sc, out);
         }
     });
     bias_act(&mut y, Some(data(b)), n * ho * wo, act);
@@ -482,11 +513,11 @@ pub fn conv_transpose2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom
             let dx_out = SharedOut::new(&mut dx);
             // Per group: cols = im2col(dZ); dX += W cols and dW += x cols^T over its images.
             let partials = each_group(&groups, 2 * cout * nin * ckk, |chunks| {
-                let mut dw = vec![0f32; cin * ckk];
+                let (mut dw, mut sc) = (vec![0f32; cin * ckk], Scratch::default());
                 for imgs in chunks {
-                    let cols = im2col(&dz, e, g, imgs.clone());
+                    im2col(&dz, e, g, imgs.clone(), &mut sc);
                     let (j0, nc) = (imgs.start * px, imgs.len() * px);
-                    let colsm = Strided::rows(&cols, ckk, nc);
+                    let colsm = Strided::rows(&sc.cols, ckk, nc);
                     let wm = Strided::rows(data(&w), cin, ckk);
                     let xm = Strided::columns(data(&x), cin, nin, j0, nc);
                     // SAFETY: this task owns the dX columns of its images and its dw buffer.

@@ -438,3 +438,52 @@ fn loss_gradients_and_values() {
     // KL(N(1,1) || N(0,1)) = 1/2 per element: 8 elements over a batch of 2 gives 2.
     assert!((kl_normal(a, z.clone(), z.clone(), z).array() - 2.0).abs() < 1e-5);
 }
+
+/// Output and every gradient of `f` for fixed inputs and probe weights.
+fn value_and_grads(f: &dyn Fn(Vec<T4<Tp>>) -> T4<Tp>, inputs: &[T4], probe: &T4) -> (Vec<f32>, Vec<Vec<f32>>) {
+    let y = f(inputs.iter().map(|t| t.clone().leaky_traced()).collect());
+    let out = data(&y).to_vec();
+    let mut grads = weighted_sum(y, probe).backward();
+    (out, inputs.iter().map(|t| grads.get_or_alloc_mut(t).unwrap().to_vec()).collect())
+}
+
+/// Chunks of two images dealt to tasks three chunks at a time, the last chunk of a task
+/// shorter (its reused buffers change layout), give the whole batch's outputs and gradients.
+#[test]
+fn chunked_convolutions_match_the_whole_batch() {
+    let dev = Dev::default();
+    let mut rng = StdRng::seed_from_u64(6);
+    let n = 19;
+    for &(k, s, p) in &[(4, 2, 1), (3, 1, 1), (3, 2, 0)] {
+        for transposed in [false, true] {
+            let (x, w, per_image) = if transposed {
+                let x = randn(&dev, [3, n, 4, 5], 1.0, &mut rng);
+                (x, randn(&dev, [3, 2, k, k], 0.4, &mut rng), 2 * k * k * 4 * 5)
+            } else {
+                let g = ConvGeom::new(k, s, p);
+                let x = randn(&dev, [3, n, 7, 6], 1.0, &mut rng);
+                (x, randn(&dev, [2, 3, k, k], 0.4, &mut rng), 3 * k * k * g.out(7) * g.out(6))
+            };
+            let b = randn(&dev, [2, 1, 1, 1], 0.3, &mut rng);
+            let g = ConvGeom::new(k, s, p);
+            let f = |v: Vec<T4<Tp>>| {
+                let (x, r) = first_and_rest(v);
+                if transposed {
+                    conv_transpose2d(x, &r[0], &r[1], g, Act::Tanh)
+                } else {
+                    conv2d(x, &r[0], &r[1], g, Act::Tanh, true)
+                }
+            };
+            let inputs = [x, w, b];
+            let probe = randn(&dev, dims(&f(inputs.iter().map(|t| t.clone().leaky_traced()).collect())), 1.0, &mut rng);
+            let whole = conv::with_chunk_budget(usize::MAX, || value_and_grads(&f, &inputs, &probe));
+            let chunked = conv::with_chunk_budget(2 * per_image, || value_and_grads(&f, &inputs, &probe));
+            let close = |a: &[f32], b: &[f32]| a.iter().zip(b).all(|(u, v)| (u - v).abs() <= 1e-4 * (1.0 + u.abs()));
+            let what = format!("k{k} s{s} p{p} transposed {transposed}");
+            assert!(close(&whole.0, &chunked.0), "{what}: outputs differ");
+            for (i, (a, c)) in whole.1.iter().zip(&chunked.1).enumerate() {
+                assert!(close(a, c), "{what}: gradient of input {i} differs");
+            }
+        }
+    }
+}
