@@ -279,7 +279,8 @@ fn train(obj: &mut dyn Objective, ps: &mut ParamStore, ds: &Dataset, steps: usiz
 }
 
 /// After brief training the critic ranks the expert action in the top 3 of 16 candidates on
-/// training states more often than chance (the lower end of its 95% interval is above 3/16),
+/// training states more often than chance (the lower end of its 95% interval over 256 states
+/// is above 3/16; over 64 the interval is too wide to tell 28% from 19% reliably),
 /// and the predictor under it tells the actions apart (the true-distance oracle is far above
 /// chance). V_hat needs many candidates per step to learn the ordering within a state: 16
 /// states x 16 candidates for 600 steps here.
@@ -316,7 +317,7 @@ fn after_brief_training_the_critic_ranks_the_expert_action_above_chance() {
         &mut cps,
         &ds,
         skip,
-        64,
+        256,
         tc.candidate_max_deg,
         5,
     )

@@ -195,7 +195,7 @@ fn bench_ops(a: &BenchArgs) -> Result<i32> {
     let down = ConvGeom::new(4, 2, 1);
     // (name, cin, cout, input size, geometry, transposed)
     let layers = [
-        ("enc.e1 conv 4x4/2", 3, nf, 64, down, false),
+        ("enc.e1 conv 4x4/2 (no dx)", 3, nf, 64, down, false),
         ("enc.e2 conv 4x4/2", nf, 2 * nf, 32, down, false),
         ("enc.e3 conv 4x4/2", 2 * nf, 4 * nf, 16, down, false),
         ("enc.head conv 3x3", 4 * nf, 32, 8, ConvGeom::new(3, 1, 1), false),
@@ -212,7 +212,9 @@ fn bench_ops(a: &BenchArgs) -> Result<i32> {
             time_layer(&|x| conv::conv_transpose2d(x, &w, &b, g, Act::Identity), &x, a.iters.max(3))
         } else {
             let w = rand([cout, cin, g.k, g.k]);
-            time_layer(&|x| conv::conv2d(x, &w, &b, g, Act::Identity, true), &x, a.iters.max(3))
+            // As in the predictor: the first layer's input is data, so it has no input gradient.
+            let input_grad = cin != 3;
+            time_layer(&|x| conv::conv2d(x, &w, &b, g, Act::Identity, input_grad), &x, a.iters.max(3))
         };
         if a.json {
             println!(
@@ -222,7 +224,7 @@ fn bench_ops(a: &BenchArgs) -> Result<i32> {
             );
         } else {
             println!(
-                "{name:<22} {cin:>3}->{cout:<3} at {hw:>2}x{hw:<2} batch {n}: forward {:6.2} ms {gf:5.1} GFLOP/s, backward {:6.2} ms {gb:5.1} GFLOP/s",
+                "{name:<26} {cin:>3}->{cout:<3} at {hw:>2}x{hw:<2} batch {n}: forward {:6.2} ms {gf:5.1} GFLOP/s, backward {:6.2} ms {gb:5.1} GFLOP/s",
                 tf * 1e3,
                 tb * 1e3
             );
