@@ -10,7 +10,7 @@
 //! into the output pass.
 
 use super::act::{act_backward, bias_act, bias_grad, Act};
-use super::gemm::{matmul, matmul_new, matmul_serial, Strided};
+use super::gemm::{matmul, matmul_abt_into, matmul_new, matmul_serial, Strided};
 use super::tensor::*;
 use dfdx::prelude::*;
 use rayon::prelude::*;
@@ -429,10 +429,8 @@ pub fn conv2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom, act: Act
                 for imgs in chunks {
                     im2col(data(&x), e, g, imgs.clone(), &mut sc);
                     let (j0, nc) = (imgs.start * px, imgs.len() * px);
+                    matmul_abt_into(cout, ckk, nc, &dz[j0..], npx, &sc.cols, nc, &mut dw, ckk);
                     let dzm = Strided::columns(&dz, cout, npx, j0, nc);
-                    let colsm = Strided::rows(&sc.cols, ckk, nc);
-                    // SAFETY: dw is this task's own buffer of cout x ckk.
-                    unsafe { matmul_serial(cout, ckk, nc, dzm, colsm.t(), dw.as_mut_ptr(), ckk, true) };
                     if let Some(dx_out) = dx_out {
                         // dcols = W^T dZ, in place of the columns (no longer needed).
                         let wt = Strided::rows(data(&w), cout, ckk).t();
@@ -517,14 +515,10 @@ pub fn conv_transpose2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom
                 for imgs in chunks {
                     im2col(&dz, e, g, imgs.clone(), &mut sc);
                     let (j0, nc) = (imgs.start * px, imgs.len() * px);
-                    let colsm = Strided::rows(&sc.cols, ckk, nc);
-                    let wm = Strided::rows(data(&w), cin, ckk);
-                    let xm = Strided::columns(data(&x), cin, nin, j0, nc);
-                    // SAFETY: this task owns the dX columns of its images and its dw buffer.
-                    unsafe {
-                        matmul_serial(cin, nc, ckk, wm, colsm, dx_out.columns(cin, nin, j0, nc), nin, true);
-                        matmul_serial(cin, ckk, nc, xm, colsm.t(), dw.as_mut_ptr(), ckk, true);
-                    }
+                    let (colsm, wm) = (Strided::rows(&sc.cols, ckk, nc), Strided::rows(data(&w), cin, ckk));
+                    // SAFETY: this task owns the dX columns of its images.
+                    unsafe { matmul_serial(cin, nc, ckk, wm, colsm, dx_out.columns(cin, nin, j0, nc), nin, true) };
+                    matmul_abt_into(cin, ckk, nc, &data(&x)[j0..], nin, &sc.cols, nc, &mut dw, ckk);
                 }
                 dw
             });

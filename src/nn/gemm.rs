@@ -226,6 +226,157 @@ pub unsafe fn matmul_serial(
     unsafe { gemm_call(m, n, k, c, c_rs as isize, accumulate, a.ptr, a.cs, a.rs, b.ptr, b.cs, b.rs, none) }
 }
 
+/// C (m x n, row stride `ldc`) += A B^T, where A is m x k and B is n x k, both with
+/// contiguous rows (row strides `lda`, `ldb`): every output is a dot product of two rows.
+///
+/// This is the shape of a weight gradient (dZ times the im2col matrix transposed: a small
+/// result summed over a run of pixels). There gemm's packing transposes both operands and,
+/// for thin layers, reaches a third of its usual rate (measured here: 33 GFLOP/s on one
+/// core for 16 x 48 over 1,024 pixels). With AVX2 and FMA, and sums of at least
+/// [`ABT_MIN_K`] terms, each block of 4 x 3 outputs keeps twelve 8-lane sums in registers
+/// instead (98 GFLOP/s on that shape); shorter sums go to gemm, which is faster on them.
+#[allow(clippy::too_many_arguments)]
+pub fn matmul_abt_into(
+    m: usize,
+    n: usize,
+    k: usize,
+    a: &[f32],
+    lda: usize,
+    b: &[f32],
+    ldb: usize,
+    c: &mut [f32],
+    ldc: usize,
+) {
+    abt(m, n, k, a, lda, b, ldb, c, ldc, k >= ABT_MIN_K)
+}
+
+/// Shortest sum [`matmul_abt_into`] takes its own kernel for (measured: at 128 terms gemm
+/// is faster, at 256 the kernel).
+pub const ABT_MIN_K: usize = 256;
+
+#[allow(clippy::too_many_arguments)]
+fn abt(
+    m: usize,
+    n: usize,
+    k: usize,
+    a: &[f32],
+    lda: usize,
+    b: &[f32],
+    ldb: usize,
+    c: &mut [f32],
+    ldc: usize,
+    own: bool,
+) {
+    if m == 0 || n == 0 || k == 0 {
+        return;
+    }
+    assert!(
+        a.len() >= (m - 1) * lda + k && b.len() >= (n - 1) * ldb + k && c.len() >= (m - 1) * ldc + n,
+        "matmul_abt_into {m}x{k} * ({n}x{k})^T: buffers too small"
+    );
+    #[cfg(target_arch = "x86_64")]
+    if own && std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+        FLOPS.fetch_add(2 * (m * n * k) as u64, Ordering::Relaxed);
+        // SAFETY: the features are present; the bounds were asserted above.
+        unsafe { abt_avx2::run(m, n, k, a, lda, b, ldb, c, ldc) };
+        return;
+    }
+    let _ = own;
+    let am = Strided { ptr: a.as_ptr(), rs: lda as isize, cs: 1 };
+    let bm = Strided { ptr: b.as_ptr(), rs: ldb as isize, cs: 1 };
+    // SAFETY: bounds asserted above; c is exclusively borrowed.
+    unsafe { matmul_serial(m, n, k, am, bm.t(), c.as_mut_ptr(), ldc, true) }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod abt_avx2 {
+    use std::arch::x86_64::*;
+
+    /// Dot products of MI rows of A with NJ rows of B, added into C.
+    #[target_feature(enable = "avx2,fma")]
+    #[allow(clippy::too_many_arguments)]
+    unsafe fn block<const MI: usize, const NJ: usize>(
+        k: usize,
+        a: *const f32,
+        lda: usize,
+        b: *const f32,
+        ldb: usize,
+        c: *mut f32,
+        ldc: usize,
+    ) {
+        unsafe {
+            let mut acc = [[_mm256_setzero_ps(); NJ]; MI];
+            let mut p = 0;
+            while p + 8 <= k {
+                let mut bv = [_mm256_setzero_ps(); NJ];
+                for (j, v) in bv.iter_mut().enumerate() {
+                    *v = _mm256_loadu_ps(b.add(j * ldb + p));
+                }
+                for (i, row) in acc.iter_mut().enumerate() {
+                    let av = _mm256_loadu_ps(a.add(i * lda + p));
+                    for (j, sum) in row.iter_mut().enumerate() {
+                        *sum = _mm256_fmadd_ps(av, bv[j], *sum);
+                    }
+                }
+                p += 8;
+            }
+            for (i, row) in acc.iter().enumerate() {
+                for (j, sum) in row.iter().enumerate() {
+                    let mut lanes = [0f32; 8];
+                    _mm256_storeu_ps(lanes.as_mut_ptr(), *sum);
+                    let mut t = lanes.iter().sum::<f32>();
+                    for q in p..k {
+                        t += *a.add(i * lda + q) * *b.add(j * ldb + q);
+                    }
+                    *c.add(i * ldc + j) += t;
+                }
+            }
+        }
+    }
+
+    /// # Safety
+    /// AVX2 and FMA present; a, b, c hold their m x k, n x k and m x n operands at these strides.
+    #[target_feature(enable = "avx2,fma")]
+    #[allow(clippy::too_many_arguments)]
+    pub unsafe fn run(
+        m: usize,
+        n: usize,
+        k: usize,
+        a: &[f32],
+        lda: usize,
+        b: &[f32],
+        ldb: usize,
+        c: &mut [f32],
+        ldc: usize,
+    ) {
+        let (a, b, c) = (a.as_ptr(), b.as_ptr(), c.as_mut_ptr());
+        unsafe {
+            let mut i = 0;
+            while i < m {
+                let rows = (m - i).min(4);
+                let mut j = 0;
+                while j < n {
+                    let cols = (n - j).min(3);
+                    let (ap, bp, cp) = (a.add(i * lda), b.add(j * ldb), c.add(i * ldc + j));
+                    match (rows, cols) {
+                        (4, 3) => block::<4, 3>(k, ap, lda, bp, ldb, cp, ldc),
+                        (4, 2) => block::<4, 2>(k, ap, lda, bp, ldb, cp, ldc),
+                        (4, 1) => block::<4, 1>(k, ap, lda, bp, ldb, cp, ldc),
+                        (_, 3) => (0..rows)
+                            .for_each(|r| block::<1, 3>(k, ap.add(r * lda), lda, bp, ldb, cp.add(r * ldc), ldc)),
+                        (_, 2) => (0..rows)
+                            .for_each(|r| block::<1, 2>(k, ap.add(r * lda), lda, bp, ldb, cp.add(r * ldc), ldc)),
+                        _ => (0..rows)
+                            .for_each(|r| block::<1, 1>(k, ap.add(r * lda), lda, bp, ldb, cp.add(r * ldc), ldc)),
+                    }
+                    j += cols;
+                }
+                i += rows;
+            }
+        }
+    }
+}
+
 /// A fresh m x n product op(A) op(B), without zero-filling the buffer first: gemm writes
 /// every element when it does not read the destination.
 pub fn matmul_new(m: usize, n: usize, k: usize, a: &[f32], a_t: bool, b: &[f32], b_t: bool) -> Vec<f32> {
@@ -278,6 +429,28 @@ mod tests {
                     for ((x, f), y) in c.iter().zip(&fresh).zip(&want) {
                         assert!((x - 1.0 - y).abs() < 1e-2 && (f - y).abs() < 1e-2, "{x} {f} vs {y}");
                     }
+                }
+            }
+        }
+    }
+
+    /// The A B^T product, by its own kernel (where AVX2 is present) and by gemm, on shapes
+    /// with every edge block.
+    #[test]
+    fn abt_products_match_the_naive_sum() {
+        for &(m, n, k) in &[(1, 1, 1), (5, 7, 37), (16, 48, 300), (9, 4, 8), (4, 3, 7)] {
+            let (lda, ldb, ldc) = (k + 3, k + 1, n + 2);
+            let a: Vec<f32> = (0..m * lda).map(|i| ((i % 97) as f32 * 0.37).sin()).collect();
+            let b: Vec<f32> = (0..n * ldb).map(|i| ((i % 89) as f32 * 0.11).cos()).collect();
+            for own in [true, false] {
+                let mut c = vec![0.5f32; m * ldc];
+                abt(m, n, k, &a, lda, &b, ldb, &mut c, ldc, own);
+                for i in 0..m {
+                    for j in 0..n {
+                        let want: f32 = 0.5 + (0..k).map(|p| a[i * lda + p] * b[j * ldb + p]).sum::<f32>();
+                        assert!((c[i * ldc + j] - want).abs() < 1e-3, "({i}, {j}) of {m}x{n}x{k}");
+                    }
+                    assert!(c[i * ldc + n..(i + 1) * ldc].iter().all(|&v| v == 0.5), "padding written");
                 }
             }
         }
