@@ -76,7 +76,7 @@ pub fn print_plan(plan: &Plan, root: &Path) {
         );
     }
     println!(
-        "estimated time for what is not done: {} on this machine (a rough estimate from `fisx bench` rates)",
+        "estimated time for what is not done: {} on a 2-core machine (a rough estimate from measured rates)",
         fmt_secs(todo)
     );
 }

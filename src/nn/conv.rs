@@ -5,9 +5,11 @@
 //! product's output is already the next layer's input. The batch is cut into chunks of a few
 //! images whose im2col matrix fits in the L2 cache; each core takes its share of chunks and
 //! runs im2col, the product and col2im on one chunk before the next, so the large column
-//! matrices never go to memory. Backward rebuilds a chunk's columns rather than keeping
-//! them: that is cheaper than reading them back from memory. Bias and activation are fused
-//! into the output pass.
+//! matrices never go to memory. im2col reads a chunk's input split by stride phase, so that
+//! each of its rows is a run of whole-row copies (see [`Phases`]). Backward rebuilds a chunk's
+//! columns rather than keeping them: that is cheaper than reading them back from memory.
+//! Weight gradients sum over a task's chunks into the task's own buffer, and the tasks' sums
+//! are added in a fixed order. Bias and activation are fused into the output pass.
 
 use super::act::{act_backward, bias_act, bias_grad, Act};
 use super::gemm::{matmul, matmul_abt_into, matmul_new, matmul_serial, Strided};
@@ -101,7 +103,7 @@ fn each_group<R: Send>(
 /// A tensor's buffer shared by tasks that each write their own images' planes.
 #[derive(Clone, Copy)]
 struct SharedOut(*mut f32, usize);
-// SAFETY: only handed to tasks with disjoint image ranges (see `planes`).
+// SAFETY: only handed to tasks with disjoint image ranges (see `plane` and `columns`).
 unsafe impl Send for SharedOut {}
 unsafe impl Sync for SharedOut {}
 
@@ -122,6 +124,7 @@ impl SharedOut {
     /// Columns `j0..j0+cols` of this row-major matrix with rows of `row_len`: a gemm target.
     fn columns(&self, rows: usize, row_len: usize, j0: usize, cols: usize) -> *mut f32 {
         assert!(rows * row_len <= self.1 && j0 + cols <= row_len);
+        // SAFETY: j0 < row_len <= the buffer's length (asserted).
         unsafe { self.0.add(j0) }
     }
 }

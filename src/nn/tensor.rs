@@ -1,9 +1,9 @@
 //! The tensor type of fisx's network code and zero-copy access to its data.
 //!
 //! Every activation is a rank-4 dfdx tensor with runtime dimensions laid out **CNHW**
-//! (channels, batch, height, width), not PyTorch's NCHW. With channels outermost, a batched
-//! convolution is one gemm whose output is already in place, BatchNorm works on contiguous
-//! channel planes, and a channel concat is a concatenation of buffers. Vectors are (F, N, 1, 1).
+//! (channels, batch, height, width), not PyTorch's NCHW. With channels outermost, a
+//! convolution's product over a run of images lands in place in its output, BatchNorm works
+//! on contiguous channel planes, and a channel concat is a concatenation of buffers. Vectors are (F, N, 1, 1).
 
 use dfdx::prelude::*;
 

@@ -195,8 +195,9 @@ pub fn state_of(root: &Path, id: &str) -> RunState {
     Status::read(&root.join(id)).map(|s| s.state).unwrap_or(RunState::Pending)
 }
 
-/// A rough cost estimate of a run in seconds on this 2-core machine (from `fisx bench`
-/// measurements at the reference widths); labelled an estimate wherever shown.
+/// A rough cost estimate of a run in seconds on this 2-core machine (rates measured in the
+/// ablation sweep's runs at the reference widths; paper-arch from `fisx bench`); labelled
+/// an estimate wherever shown.
 pub fn estimate_s(r: &PlannedRun) -> f64 {
     let Some(c) = &r.config else { return 0.0 };
     let eval = c.eval.as_ref();
@@ -216,26 +217,26 @@ pub fn estimate_s(r: &PlannedRun) -> f64 {
             // convolution work grows with the square of the width.
             let (per_step, width) = match (pc.arch, pc.state, pc.stochastic) {
                 (Architecture::PaperArch, _, _) => (0.25, pc.vgg.width as f64 / 64.0),
-                (_, StateKind::Conv, false) => (0.0017, pc.nf as f64 / 16.0),
-                (_, StateKind::Conv, true) => (0.0029, pc.nf as f64 / 16.0),
-                (_, StateKind::Linear, false) => (0.0021, pc.nf as f64 / 16.0),
-                (_, StateKind::Linear, true) => (0.0022, pc.nf as f64 / 16.0),
+                (_, StateKind::Conv, false) => (0.00118, pc.nf as f64 / 16.0),
+                (_, StateKind::Conv, true) => (0.00225, pc.nf as f64 / 16.0),
+                (_, StateKind::Linear, false) => (0.00146, pc.nf as f64 / 16.0),
+                (_, StateKind::Linear, true) => (0.00189, pc.nf as f64 / 16.0),
             };
             let per_seq = per_step * width * width * (t.seq_len as f64 - 1.0);
             t.steps as f64 * t.batch as f64 * per_seq + eval.map(|e| e.ssim_pairs as f64 * 0.002).unwrap_or(0.0)
         }
         Kind::Critic => {
             let t = c.train.as_ref().unwrap();
-            t.steps as f64 * (t.batch * t.candidates) as f64 * 0.0017 + trials * per_trial_decisions * 0.04
+            t.steps as f64 * (t.batch * t.candidates) as f64 * 0.0009 + trials * per_trial_decisions * 0.02
         }
         Kind::Bc | Kind::Handcrafted => {
             let t = c.train.as_ref().unwrap();
-            let k = if c.kind == Kind::Handcrafted { 1.5 } else { 1.0 };
-            t.steps as f64 * t.batch as f64 * 0.0013 * k + trials * per_trial_decisions * 0.01
+            let k = if c.kind == Kind::Handcrafted { 1.6 } else { 1.0 };
+            t.steps as f64 * t.batch as f64 * 0.00067 * k + trials * per_trial_decisions * 0.001
         }
         Kind::ForwardConsistency => {
             let t = c.train.as_ref().unwrap();
-            t.steps as f64 * t.batch as f64 * 0.007 + trials * per_trial_decisions * 0.01
+            t.steps as f64 * t.batch as f64 * 0.0041 + trials * per_trial_decisions * 0.001
         }
     }
 }
