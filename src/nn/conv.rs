@@ -376,9 +376,7 @@ fn col2im(e: Extents, g: ConvGeom, imgs: Range<usize>, sc: &mut Scratch, x: Shar
 /// Adds the per-group partial weight gradients into `dw`, in group order.
 fn add_partials(dw: &mut [f32], partials: Vec<Vec<f32>>) {
     for p in partials {
-        for (d, v) in dw.iter_mut().zip(&p) {
-            *d += v;
-        }
+        super::ops::add_into(dw, &p);
     }
 }
 

@@ -128,9 +128,7 @@ unsafe fn raw_matmul(
         let c = unsafe { std::slice::from_raw_parts_mut(c, m * n) };
         for mut buf in scratch {
             unsafe { buf.set_len(m * n) };
-            for (d, v) in c.iter_mut().zip(&buf) {
-                *d += v;
-            }
+            super::ops::add_into(c, &buf);
         }
         return;
     }

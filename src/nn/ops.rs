@@ -38,7 +38,8 @@ pub fn activation<T: Tape<f32, Cpu>>(x: T4<T>, act: Act) -> T4<T> {
     y.put_tape(tape)
 }
 
-fn add_into(dst: &mut [f32], src: &[f32]) {
+/// dst += src, element by element (shared between the cores when large).
+pub(crate) fn add_into(dst: &mut [f32], src: &[f32]) {
     if dst.len() >= PAR_MIN {
         dst.par_chunks_mut(PAR_MIN).zip(src.par_chunks(PAR_MIN)).for_each(|(d, s)| {
             for (a, b) in d.iter_mut().zip(s) {
