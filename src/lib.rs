@@ -5,7 +5,7 @@ pub mod atomic;
 pub mod cli;
 pub mod data;
 pub mod eval;
-pub mod execute;
+pub mod kinds;
 pub mod models;
 pub mod nn;
 pub mod plot;

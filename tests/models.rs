@@ -14,7 +14,7 @@ use fisx::nn::{dims, Mode};
 use fisx::rundir::Kind;
 use fisx::sim::{Env, Preset, Scenario, ScenarioSpec};
 use fisx::train::objectives::{Batches, BcObjective, CriticObjective, PredictorObjective};
-use fisx::train::{Objective, TrainConfig};
+use fisx::train::Objective;
 use rand::rngs::StdRng;
 use rand::SeedableRng;
 
@@ -131,7 +131,7 @@ fn models_overfit_a_handful_of_samples() {
     let mut ps = ParamStore::new(4);
     let cfg = PredictorConfig { state: StateKind::Conv, stochastic: false, ..small() };
     let model = Predictor::new(&mut ps.scope("pred"), &cfg);
-    let mut tc = TrainConfig::paper(Kind::Predictor, Preset::Lab);
+    let mut tc = fisx::kinds::train_defaults(Kind::Predictor, Preset::Lab);
     tc.seq_len = 2;
     let mut pred = PredictorObjective { model, batches: Batches::new(&ds, 2, 8, 4).unwrap(), cfg: tc };
     let (a, b) = overfit(&mut pred, &mut ps, &ds, 80, 3e-3);
@@ -297,14 +297,14 @@ fn after_brief_training_the_critic_ranks_the_expert_action_above_chance() {
     let mut pps = ParamStore::new(21);
     let cfg = PredictorConfig { state: StateKind::Conv, stochastic: false, ..small() };
     let model = Predictor::new(&mut pps.scope("pred"), &cfg);
-    let mut tc = TrainConfig::paper(Kind::Predictor, Preset::Lab);
+    let mut tc = fisx::kinds::train_defaults(Kind::Predictor, Preset::Lab);
     tc.seq_len = 2;
     let mut pred = PredictorObjective { model, batches: Batches::new(&ds, 2, skip, 16).unwrap(), cfg: tc };
     train(&mut pred, &mut pps, &ds, 800, 2e-3);
 
     let mut cps = ParamStore::new(22);
     let critic = TrunkHead::new(&mut cps.scope("critic"), &TrunkConfig { nf: 8, ..Default::default() }, 1);
-    let mut tc = TrainConfig::paper(Kind::Critic, Preset::Lab);
+    let mut tc = fisx::kinds::train_defaults(Kind::Critic, Preset::Lab);
     (tc.candidates, tc.lr) = (16, 1e-3);
     let batches = Batches::new(&ds, 2, skip, 16).unwrap();
     let mut obj = CriticObjective { predictor: pred.model, predictor_ps: pps, critic, batches, cfg: tc.clone() };

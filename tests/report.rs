@@ -4,29 +4,35 @@
 mod common;
 use common::*;
 use fisx::eval::EvalConfig;
+use fisx::kinds::train_defaults;
 use fisx::models::{PredictorConfig, StateKind, TrunkConfig};
-use fisx::rundir::config::RUN_FORMAT_VERSION;
-use fisx::rundir::{Kind, RunConfig, RunState, Status};
+use fisx::rundir::config::{CriticRun, PredictorRun, TrunkRun};
+use fisx::rundir::{Kind, KindConfig, RunConfig, RunState, Status};
 use fisx::sim::Preset;
-use fisx::train::TrainConfig;
 use serde_json::json;
 use std::fs;
 use std::path::Path;
 
 fn config(kind: Kind, name: &str, predictor: Option<PredictorConfig>) -> RunConfig {
-    RunConfig {
-        format_version: RUN_FORMAT_VERSION,
-        kind,
-        name: name.into(),
-        seed: 1,
-        dataset: Some("../data".into()),
-        predictor_run: (kind == Kind::Critic).then(|| "../p1".into()),
-        generate: None,
-        predictor: if kind == Kind::Critic { None } else { predictor },
-        trunk: Some(TrunkConfig::default()),
-        train: Some(TrainConfig::paper(kind, Preset::Lab)),
-        eval: Some(EvalConfig::paper(Preset::Lab)),
-    }
+    let (train, eval) = (train_defaults(kind, Preset::Lab), EvalConfig::paper(Preset::Lab));
+    let model = predictor.as_ref().map(|p| p.name()).unwrap_or_else(|| kind.name().to_string());
+    let spec = match kind {
+        Kind::Predictor => KindConfig::Predictor(PredictorRun {
+            dataset: "../data".into(),
+            predictor: predictor.unwrap(),
+            train,
+            eval,
+        }),
+        Kind::Critic => KindConfig::Critic(CriticRun {
+            dataset: "../data".into(),
+            predictor_run: "../p1".into(),
+            trunk: TrunkConfig::default(),
+            train,
+            eval,
+        }),
+        _ => KindConfig::Bc(TrunkRun { dataset: "../data".into(), trunk: TrunkConfig::default(), train, eval }),
+    };
+    RunConfig::new(name.into(), 1, "lab", &model, spec)
 }
 
 fn done(dir: &Path) {
@@ -58,17 +64,17 @@ fn fixture(root: &Path) {
         (
             "p1",
             config(Kind::Predictor, "lab/predictor-stoch-conv/seed1", Some(pc.clone())),
-            json!({"kind": "predictor", "model": "stoch-conv", "preset": "lab", "ssim": {"convention": "wang", "ssim": {"mean": 0.6123, "std": 0.0456, "n": 500}, "psnr": {"mean": 21.0, "std": 1.0, "n": 500}}, "train_s": 100.0, "eval_s": 5.0}),
+            json!({"format_version": 1, "name": "lab/predictor-stoch-conv/seed1", "kind": "predictor", "model": "stoch-conv", "preset": "lab", "params": 1000, "ssim": {"convention": "wang", "ssim": {"mean": 0.6123, "std": 0.0456, "n": 500}, "psnr": {"mean": 21.0, "std": 1.0, "n": 500}, "action_sensitivity": {"mean": 0.02, "std": 0.01, "n": 500}}, "train_s": 100.0, "eval_s": 5.0}),
         ),
         (
             "c1",
-            config(Kind::Critic, "lab/stoch-conv/seed1", None),
-            json!({"kind": "critic", "model": "stoch-conv", "preset": "lab", "closed_loop": closed_loop(7, 10, 12.5), "train_s": 50.0, "eval_s": 20.0}),
+            config(Kind::Critic, "lab/stoch-conv/seed1", Some(pc.clone())),
+            json!({"format_version": 1, "name": "lab/stoch-conv/seed1", "kind": "critic", "model": "stoch-conv", "preset": "lab", "params": 100, "closed_loop": closed_loop(7, 10, 12.5), "train_s": 50.0, "eval_s": 20.0}),
         ),
         (
             "b1",
             config(Kind::Bc, "lab/bc/seed1", None),
-            json!({"kind": "bc", "model": "bc", "preset": "lab", "closed_loop": closed_loop(4, 10, 30.75), "train_s": 10.0, "eval_s": 2.0}),
+            json!({"format_version": 1, "name": "lab/bc/seed1", "kind": "bc", "model": "bc", "preset": "lab", "params": 100, "closed_loop": closed_loop(4, 10, 30.75), "train_s": 10.0, "eval_s": 2.0}),
         ),
     ];
     for (id, cfg, res) in runs {

@@ -6,8 +6,8 @@ mod common;
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use fisx::eval::EvalConfig;
 use fisx::models::TrunkConfig;
-use fisx::rundir::config::RUN_FORMAT_VERSION;
-use fisx::rundir::{Kind, RunConfig, RunState, Status};
+use fisx::rundir::config::TrunkRun;
+use fisx::rundir::{KindConfig, RunConfig, RunState, Status};
 use fisx::sim::Preset;
 use fisx::train::TrainConfig;
 use fisx::tui::{view, App};
@@ -25,20 +25,18 @@ fn fixture(root: &Path) {
     for (i, (id, name, state, step, total, loss)) in runs.iter().enumerate() {
         let dir = root.join(id);
         std::fs::create_dir_all(&dir).unwrap();
-        let kind = if name.contains("handcrafted") { Kind::Handcrafted } else { Kind::Bc };
-        let cfg = RunConfig {
-            format_version: RUN_FORMAT_VERSION,
-            kind,
-            name: name.to_string(),
-            seed: 1,
-            dataset: Some("../data".into()),
-            predictor_run: None,
-            generate: None,
-            predictor: None,
-            trunk: Some(TrunkConfig::default()),
-            train: Some(TrainConfig::paper(kind, Preset::Lab)),
-            eval: Some(EvalConfig::paper(Preset::Lab)),
+        let body = TrunkRun {
+            dataset: "../data".into(),
+            trunk: TrunkConfig::default(),
+            train: TrainConfig::paper(Preset::Lab),
+            eval: EvalConfig::paper(Preset::Lab),
         };
+        let (model, spec) = if name.contains("handcrafted") {
+            ("handcrafted", KindConfig::Handcrafted(body))
+        } else {
+            ("bc", KindConfig::Bc(body))
+        };
+        let cfg = RunConfig::new(name.to_string(), 1, &name[..3], model, spec);
         std::fs::write(dir.join("config.toml"), cfg.to_toml()).unwrap();
         if *state == RunState::Pending {
             continue;

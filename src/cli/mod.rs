@@ -1,13 +1,10 @@
-//! The `fisx` command line: argument parsing and dispatch only; the work lives in the
-//! library modules each subcommand names.
+//! The `fisx` command line: arguments, dispatch, and how results reach the terminal (plans,
+//! progress lines, summaries); the work lives in the library modules each subcommand names.
 
 mod bench;
 mod dataset;
 mod run;
 mod sweep;
-
-pub use run::EXIT_STOPPED;
-pub use sweep::describe as describe_event;
 
 use clap::{Parser, Subcommand};
 

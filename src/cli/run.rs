@@ -1,7 +1,7 @@
 //! `fisx run RUN_DIR` and `fisx metrics ...`.
 
 use crate::eval::metrics::{self, SsimConvention};
-use crate::rundir::RunState;
+use crate::rundir::exit;
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use std::path::{Path, PathBuf};
@@ -9,6 +9,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 #[derive(Args, Debug)]
+#[command(after_help = exit::HELP)]
 pub struct RunArgs {
     /// A run folder holding config.toml (as written by `fisx sweep`, a script or a scheduler).
     pub dir: PathBuf,
@@ -16,9 +17,6 @@ pub struct RunArgs {
     #[arg(long)]
     pub threads: Option<usize>,
 }
-
-/// Exit code of a run that stopped on request (it resumes when run again).
-pub const EXIT_STOPPED: i32 = 3;
 
 pub fn run(a: RunArgs) -> Result<i32> {
     let stop = Arc::new(AtomicBool::new(false));
@@ -32,12 +30,8 @@ pub fn run(a: RunArgs) -> Result<i32> {
     })
     .context("cannot install the signal handler")?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads.unwrap_or(0)).build()?;
-    let state = pool.install(|| crate::execute::execute(&a.dir, stop))?;
-    Ok(match state {
-        RunState::Done => 0,
-        RunState::Stopped => EXIT_STOPPED,
-        _ => 1,
-    })
+    let state = pool.install(|| crate::kinds::execute(&a.dir, stop))?;
+    Ok(exit::code(state))
 }
 
 #[derive(Subcommand, Debug)]

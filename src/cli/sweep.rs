@@ -1,7 +1,7 @@
 //! `fisx sweep FILE` and `fisx watch DIR`.
 
-use crate::rundir::{RunState, Status};
-use crate::sweep::plan::{estimate_s, plan, state_of, Plan};
+use crate::rundir::{format_duration as fmt_secs, state_of, Plan, RunState, Status};
+use crate::sweep::plan::{estimate_s, plan};
 use crate::sweep::runner::{self, Event, RunnerOptions, Summary};
 use crate::sweep::SweepSpec;
 use anyhow::{Context, Result};
@@ -38,20 +38,6 @@ pub struct SweepArgs {
     /// Do not write the report at the end.
     #[arg(long)]
     pub no_report: bool,
-}
-
-fn fmt_secs(s: f64) -> String {
-    if !s.is_finite() {
-        return "-".into();
-    }
-    let s = s.round() as u64;
-    if s >= 3600 {
-        format!("{}h{:02}m", s / 3600, (s % 3600) / 60)
-    } else if s >= 60 {
-        format!("{}m{:02}s", s / 60, s % 60)
-    } else {
-        format!("{s}s")
-    }
 }
 
 pub fn print_plan(plan: &Plan, root: &Path) {
@@ -177,7 +163,7 @@ fn plain(plan: &Plan, root: &Path, rx: &mpsc::Receiver<Event>, worker: &std::thr
     loop {
         match rx.recv_timeout(Duration::from_millis(200)) {
             Ok(ev) => {
-                println!("{}", describe(&ev));
+                println!("{ev}");
                 match ev {
                     Event::Started { id, name } => running.push((id, name)),
                     Event::Finished { id, .. } => running.retain(|(i, _)| *i != id),
@@ -191,13 +177,13 @@ fn plain(plan: &Plan, root: &Path, rx: &mpsc::Receiver<Event>, worker: &std::thr
             last = Instant::now();
             for (id, name) in &running {
                 if let Some(st) = Status::read(&root.join(id)) {
-                    println!("  {}", progress_line(name, &st));
+                    println!("  {}", st.progress_line(name));
                 }
             }
         }
         if worker.is_finished() && running.is_empty() {
             while let Ok(ev) = rx.try_recv() {
-                println!("{}", describe(&ev));
+                println!("{ev}");
             }
             break;
         }
@@ -205,35 +191,11 @@ fn plain(plan: &Plan, root: &Path, rx: &mpsc::Receiver<Event>, worker: &std::thr
     let _ = plan;
 }
 
-pub fn progress_line(name: &str, st: &Status) -> String {
-    let frac = if st.total_steps > 0 { st.step as f64 / st.total_steps as f64 } else { 0.0 };
-    format!(
-        "{name}: {} {}/{} ({:.0}%) loss {} eta {}",
-        st.stage,
-        st.step,
-        st.total_steps,
-        100.0 * frac,
-        st.last_loss.map(|l| format!("{l:.4}")).unwrap_or_else(|| "-".into()),
-        st.eta_s.map(fmt_secs).unwrap_or_else(|| "-".into())
-    )
-}
-
-pub fn describe(ev: &Event) -> String {
-    match ev {
-        Event::Started { id, name } => format!("started  {name} ({id})"),
-        Event::Finished { name, state, seconds, message, .. } => {
-            format!("{:<8} {name} after {}: {message}", format!("{state:?}").to_lowercase(), fmt_secs(*seconds))
-        }
-        Event::Blocked { name, because, .. } => format!("blocked  {name}: its dependency {because} failed"),
-        Event::Note(s) => s.clone(),
-    }
-}
-
 #[derive(Args, Debug)]
 pub struct WatchArgs {
     /// A sweep's runs folder (runs/<sweep>), filled by this machine or another.
     pub dir: PathBuf,
-    /// Plain progress lines instead of the dashboard (exits when nothing is running).
+    /// Print one progress line per run and exit, instead of the dashboard.
     #[arg(long)]
     pub no_tui: bool,
 }
@@ -245,9 +207,9 @@ pub fn watch(a: WatchArgs) -> Result<i32> {
     if !a.no_tui && std::io::stdout().is_terminal() {
         crate::tui::watch(&a.dir)?;
     } else {
-        for run in crate::tui::state::scan(&a.dir) {
+        for run in crate::rundir::scan(&a.dir) {
             match &run.status {
-                Some(st) => println!("{:<13} {}", run.id, progress_line(&run.name, st)),
+                Some(st) => println!("{:<13} {}", run.id, st.progress_line(&run.name)),
                 None => println!("{:<13} {}: pending", run.id, run.name),
             }
         }

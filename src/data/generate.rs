@@ -16,6 +16,33 @@ use std::sync::Mutex;
 /// Expert attempts per trajectory slot before generation gives up on it.
 const MAX_ATTEMPTS: usize = 50;
 
+/// What to generate, without where: the part of [`GenerateOptions`] that a dataset run's
+/// config records (and so its id covers).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GenerateSpec {
+    pub preset: Preset,
+    pub seed: u64,
+    pub per_class: usize,
+    pub test_per_class: usize,
+    pub distractor: bool,
+}
+
+impl GenerateSpec {
+    /// Options that write this dataset to `out`.
+    pub fn options(&self, out: PathBuf) -> GenerateOptions {
+        GenerateOptions {
+            preset: self.preset,
+            seed: self.seed,
+            per_class: self.per_class,
+            test_per_class: self.test_per_class,
+            distractor: self.distractor,
+            out,
+            force: false,
+        }
+    }
+}
+
 #[derive(Clone, Debug)]
 pub struct GenerateOptions {
     pub preset: Preset,

@@ -59,9 +59,39 @@ impl EvalConfig {
     }
 }
 
+/// serde for measured `f64`s: JSON has no NaN, so serde_json writes it as `null`; read
+/// `null` back as NaN (a mean over nothing, a rate of no trials).
+pub mod nan_as_null {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_f64(*v)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+    }
+}
+
+/// `(f64, f64)` with [`nan_as_null`] on both.
+mod nan_pair_as_null {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &(f64, f64), s: S) -> Result<S::Ok, S::Error> {
+        v.serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<(f64, f64), D::Error> {
+        let (a, b) = <(Option<f64>, Option<f64>)>::deserialize(d)?;
+        Ok((a.unwrap_or(f64::NAN), b.unwrap_or(f64::NAN)))
+    }
+}
+
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct MeanStd {
+    #[serde(with = "nan_as_null")]
     pub mean: f64,
+    #[serde(with = "nan_as_null")]
     pub std: f64,
     pub n: usize,
 }
@@ -177,7 +207,9 @@ pub struct Trial {
 pub struct Rate {
     pub successes: usize,
     pub trials: usize,
+    #[serde(with = "nan_as_null")]
     pub rate: f64,
+    #[serde(with = "nan_pair_as_null")]
     pub ci95: (f64, f64),
 }
 
@@ -195,7 +227,9 @@ pub struct ClosedLoopResult {
     pub dtw: MeanStd,
     pub distractor_success: Option<Rate>,
     pub distractor_dtw: Option<MeanStd>,
+    #[serde(with = "nan_as_null")]
     pub decision_ms_median: f64,
+    #[serde(with = "nan_as_null")]
     pub decision_ms_p90: f64,
 }
 

@@ -15,15 +15,16 @@ use crate::nn::{data, Mode};
 use anyhow::Result;
 use rand::rngs::StdRng;
 use rand::SeedableRng;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Ranking {
     /// Candidates per state (the expert's first) and their heading spread around the expert's.
     pub candidates: usize,
     pub spread_deg: f32,
     /// "Top" means among the `top` lowest scores; ties count against the expert.
     pub top: usize,
+    #[serde(with = "super::nan_as_null")]
     pub chance: f64,
     /// V_hat ranks the expert in the top.
     pub critic: Rate,

@@ -1,9 +1,8 @@
 //! Reads a runs folder into what the report tabulates: one record per finished run, keyed by
 //! model, dataset and seed.
 
-use crate::rundir::{self, Kind, RunConfig, RunState, Status};
-use crate::tui::state::scan;
-use serde_json::Value;
+use crate::rundir::Results;
+use crate::rundir::{scan, Kind, KindConfig, RunConfig, RunState, Status};
 use std::path::{Path, PathBuf};
 
 /// The seven models of the paper's tables, in their order.
@@ -29,51 +28,48 @@ pub struct Record {
     pub id: String,
     pub dir: PathBuf,
     pub kind: Kind,
-    /// Canonical model key (see [`MODELS`]); predictor runs use their variant name.
+    /// Canonical model key (see [`MODELS`]).
     pub model: String,
     pub dataset: String,
+    /// `lab` or `sim` once known (a dataset run's config, a finished run's results).
     pub preset: String,
     pub seed: u64,
     pub state: RunState,
     pub config: RunConfig,
-    pub results: Option<Value>,
+    pub results: Option<Results>,
     pub status: Option<Status>,
 }
 
+/// Every run of the folder with its results, where it has written readable ones; a
+/// results.json that cannot be read is reported as a warning and counts as no data.
 pub fn collect(root: &Path) -> Vec<Record> {
     let mut out = Vec::new();
     for v in scan(root) {
-        let Ok(config) = RunConfig::read(&v.dir) else { continue };
-        let results: Option<Value> =
-            std::fs::read_to_string(v.dir.join(rundir::RESULTS)).ok().and_then(|t| serde_json::from_str(&t).ok());
-        let model = match config.kind {
-            Kind::Predictor => config.predictor.as_ref().map(|p| p.name()).unwrap_or_default(),
-            Kind::Critic => results.as_ref().and_then(|r| r["model"].as_str().map(String::from)).unwrap_or_else(|| {
-                // Not finished: name it from its predictor run's config.
-                config
-                    .predictor_run
-                    .as_ref()
-                    .and_then(|p| RunConfig::read(&RunConfig::resolve(&v.dir, p)).ok())
-                    .and_then(|c| c.predictor.map(|p| p.name()))
-                    .unwrap_or_else(|| "critic".into())
-            }),
-            k => k.name().to_string(),
+        let results = match Results::read(&v.dir) {
+            Ok(r) => r,
+            Err(e) => {
+                eprintln!("warning: {e}");
+                None
+            }
         };
-        let preset = results
-            .as_ref()
-            .and_then(|r| r["preset"].as_str().map(String::from))
-            .or_else(|| config.generate.as_ref().map(|g| g.preset.name().to_string()))
-            .unwrap_or_default();
+        let preset = match (&results, &v.config.spec) {
+            (Some(r), _) if r.policy().is_some() => r.policy().map(|p| p.preset.name().to_string()),
+            (Some(r), _) if r.predictor().is_some() => r.predictor().map(|p| p.preset.name().to_string()),
+            (_, KindConfig::Dataset(d)) => Some(d.generate.preset.name().to_string()),
+            _ => None,
+        }
+        .unwrap_or_default();
+        let state = v.state();
         out.push(Record {
-            id: v.id.clone(),
-            dir: v.dir.clone(),
-            kind: config.kind,
-            model,
-            dataset: v.dataset.clone(),
+            id: v.id,
+            dir: v.dir,
+            kind: v.kind,
+            model: v.model,
+            dataset: v.dataset,
             preset,
-            seed: config.seed,
-            state: v.status.as_ref().map(|s| s.state).unwrap_or(RunState::Pending),
-            config,
+            seed: v.seed,
+            state,
+            config: v.config,
             results,
             status: v.status,
         });

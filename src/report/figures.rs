@@ -8,7 +8,7 @@ use crate::nn::layers::Mode;
 use crate::nn::params::ParamStore;
 use crate::nn::tensor::*;
 use crate::plot::{self, FONT};
-use crate::rundir::{self, Kind, RunConfig, RunState};
+use crate::rundir::{self, Kind, KindConfig, RunConfig, RunState};
 use anyhow::{anyhow, Result};
 use plotters::prelude::*;
 use rand::rngs::StdRng;
@@ -78,10 +78,10 @@ pub fn write_all(recs: &[Record], out: &Path) -> Result<Vec<(String, String)>> {
 }
 
 fn curves(recs: &[&Record], path: &Path) -> Result<bool> {
-    let runs: Vec<(&Record, crate::tui::state::Curves)> = recs
+    let runs: Vec<(&Record, rundir::Curves)> = recs
         .iter()
         .filter(|r| r.kind != Kind::Dataset)
-        .map(|r| (*r, crate::tui::state::curves(&r.dir)))
+        .map(|r| (*r, rundir::curves(&r.dir)))
         .filter(|(_, c)| !c.train.is_empty())
         .collect();
     if runs.is_empty() {
@@ -131,9 +131,9 @@ fn success_bars(recs: &[&Record], path: &Path) -> Result<bool> {
             recs.iter().filter(|r| r.model == key && r.state == RunState::Done && r.kind != Kind::Predictor).collect();
         let (mut k, mut n) = (0u64, 0u64);
         for r in &rs {
-            if let Some(s) = r.results.as_ref().map(|v| &v["closed_loop"]["success"]) {
-                k += s["successes"].as_u64().unwrap_or(0);
-                n += s["trials"].as_u64().unwrap_or(0);
+            if let Some(s) = r.results.as_ref().and_then(|v| v.policy()).map(|p| &p.closed_loop.success) {
+                k += s.successes as u64;
+                n += s.trials as u64;
             }
         }
         if n > 0 {
@@ -264,11 +264,11 @@ fn predictors(recs: &[&Record]) -> Vec<(&'static str, Predictor, ParamStore)> {
         else {
             continue;
         };
-        let Some(pc) = r.config.predictor.clone() else { continue };
+        let KindConfig::Predictor(c) = &r.config.spec else { continue };
+        let pc = c.predictor.clone();
         let mut ps = ParamStore::new(0);
         let p = Predictor::new(&mut ps.scope("pred"), &pc);
-        if crate::nn::checkpoint::load(&r.dir.join(rundir::CHECKPOINTS).join("last.safetensors"), &mut ps, None).is_ok()
-        {
+        if crate::nn::checkpoint::load(&rundir::final_checkpoint(&r.dir), &mut ps, None).is_ok() {
             out.push((lab, p, ps));
         }
     }
@@ -277,7 +277,7 @@ fn predictors(recs: &[&Record]) -> Vec<(&'static str, Predictor, ParamStore)> {
 
 fn dataset_of(recs: &[&Record]) -> Option<Dataset> {
     let r = recs.iter().find(|r| r.kind == Kind::Predictor && r.state == RunState::Done)?;
-    let p = RunConfig::resolve(&r.dir, r.config.dataset.as_ref()?);
+    let p = RunConfig::resolve(&r.dir, r.config.dataset()?);
     Dataset::load(&p).ok()
 }
 
@@ -372,7 +372,7 @@ fn side_by_side(recs: &[&Record], path: &Path) -> Result<bool> {
     let mut preds = predictors(recs);
     let Some(ds) = (!preds.is_empty()).then(|| dataset_of(recs)).flatten() else { return Ok(false) };
     let r = recs.iter().find(|r| r.kind == Kind::Predictor && r.state == RunState::Done).unwrap();
-    let skip = r.config.train.as_ref().map(|t| t.skip).unwrap_or(8);
+    let skip = r.config.train().map(|t| t.skip).unwrap_or(8);
     let split = if ds.test.is_empty() { Split::Train } else { Split::Test };
     let Ok(sampler) = SequenceSampler::new(&ds, split, 2, skip, 0) else { return Ok(false) };
     let n = 4;

@@ -6,6 +6,8 @@ pub mod collect;
 pub mod figures;
 pub mod paper;
 
+use crate::eval::{MeanStd, Rate};
+use crate::rundir::results::{PolicyResults, PredictorResults};
 use crate::rundir::{Kind, RunState};
 use anyhow::{bail, Result};
 use collect::{collect, Record, MODELS, PREDICTORS};
@@ -79,10 +81,23 @@ fn datasets_of(recs: &[Record], preset: &str) -> Vec<String> {
     v
 }
 
+fn pair(m: &MeanStd) -> (f64, f64) {
+    (m.mean, m.std)
+}
+
+/// The predictor results of finished runs.
+fn predictor_of(r: &Record) -> Option<&PredictorResults> {
+    r.results.as_ref()?.predictor()
+}
+
+/// The closed-loop results of finished runs.
+fn policy_of(r: &Record) -> Option<&PolicyResults> {
+    r.results.as_ref()?.policy()
+}
+
 /// "0.712 ± 0.010" of a per-run value; with several seeds the spread is across seeds.
-fn cell_mean(runs: &[&Record], get: impl Fn(&Value) -> Option<(f64, f64)>, digits: usize) -> String {
-    let vals: Vec<(f64, f64)> =
-        runs.iter().filter_map(|r| get(r.results.as_ref().unwrap())).filter(|v| v.0.is_finite()).collect();
+fn cell_mean(runs: &[&Record], get: impl Fn(&Record) -> Option<(f64, f64)>, digits: usize) -> String {
+    let vals: Vec<(f64, f64)> = runs.iter().filter_map(|r| get(r)).filter(|v| v.0.is_finite()).collect();
     match vals.len() {
         0 => NO_DATA.into(),
         1 => format!("{:.d$} ± {:.d$}", vals[0].0, vals[0].1, d = digits),
@@ -93,19 +108,19 @@ fn cell_mean(runs: &[&Record], get: impl Fn(&Value) -> Option<(f64, f64)>, digit
     }
 }
 
-fn rate_cell(runs: &[&Record], get: impl Fn(&Value) -> Option<Value>) -> String {
-    let rates: Vec<Value> = runs.iter().filter_map(|r| get(r.results.as_ref().unwrap())).collect();
-    if rates.is_empty() {
-        return NO_DATA.into();
-    }
-    let k: u64 = rates.iter().map(|r| r["successes"].as_u64().unwrap_or(0)).sum();
-    let n: u64 = rates.iter().map(|r| r["trials"].as_u64().unwrap_or(0)).sum();
-    if n == 0 {
-        return NO_DATA.into();
-    }
-    let (lo, hi) = crate::eval::metrics::wilson(k as usize, n as usize);
+/// Successes and trials pooled over seeds, or `None` without data.
+fn pooled(runs: &[&Record], get: &impl Fn(&Record) -> Option<Rate>) -> Option<(usize, usize, Vec<Rate>)> {
+    let rates: Vec<Rate> = runs.iter().filter_map(|r| get(r)).collect();
+    let k: usize = rates.iter().map(|r| r.successes).sum();
+    let n: usize = rates.iter().map(|r| r.trials).sum();
+    (n > 0).then_some((k, n, rates))
+}
+
+fn rate_cell(runs: &[&Record], get: impl Fn(&Record) -> Option<Rate>) -> String {
+    let Some((k, n, rates)) = pooled(runs, &get) else { return NO_DATA.into() };
+    let (lo, hi) = crate::eval::metrics::wilson(k, n);
     let seeds = if rates.len() > 1 {
-        let per: Vec<f64> = rates.iter().map(|r| r["rate"].as_f64().unwrap_or(f64::NAN)).collect();
+        let per: Vec<f64> = rates.iter().map(|r| r.rate).collect();
         let (_, s) = mean_std(&per);
         format!(", ± {:.0}% across {} seeds", 100.0 * s, rates.len())
     } else {
@@ -166,18 +181,18 @@ pub fn write(root: &Path, out: &Path) -> Result<PathBuf> {
         recs.len()
     );
     for r in recs.iter().filter(|r| r.kind == Kind::Dataset) {
-        if let Some(res) = &r.results {
-            let c = &res["manifest"]["counts"];
+        if let Some(res) = r.results.as_ref().and_then(|x| x.dataset()) {
+            let c = &res.manifest.counts;
             let _ = writeln!(
                 md,
                 "- dataset `{}` ({}): {} train / {} test trajectories, {} + {} frames, generated in {:.0} s",
                 r.dataset,
                 r.preset,
-                c["train_trajectories"],
-                c["test_trajectories"],
-                c["train_frames"],
-                c["test_frames"],
-                res["seconds"].as_f64().unwrap_or(f64::NAN)
+                c.train_trajectories,
+                c.test_trajectories,
+                c.train_frames,
+                c.test_frames,
+                res.seconds
             );
         } else {
             let _ = writeln!(md, "- dataset `{}`: {NO_DATA} (run {} is {:?})", r.dataset, r.id, r.state);
@@ -193,13 +208,12 @@ pub fn write(root: &Path, out: &Path) -> Result<PathBuf> {
         if rs.is_empty() {
             continue;
         }
-        let sum = |k: &str| rs.iter().map(|r| r.results.as_ref().unwrap()[k].as_f64().unwrap_or(0.0)).sum::<f64>();
-        stage.rows.push(vec![
-            kind.name().into(),
-            rs.len().to_string(),
-            format!("{:.0}", sum("train_s")),
-            format!("{:.0}", sum("eval_s")),
-        ]);
+        let (train, eval) = rs
+            .iter()
+            .filter_map(|r| r.results.as_ref())
+            .map(|r| r.wall_time())
+            .fold((0.0, 0.0), |(t, e), (t2, e2)| (t + t2, e + e2));
+        stage.rows.push(vec![kind.name().into(), rs.len().to_string(), format!("{train:.0}"), format!("{eval:.0}")]);
     }
     let _ = writeln!(md, "\nWall time per stage (summed over runs):\n\n{}", stage.markdown());
     tables.push(stage);
@@ -228,7 +242,7 @@ pub fn write(root: &Path, out: &Path) -> Result<PathBuf> {
         for d in lab_ds.iter().chain(&sim_ds) {
             row.push(cell_mean(
                 &runs_of(&recs, key, d, &[Kind::Predictor]),
-                |r| Some((r["ssim"]["ssim"]["mean"].as_f64()?, r["ssim"]["ssim"]["std"].as_f64()?)),
+                |r| predictor_of(r).map(|p| pair(&p.ssim.ssim)),
                 4,
             ));
         }
@@ -237,13 +251,7 @@ pub fn write(root: &Path, out: &Path) -> Result<PathBuf> {
         row.push(ps.into());
         for d in lab_ds.iter().chain(&sim_ds) {
             let runs = runs_of(&recs, key, d, &[Kind::Predictor]);
-            let get = |r: &Value| {
-                Some((
-                    r["ssim"]["action_sensitivity"]["mean"].as_f64()?,
-                    r["ssim"]["action_sensitivity"]["std"].as_f64()?,
-                ))
-            };
-            row.push(cell_mean(&runs, get, 4));
+            row.push(cell_mean(&runs, |r| predictor_of(r).map(|p| pair(&p.ssim.action_sensitivity)), 4));
         }
         t1.rows.push(row);
     }
@@ -268,20 +276,17 @@ pub fn write(root: &Path, out: &Path) -> Result<PathBuf> {
         let mut row = vec![label.to_string()];
         for d in lab_ds.iter().chain(&sim_ds) {
             let runs = runs_of(&recs, key, d, &[Kind::Critic]);
-            row.push(rate_cell(&runs, |r| Some(r["ranking"]["critic"].clone())));
-            row.push(rate_cell(&runs, |r| Some(r["ranking"]["oracle"].clone())));
-            let corr = &["ranking", "within_state_correlation"];
-            row.push(cell_mean(
-                &runs,
-                |r| Some((r[corr[0]][corr[1]]["mean"].as_f64()?, r[corr[0]][corr[1]]["std"].as_f64()?)),
-                2,
-            ));
+            let ranking = |r: &Record| policy_of(r).and_then(|p| p.ranking.clone());
+            row.push(rate_cell(&runs, |r| ranking(r).map(|k| k.critic)));
+            row.push(rate_cell(&runs, |r| ranking(r).map(|k| k.oracle)));
+            row.push(cell_mean(&runs, |r| ranking(r).map(|k| pair(&k.within_state_correlation)), 2));
         }
         tr.rows.push(row);
     }
     let _ = writeln!(md, "{}", tr.markdown());
     tables.push(tr);
     // Tables 2 and 3: success.
+    let mut comparisons: Vec<paper::SuccessComparison> = Vec::new();
     for (preset, title, dsets) in [
         ("lab", "Target approach success (paper Table 2)", &lab_ds),
         ("sim", "Obstacle avoidance success (paper Table 3)", &sim_ds),
@@ -290,8 +295,8 @@ pub fn write(root: &Path, out: &Path) -> Result<PathBuf> {
             let _ = writeln!(md, "## {title}: `{d}`\n");
             let classes: Vec<String> = recs
                 .iter()
-                .find(|r| r.dataset == *d && r.config.eval.is_some() && r.kind != Kind::Predictor)
-                .and_then(|r| r.config.eval.as_ref().map(|e| e.classes.clone()))
+                .find(|r| r.dataset == *d && r.kind.drives())
+                .and_then(|r| r.config.eval().map(|e| e.classes.clone()))
                 .unwrap_or_default();
             let _ = writeln!(
                 md,
@@ -315,15 +320,22 @@ pub fn write(root: &Path, out: &Path) -> Result<PathBuf> {
                 let mut row = vec![label.to_string()];
                 for c in &classes {
                     row.push(rate_cell(&runs, |r| {
-                        r["closed_loop"]["per_class"]
-                            .as_array()?
-                            .iter()
-                            .find(|e| e[0].as_str() == Some(c))
-                            .map(|e| e[1].clone())
+                        policy_of(r)?.closed_loop.per_class.iter().find(|(name, _)| name == c).map(|(_, x)| x.clone())
                     }));
                 }
-                row.push(rate_cell(&runs, |r| Some(r["closed_loop"]["success"].clone())));
-                row.extend(paper::success(preset, key).into_iter().map(String::from));
+                let mean = |r: &Record| policy_of(r).map(|p| p.closed_loop.success.clone());
+                row.push(rate_cell(&runs, mean));
+                let paper_values = paper::success(preset, key);
+                row.extend(paper_values.iter().map(|v| paper::percent_cell(*v)));
+                if let (Some((k, n, _)), Some(Some(p))) = (pooled(&runs, &mean), paper_values.last()) {
+                    comparisons.push(paper::SuccessComparison {
+                        model: label.to_string(),
+                        dataset: d.clone(),
+                        successes: k,
+                        trials: n,
+                        paper: *p,
+                    });
+                }
                 t.rows.push(row);
             }
             let _ = writeln!(md, "{}", t.markdown());
@@ -358,36 +370,20 @@ pub fn write(root: &Path, out: &Path) -> Result<PathBuf> {
         let mut lrow = vec![label.to_string()];
         for d in &all_ds {
             let runs = runs_of(&recs, key, d, &closed_loop_kinds());
-            row.push(cell_mean(
-                &runs,
-                |r| Some((r["closed_loop"]["dtw"]["mean"].as_f64()?, r["closed_loop"]["dtw"]["std"].as_f64()?)),
-                2,
-            ));
+            row.push(cell_mean(&runs, |r| policy_of(r).map(|p| pair(&p.closed_loop.dtw)), 2));
             lrow.push(
-                cell_mean(&runs, |r| Some((r["closed_loop"]["decision_ms_median"].as_f64()?, 0.0)), 1)
+                cell_mean(&runs, |r| policy_of(r).map(|p| (p.closed_loop.decision_ms_median, 0.0)), 1)
                     .replace(" ± 0.0", ""),
             );
             lrow.push(
-                cell_mean(&runs, |r| Some((r["closed_loop"]["decision_ms_p90"].as_f64()?, 0.0)), 1)
+                cell_mean(&runs, |r| policy_of(r).map(|p| (p.closed_loop.decision_ms_p90, 0.0)), 1)
                     .replace(" ± 0.0", ""),
             );
         }
         for d in &lab_ds {
             let runs = runs_of(&recs, key, d, &closed_loop_kinds());
-            row.push(cell_mean(
-                &runs,
-                |r| {
-                    Some((
-                        r["closed_loop"]["distractor_dtw"]["mean"].as_f64()?,
-                        r["closed_loop"]["distractor_dtw"]["std"].as_f64()?,
-                    ))
-                },
-                2,
-            ));
-            row.push(rate_cell(&runs, |r| {
-                (!r["closed_loop"]["distractor_success"].is_null())
-                    .then(|| r["closed_loop"]["distractor_success"].clone())
-            }));
+            row.push(cell_mean(&runs, |r| policy_of(r)?.closed_loop.distractor_dtw.as_ref().map(pair), 2));
+            row.push(rate_cell(&runs, |r| policy_of(r)?.closed_loop.distractor_success.clone()));
         }
         row.push(paper::dtw(key).into());
         t4.rows.push(row);
@@ -424,14 +420,14 @@ pub fn write(root: &Path, out: &Path) -> Result<PathBuf> {
     } else {
         let _ = writeln!(md, "- Not finished, so their cells say \"{NO_DATA}\": {}.", missing.join(", "));
     }
-    let _ = writeln!(md, "{}", paper::comparison_notes(&tables));
+    let _ = writeln!(md, "{}", paper::comparison_notes(&comparisons));
     crate::atomic::write_file(&out.join("report.md"), md.as_bytes())?;
     for t in &tables {
         crate::atomic::write_file(&out.join(format!("{}.csv", t.name)), t.csv().as_bytes())?;
     }
     let runs: Vec<Value> = recs
         .iter()
-        .map(|r| json!({"id": r.id, "name": r.config.name, "kind": r.kind.name(), "model": r.model, "dataset": r.dataset, "seed": r.seed, "state": r.state, "results": r.results}))
+        .map(|r| json!({"id": r.id, "name": r.config.name, "kind": r.kind.name(), "model": r.model, "dataset": r.dataset, "seed": r.seed, "state": r.state, "results": r.results.as_ref().map(|x| serde_json::to_value(x).expect("results serialise"))}))
         .collect();
     let tables_json: BTreeMap<String, &Table> = tables.iter().map(|t| (t.name.clone(), t)).collect();
     crate::atomic::write_file(

@@ -1,8 +1,6 @@
 //! The paper's reported values (its Tables 1-4, appendix versions with the handcrafted critic),
 //! shown beside fisx's, and the comparison notes.
 
-use super::Table;
-
 /// (lab, sim) SSIM of a predictor.
 pub fn ssim(model: &str) -> (&'static str, &'static str) {
     match model {
@@ -14,24 +12,34 @@ pub fn ssim(model: &str) -> (&'static str, &'static str) {
     }
 }
 
-/// Success rates per class and mean (lab: 3 targets; sim: 2 obstacles). The sim table
-/// reports only linear-state future similarity models ("Deterministic/Stochastic State").
-pub fn success(preset: &str, model: &str) -> Vec<&'static str> {
+/// Success rates per class and mean (lab: 3 targets; sim: 2 obstacles), as fractions; `None`
+/// where the paper reports none. The sim table reports only linear-state future similarity
+/// models ("Deterministic/Stochastic State").
+pub fn success(preset: &str, model: &str) -> Vec<Option<f64>> {
+    let pct = |v: &[u32]| v.iter().map(|p| Some(*p as f64 / 100.0)).collect();
     match (preset, model) {
-        ("lab", "bc") => vec!["50%", "33%", "28%", "37%"],
-        ("lab", "forward-consistency") => vec!["50%", "39%", "28%", "39%"],
-        ("lab", "handcrafted") => vec!["67%", "61%", "50%", "59%"],
-        ("lab", "det-linear") => vec!["67%", "56%", "56%", "59%"],
-        ("lab", "det-conv") => vec!["78%", "78%", "67%", "74%"],
-        ("lab", "stoch-linear") => vec!["94%", "89%", "89%", "91%"],
-        ("lab", "stoch-conv") => vec!["100%", "89%", "94%", "94%"],
-        ("sim", "bc") => vec!["41%", "48%", "44%"],
-        ("sim", "forward-consistency") => vec!["37%", "41%", "39%"],
-        ("sim", "handcrafted") => vec!["59%", "52%", "55%"],
-        ("sim", "det-linear") => vec!["44%", "37%", "41%"],
-        ("sim", "stoch-linear") => vec!["67%", "59%", "63%"],
-        ("sim", _) => vec!["not reported"; 3],
-        _ => vec!["not reported"; 4],
+        ("lab", "bc") => pct(&[50, 33, 28, 37]),
+        ("lab", "forward-consistency") => pct(&[50, 39, 28, 39]),
+        ("lab", "handcrafted") => pct(&[67, 61, 50, 59]),
+        ("lab", "det-linear") => pct(&[67, 56, 56, 59]),
+        ("lab", "det-conv") => pct(&[78, 78, 67, 74]),
+        ("lab", "stoch-linear") => pct(&[94, 89, 89, 91]),
+        ("lab", "stoch-conv") => pct(&[100, 89, 94, 94]),
+        ("sim", "bc") => pct(&[41, 48, 44]),
+        ("sim", "forward-consistency") => pct(&[37, 41, 39]),
+        ("sim", "handcrafted") => pct(&[59, 52, 55]),
+        ("sim", "det-linear") => pct(&[44, 37, 41]),
+        ("sim", "stoch-linear") => pct(&[67, 59, 63]),
+        ("sim", _) => vec![None; 3],
+        _ => vec![None; 4],
+    }
+}
+
+/// A paper success value as its table cell.
+pub fn percent_cell(v: Option<f64>) -> String {
+    match v {
+        Some(p) => format!("{:.0}%", 100.0 * p),
+        None => "not reported".into(),
     }
 }
 
@@ -47,34 +55,29 @@ pub fn dtw(model: &str) -> &'static str {
     }
 }
 
-fn percent(s: &str) -> Option<f64> {
-    s.split('%').next()?.trim().parse::<f64>().ok().map(|v| v / 100.0)
-}
-
-/// Interval [lo–hi] of a fisx success cell.
-fn interval(s: &str) -> Option<(f64, f64)> {
-    let inner = s.split('[').nth(1)?.split(']').next()?;
-    let mut it = inner.split('–');
-    Some((it.next()?.parse::<f64>().ok()? / 100.0, it.next()?.parse::<f64>().ok()? / 100.0))
+/// A model's measured success mean beside the paper's, for the comparison notes.
+pub struct SuccessComparison {
+    pub model: String,
+    pub dataset: String,
+    pub successes: usize,
+    pub trials: usize,
+    /// The paper's mean success, a fraction.
+    pub paper: f64,
 }
 
 /// One line per success mean whose paper value lies outside fisx's 95% interval.
-pub fn comparison_notes(tables: &[Table]) -> String {
+pub fn comparison_notes(measured: &[SuccessComparison]) -> String {
     let mut notes = Vec::new();
-    for t in tables.iter().filter(|t| t.name.starts_with("success_")) {
-        let Some(mean_col) = t.header.iter().position(|h| h == "Mean") else { continue };
-        let Some(paper_col) = t.header.iter().position(|h| h == "paper Mean") else { continue };
-        for r in &t.rows {
-            let (Some((lo, hi)), Some(p)) = (interval(&r[mean_col]), percent(&r[paper_col])) else { continue };
-            if p < lo || p > hi {
-                notes.push(format!(
-                    "- {} on `{}`: fisx measures {} where the paper reports {}; the paper's value is outside fisx's 95% interval.",
-                    r[0],
-                    t.name.trim_start_matches("success_"),
-                    r[mean_col].split(' ').next().unwrap_or(""),
-                    r[paper_col]
-                ));
-            }
+    for m in measured {
+        let (lo, hi) = crate::eval::metrics::wilson(m.successes, m.trials);
+        if m.paper < lo || m.paper > hi {
+            notes.push(format!(
+                "- {} on `{}`: fisx measures {:.0}% where the paper reports {}; the paper's value is outside fisx's 95% interval.",
+                m.model,
+                m.dataset,
+                100.0 * m.successes as f64 / m.trials as f64,
+                percent_cell(Some(m.paper))
+            ));
         }
     }
     if notes.is_empty() {

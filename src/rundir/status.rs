@@ -62,3 +62,34 @@ impl Status {
         serde_json::from_str(&text).ok()
     }
 }
+
+/// `42s`, `3m05s`, `1h02m`; `-` for what is not a time.
+pub fn format_duration(s: f64) -> String {
+    if !s.is_finite() {
+        return "-".into();
+    }
+    let s = s.round() as u64;
+    if s >= 3600 {
+        format!("{}h{:02}m", s / 3600, (s % 3600) / 60)
+    } else if s >= 60 {
+        format!("{}m{:02}s", s / 60, s % 60)
+    } else {
+        format!("{s}s")
+    }
+}
+
+impl Status {
+    /// `lab/bc/seed1: train 120/300 (40%) loss 0.1234 eta 1m05s`.
+    pub fn progress_line(&self, name: &str) -> String {
+        let frac = if self.total_steps > 0 { self.step as f64 / self.total_steps as f64 } else { 0.0 };
+        format!(
+            "{name}: {} {}/{} ({:.0}%) loss {} eta {}",
+            self.stage,
+            self.step,
+            self.total_steps,
+            100.0 * frac,
+            self.last_loss.map(|l| format!("{l:.4}")).unwrap_or_else(|| "-".into()),
+            self.eta_s.map(format_duration).unwrap_or_else(|| "-".into())
+        )
+    }
+}

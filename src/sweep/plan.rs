@@ -2,37 +2,16 @@
 //! (dataset -> predictor -> critic; dataset -> baseline), each a run identified by the hash
 //! of its resolved config. A stage shared by several variants is one run.
 
-use super::spec::{base_eval, base_predictor, base_train, base_trunk, DatasetSource, Parser, SpecError, SweepSpec};
-use crate::models::predictor::Architecture;
-use crate::models::{PredictorConfig, StateKind};
-use crate::rundir::config::{GenerateSpec, RUN_FORMAT_VERSION};
-use crate::rundir::{Kind, RunConfig, RunState, Status};
+use super::parser::{Parser, SpecError};
+use super::spec::{DatasetSource, SweepSpec};
+use crate::data::generate::GenerateSpec;
+use crate::eval::EvalConfig;
+use crate::models::{PredictorConfig, StateKind, TrunkConfig};
+use crate::rundir::config::{CriticRun, DatasetRun, ForwardConsistencyRun, PredictorRun, TrunkRun};
+use crate::rundir::{Kind, KindConfig, Plan, PlannedRun, RunConfig};
 use crate::sim::Preset;
-use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
-
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-pub struct PlannedRun {
-    pub id: String,
-    pub name: String,
-    pub kind: Kind,
-    /// The variant(s) and dataset this run serves, for tables and the TUI.
-    pub variants: Vec<String>,
-    pub dataset: String,
-    pub seed: u64,
-    pub deps: Vec<String>,
-    #[serde(skip)]
-    pub config: Option<RunConfig>,
-}
-
-/// The plan of a sweep, also written to runs/<sweep>/sweep.json for watchers and reports.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-pub struct Plan {
-    pub name: String,
-    pub spec_file: PathBuf,
-    pub runs: Vec<PlannedRun>,
-}
+use std::path::PathBuf;
 
 struct Builder {
     runs: Vec<PlannedRun>,
@@ -41,7 +20,7 @@ struct Builder {
 
 impl Builder {
     /// Adds a run (or notes another variant on an existing one); returns its id.
-    fn add(&mut self, cfg: RunConfig, variant: &str, dataset: &str, deps: Vec<String>) -> String {
+    fn add(&mut self, cfg: RunConfig, variant: &str, deps: Vec<String>) -> String {
         let id = cfg.id();
         if let Some(&i) = self.index.get(&id) {
             if !self.runs[i].variants.iter().any(|v| v == variant) {
@@ -53,30 +32,14 @@ impl Builder {
         self.runs.push(PlannedRun {
             id: id.clone(),
             name: cfg.name.clone(),
-            kind: cfg.kind,
+            kind: cfg.kind(),
             variants: vec![variant.to_string()],
-            dataset: dataset.to_string(),
+            dataset: cfg.dataset_name.clone(),
             seed: cfg.seed,
             deps,
             config: Some(cfg),
         });
         id
-    }
-}
-
-fn base(kind: Kind, name: String, seed: u64) -> RunConfig {
-    RunConfig {
-        format_version: RUN_FORMAT_VERSION,
-        kind,
-        name,
-        seed,
-        dataset: None,
-        predictor_run: None,
-        generate: None,
-        predictor: None,
-        trunk: None,
-        train: None,
-        eval: None,
     }
 }
 
@@ -89,16 +52,22 @@ pub fn resolve_all(spec: &SweepSpec, p: &Parser) -> Result<Vec<PlannedRun>, Spec
         // The dataset stage (generated) or the folder (imported), and its preset.
         let (dataset_id, dataset_ref, preset) = match &ds.source {
             DatasetSource::Generate { preset, per_class, test_per_class, seed, distractor } => {
-                let mut c = base(Kind::Dataset, format!("{}/dataset", ds.name), *seed);
-                c.generate = Some(GenerateSpec {
+                let generate = GenerateSpec {
                     preset: *preset,
                     seed: *seed,
                     per_class: *per_class,
                     test_per_class: *test_per_class,
                     distractor: *distractor,
-                });
-                let id = b.add(c, "dataset", &ds.name, vec![]);
-                (Some(id.clone()), PathBuf::from(format!("../{id}/dataset")), *preset)
+                };
+                let c = RunConfig::new(
+                    format!("{}/dataset", ds.name),
+                    *seed,
+                    &ds.name,
+                    Kind::Dataset.name(),
+                    KindConfig::Dataset(DatasetRun { generate }),
+                );
+                let id = b.add(c, "dataset", vec![]);
+                (Some(id.clone()), PathBuf::from(format!("../{id}/{}", crate::rundir::DATASET)), *preset)
             }
             DatasetSource::Path(path) => {
                 let m = crate::data::format::Manifest::read(path)
@@ -119,18 +88,25 @@ pub fn resolve_all(spec: &SweepSpec, p: &Parser) -> Result<Vec<PlannedRun>, Spec
                 continue;
             }
             let vp = |k: &'static str| vec!["variants", v.name.as_str(), k];
-            let eval =
-                p.resolve(&base_eval(preset), &[(d("eval"), vec!["defaults", "eval"]), (&v.eval, vp("eval"))])?;
+            let eval: EvalConfig =
+                p.resolve(&EvalConfig::paper(preset), &[(d("eval"), vec!["defaults", "eval"]), (&v.eval, vp("eval"))])?;
+            let trunk = || -> Result<TrunkConfig, SpecError> {
+                p.resolve(&TrunkConfig::default(), &[(d("trunk"), vec!["defaults", "trunk"]), (&v.trunk, vp("trunk"))])
+            };
+            let train = || {
+                p.resolve(
+                    &crate::kinds::train_defaults(v.kind, preset),
+                    &[(d("train"), vec!["defaults", "train"]), (&v.train, vp("train"))],
+                )
+            };
             for &seed in &spec.seeds {
                 let name = format!("{}/{}/seed{seed}", ds.name, v.name);
-                let mut c = base(v.kind, name, seed);
-                c.dataset = Some(dataset_ref.clone());
-                c.eval = Some(eval.clone());
+                let dataset = dataset_ref.clone();
                 let mut deps = ds_deps.clone();
-                match v.kind {
+                let (model, body) = match v.kind {
                     Kind::Critic | Kind::Predictor => {
-                        let pc = p.resolve(
-                            &base_predictor(),
+                        let pc: PredictorConfig = p.resolve(
+                            &PredictorConfig::default(),
                             &[(d("predictor"), vec!["defaults", "predictor"]), (&v.predictor, vp("predictor"))],
                         )?;
                         let (train_table, train_path) = if v.kind == Kind::Critic {
@@ -140,103 +116,71 @@ pub fn resolve_all(spec: &SweepSpec, p: &Parser) -> Result<Vec<PlannedRun>, Spec
                         };
                         let layers =
                             [(d("predictor_train"), vec!["defaults", "predictor_train"]), (train_table, train_path)];
-                        let pt = p.resolve(&base_train(Kind::Predictor, preset), &layers)?;
+                        let pt = p.resolve(&crate::kinds::train_defaults(Kind::Predictor, preset), &layers)?;
                         // A predictor variant is named after itself; a critic's predictor after its
                         // widths (one predictor can serve several critics).
                         let pname =
                             if v.kind == Kind::Predictor { v.name.clone() } else { format!("predictor-{}", pc.name()) };
-                        let mut pcfg = base(Kind::Predictor, format!("{}/{pname}/seed{seed}", ds.name), seed);
-                        pcfg.dataset = Some(dataset_ref.clone());
-                        pcfg.predictor = Some(pc);
-                        pcfg.train = Some(pt);
-                        pcfg.eval = Some(eval.clone());
-                        let pid = b.add(pcfg, &v.name, &ds.name, ds_deps.clone());
+                        let model = pc.name();
+                        let pcfg = RunConfig::new(
+                            format!("{}/{pname}/seed{seed}", ds.name),
+                            seed,
+                            &ds.name,
+                            &model,
+                            KindConfig::Predictor(PredictorRun {
+                                dataset: dataset.clone(),
+                                predictor: pc,
+                                train: pt,
+                                eval: eval.clone(),
+                            }),
+                        );
+                        let pid = b.add(pcfg, &v.name, ds_deps.clone());
                         if v.kind == Kind::Predictor {
                             continue;
                         }
-                        c.predictor_run = Some(PathBuf::from(format!("../{pid}")));
-                        c.trunk = Some(p.resolve(
-                            &base_trunk(),
-                            &[(d("trunk"), vec!["defaults", "trunk"]), (&v.trunk, vp("trunk"))],
-                        )?);
-                        deps.push(pid);
+                        deps.push(pid.clone());
+                        let critic = CriticRun {
+                            dataset,
+                            predictor_run: PathBuf::from(format!("../{pid}")),
+                            trunk: trunk()?,
+                            train: train()?,
+                            eval: eval.clone(),
+                        };
+                        (model, KindConfig::Critic(critic))
                     }
-                    Kind::Bc | Kind::Handcrafted | Kind::ForwardConsistency => {
-                        c.trunk = Some(p.resolve(
-                            &base_trunk(),
-                            &[(d("trunk"), vec!["defaults", "trunk"]), (&v.trunk, vp("trunk"))],
-                        )?);
-                        if v.kind == Kind::ForwardConsistency {
-                            let det_linear = PredictorConfig::variant(StateKind::Linear, false);
-                            c.predictor = Some(p.resolve(&det_linear, &[(&v.predictor, vp("predictor"))])?);
-                        }
+                    Kind::Bc | Kind::Handcrafted => {
+                        let body = TrunkRun { dataset, trunk: trunk()?, train: train()?, eval: eval.clone() };
+                        let body =
+                            if v.kind == Kind::Bc { KindConfig::Bc(body) } else { KindConfig::Handcrafted(body) };
+                        (v.kind.name().to_string(), body)
                     }
-                    Kind::Dataset => unreachable!("datasets are not variants"),
-                }
-                c.train = Some(p.resolve(
-                    &base_train(v.kind, preset),
-                    &[(d("train"), vec!["defaults", "train"]), (&v.train, vp("train"))],
-                )?);
-                b.add(c, &v.name, &ds.name, deps);
+                    Kind::ForwardConsistency => {
+                        let det_linear = PredictorConfig::variant(StateKind::Linear, false);
+                        let body = ForwardConsistencyRun {
+                            dataset,
+                            predictor: p.resolve(&det_linear, &[(&v.predictor, vp("predictor"))])?,
+                            trunk: trunk()?,
+                            train: train()?,
+                            eval: eval.clone(),
+                        };
+                        (v.kind.name().to_string(), KindConfig::ForwardConsistency(body))
+                    }
+                    Kind::Dataset => unreachable!("the spec parser admits no dataset variants"),
+                };
+                b.add(RunConfig::new(name, seed, &ds.name, &model, body), &v.name, deps);
             }
         }
     }
     Ok(b.runs)
 }
 
-/// The plan for `spec`.
-pub fn plan(spec: &SweepSpec) -> anyhow::Result<Plan> {
-    let runs = spec.with_parser(|p| resolve_all(spec, p))?;
+/// The plan for `spec`: every value of its model sections resolved, errors at their position.
+pub fn plan(spec: &SweepSpec) -> Result<Plan, SpecError> {
+    let runs = resolve_all(spec, &spec.parser())?;
     Ok(Plan { name: spec.name.clone(), spec_file: spec.file.clone(), runs })
 }
 
-/// What a run folder says about a run: its state, or pending when it has not started.
-pub fn state_of(root: &Path, id: &str) -> RunState {
-    Status::read(&root.join(id)).map(|s| s.state).unwrap_or(RunState::Pending)
-}
-
-/// A rough cost estimate of a run in seconds on this 2-core machine (rates measured in the
-/// ablation sweep's runs at the reference widths; paper-arch from `fisx bench`); labelled
-/// an estimate wherever shown.
+/// The cost estimate of a planned run, seconds (see [`crate::kinds::estimate_s`]).
 pub fn estimate_s(r: &PlannedRun) -> f64 {
-    let Some(c) = &r.config else { return 0.0 };
-    let eval = c.eval.as_ref();
-    let trials = eval.map(|e| e.classes.len() * e.trials_per_class + e.distractor_placements).unwrap_or(0) as f64;
-    let per_trial_decisions = 20.0;
-    match c.kind {
-        Kind::Dataset => {
-            let g = c.generate.as_ref().unwrap();
-            let frames_per = if g.preset == Preset::Lab { 85.0 } else { 310.0 };
-            let classes = if g.preset == Preset::Lab { 7.0 } else { 2.0 };
-            g.per_class as f64 * classes * frames_per / 2000.0
-        }
-        Kind::Predictor => {
-            let t = c.train.as_ref().unwrap();
-            let pc = c.predictor.as_ref().unwrap();
-            // Seconds per sequence step at the reference widths (ablation runs, 2 threads);
-            // convolution work grows with the square of the width.
-            let (per_step, width) = match (pc.arch, pc.state, pc.stochastic) {
-                (Architecture::PaperArch, _, _) => (0.25, pc.vgg.width as f64 / 64.0),
-                (_, StateKind::Conv, false) => (0.00118, pc.nf as f64 / 16.0),
-                (_, StateKind::Conv, true) => (0.00225, pc.nf as f64 / 16.0),
-                (_, StateKind::Linear, false) => (0.00146, pc.nf as f64 / 16.0),
-                (_, StateKind::Linear, true) => (0.00189, pc.nf as f64 / 16.0),
-            };
-            let per_seq = per_step * width * width * (t.seq_len as f64 - 1.0);
-            t.steps as f64 * t.batch as f64 * per_seq + eval.map(|e| e.ssim_pairs as f64 * 0.002).unwrap_or(0.0)
-        }
-        Kind::Critic => {
-            let t = c.train.as_ref().unwrap();
-            t.steps as f64 * (t.batch * t.candidates) as f64 * 0.0009 + trials * per_trial_decisions * 0.02
-        }
-        Kind::Bc | Kind::Handcrafted => {
-            let t = c.train.as_ref().unwrap();
-            let k = if c.kind == Kind::Handcrafted { 1.6 } else { 1.0 };
-            t.steps as f64 * t.batch as f64 * 0.00067 * k + trials * per_trial_decisions * 0.001
-        }
-        Kind::ForwardConsistency => {
-            let t = c.train.as_ref().unwrap();
-            t.steps as f64 * t.batch as f64 * 0.0041 + trials * per_trial_decisions * 0.001
-        }
-    }
+    r.config.as_ref().map(crate::kinds::estimate_s).unwrap_or(0.0)
 }

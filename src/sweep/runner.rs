@@ -2,8 +2,7 @@
 //! each with its share of the cores, in dependency order. Finished runs are skipped, stopped
 //! or interrupted ones resume, failed ones are retried only on request.
 
-use super::plan::{state_of, Plan};
-use crate::rundir::{self, RunState};
+use crate::rundir::{self, exit, format_duration, state_of, Plan, RunState};
 use anyhow::{Context, Result};
 use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
@@ -13,13 +12,10 @@ use std::sync::mpsc::Sender;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-pub const PLAN_FILE: &str = "sweep.json";
-pub const LOCK_FILE: &str = ".sweep.lock";
-
 /// Takes runs/<sweep>/.sweep.lock: one sweep at a time per runs folder.
 pub fn lock(root: &Path) -> Result<crate::atomic::PidLock> {
     std::fs::create_dir_all(root).with_context(|| format!("cannot create {}", root.display()))?;
-    crate::atomic::PidLock::take(&root.join(LOCK_FILE), |pid| {
+    crate::atomic::PidLock::take(&root.join(rundir::SWEEP_LOCK), |pid| {
         format!(
             "another sweep (process {pid}) is running in {}; watch it with `fisx watch {}` or stop it first",
             root.display(),
@@ -42,7 +38,7 @@ pub fn prepare(plan: &Plan, root: &Path) -> Result<()> {
             )?;
         }
     }
-    crate::atomic::write_file(&root.join(PLAN_FILE), serde_json::to_string_pretty(plan)?.as_bytes())
+    plan.write(root)
 }
 
 #[derive(Clone, Debug)]
@@ -51,6 +47,20 @@ pub enum Event {
     Finished { id: String, name: String, state: RunState, seconds: f64, message: String },
     Blocked { id: String, name: String, because: String },
     Note(String),
+}
+
+impl std::fmt::Display for Event {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Event::Started { id, name } => write!(f, "started  {name} ({id})"),
+            Event::Finished { name, state, seconds, message, .. } => {
+                let state = format!("{state:?}").to_lowercase();
+                write!(f, "{state:<8} {name} after {}: {message}", format_duration(*seconds))
+            }
+            Event::Blocked { name, because, .. } => write!(f, "blocked  {name}: its dependency {because} failed"),
+            Event::Note(s) => f.write_str(s),
+        }
+    }
 }
 
 #[derive(Clone, Debug, Default)]
@@ -133,8 +143,8 @@ pub fn run(
                 let r = running.remove(&id).unwrap();
                 let st = crate::rundir::Status::read(&root.join(&id));
                 let s = match (code.code(), st.as_ref().map(|s| s.state)) {
-                    (Some(0), _) => RunState::Done,
-                    (Some(c), _) if c == crate::cli::EXIT_STOPPED => RunState::Stopped,
+                    (Some(exit::DONE), _) => RunState::Done,
+                    (Some(exit::STOPPED), _) => RunState::Stopped,
                     (_, Some(RunState::Stopped)) => RunState::Stopped,
                     _ => RunState::Failed,
                 };
@@ -187,7 +197,7 @@ pub fn run(
                 continue;
             }
             let dir = root.join(&r.id);
-            let console = std::fs::OpenOptions::new().create(true).append(true).open(dir.join("console.txt"))?;
+            let console = std::fs::OpenOptions::new().create(true).append(true).open(dir.join(rundir::CONSOLE))?;
             let mut cmd = Command::new(&opts.exe);
             cmd.arg("run").arg(&dir).arg("--threads").arg(threads.to_string());
             cmd.stdin(Stdio::null()).stdout(console.try_clone()?).stderr(console);

@@ -1,5 +1,6 @@
 //! Training: one loop for every model (seeded batches, Adam, periodic test evaluation,
 //! metrics, checkpoints, resume, stop requests, non-finite guards) and an objective per model.
+//! The loop reports through a [`Sink`]; it knows nothing of run folders.
 
 pub mod objectives;
 
@@ -8,13 +9,54 @@ use crate::nn::loss::Distance;
 use crate::nn::params::ParamStore;
 use crate::nn::tensor::*;
 use crate::nn::{checkpoint, Adam};
-use crate::rundir::{RunDir, RunState, Status};
 use crate::sim::seeds::mix64;
 use anyhow::{bail, Result};
 use dfdx::prelude::*;
 use serde::{Deserialize, Serialize};
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
+use std::path::PathBuf;
 use std::time::Instant;
+
+/// Which split a metrics row measured.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MetricSplit {
+    Train,
+    Test,
+}
+
+/// One row of a training log: the loss at `step` (steps done, counted from 1) and its terms.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MetricRow {
+    pub step: u64,
+    pub split: MetricSplit,
+    pub loss: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lr: Option<f32>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub samples_per_s: Option<f64>,
+    #[serde(default)]
+    pub time_s: f64,
+    /// The objective's named terms (`kl`, `recon`, ...).
+    #[serde(flatten)]
+    pub terms: BTreeMap<String, f64>,
+}
+
+/// Where training reports: a run folder implements it, a test can collect in memory.
+pub trait Sink {
+    /// A line for people.
+    fn log(&self, msg: &str);
+    /// A row of the training log.
+    fn metric(&self, row: &MetricRow) -> Result<()>;
+    /// Progress of the current stage: `step` of `total`, the last loss and time left.
+    fn progress(&self, step: u64, total: u64, last_loss: Option<f64>, eta_s: Option<f64>) -> Result<()>;
+    /// Training stopped on request at `step`, checkpointed; `message` says how to resume.
+    fn stopped(&self, step: u64, message: &str) -> Result<()>;
+    /// Where the checkpoint `name` (`last`, `best`) lives.
+    fn checkpoint(&self, name: &str) -> PathBuf;
+    /// True once a stop was requested: checkpoint and return [`Ended::Stopped`].
+    fn stop_requested(&self) -> bool;
+}
 
 /// How the critic's training candidates are drawn around each expert state.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -65,25 +107,20 @@ pub struct TrainConfig {
 }
 
 impl TrainConfig {
-    /// The paper's hyperparameters for a model kind. `skip` makes the expert move about 0.2 m
-    /// between sequence elements (the step length of the candidates), which is 8 frames of the
-    /// lab data and 16 of the sim data.
-    pub fn paper(kind: crate::rundir::Kind, preset: crate::sim::Preset) -> Self {
-        use crate::rundir::Kind;
+    /// The paper's hyperparameters shared by every model (20,000 steps of batch 60 on pairs at
+    /// lr 1e-3); each run kind overrides what differs for it. `skip` makes the expert move
+    /// about 0.2 m between sequence elements (the step length of the candidates), which is 8
+    /// frames of the lab data and 16 of the sim data.
+    pub fn paper(preset: crate::sim::Preset) -> Self {
         let skip = match preset {
             crate::sim::Preset::Lab => 8,
             crate::sim::Preset::Sim => 16,
         };
-        let (steps, lr, seq_len) = match kind {
-            Kind::Predictor => (60_000, 1e-3, 5),
-            Kind::Critic => (12_000, 5e-6, 2),
-            _ => (20_000, 1e-3, 2),
-        };
         TrainConfig {
-            steps,
+            steps: 20_000,
             batch: 60,
-            lr,
-            seq_len,
+            lr: 1e-3,
+            seq_len: 2,
             skip,
             beta: 1e-4,
             distance: Distance::L1,
@@ -125,7 +162,7 @@ pub enum Ended {
 /// Runs (or resumes) training; checkpoints go to RUN/checkpoints/last.safetensors and, by
 /// test loss, best.safetensors.
 pub fn train_loop(
-    run: &RunDir,
+    run: &dyn Sink,
     cfg: &TrainConfig,
     seed: u64,
     ps: &mut ParamStore,
@@ -142,9 +179,7 @@ pub fn train_loop(
         best = meta.get("best_test_loss").and_then(|s| s.parse().ok()).unwrap_or(f64::INFINITY);
         run.log(&format!("resuming from {} at step {start}", last.display()));
     }
-    let mut status = Status::new("train", cfg.steps);
-    status.step = start;
-    run.write_status(&status)?;
+    run.progress(start, cfg.steps, None, None)?;
     let save = |ps: &ParamStore, adam: &Adam, step: u64, best: f64, name: &str| -> Result<()> {
         let meta =
             HashMap::from([("step".to_string(), step.to_string()), ("best_test_loss".to_string(), best.to_string())]);
@@ -156,11 +191,9 @@ pub fn train_loop(
     for step in start..cfg.steps {
         if run.stop_requested() {
             save(ps, &adam, step, best, "last")?;
-            status.step = step;
-            status.state = RunState::Stopped;
-            status.message = format!("stopped at step {step}; run again to resume");
-            run.write_status(&status)?;
-            run.log(&status.message);
+            let message = format!("stopped at step {step}; run again to resume");
+            run.stopped(step, &message)?;
+            run.log(&message);
             return Ok(Ended::Stopped);
         }
         let (loss, terms) = obj.loss(ps, ds, Split::Train, mix64(seed ^ mix64(step)), true);
@@ -178,18 +211,17 @@ pub fn train_loop(
         if done % cfg.log_every == 0 || done == cfg.steps {
             let secs = window.elapsed().as_secs_f64();
             let rate = (window_steps * obj.samples() as u64) as f64 / secs.max(1e-9);
-            let mut m = serde_json::json!({"step": done, "split": "train", "loss": total, "lr": cfg.lr,
-                "samples_per_s": rate, "time_s": t0.elapsed().as_secs_f64()});
-            for (name, v) in &terms {
-                m[*name] = serde_json::json!(v);
-            }
-            run.metric(&m)?;
+            run.metric(&MetricRow {
+                step: done,
+                split: MetricSplit::Train,
+                loss: total as f64,
+                lr: Some(cfg.lr),
+                samples_per_s: Some(rate),
+                time_s: t0.elapsed().as_secs_f64(),
+                terms: terms.iter().map(|(n, v)| (n.to_string(), *v as f64)).collect(),
+            })?;
             let per_step = secs / window_steps as f64;
-            status.step = done;
-            status.last_loss = Some(total as f64);
-            status.eta_s = Some(per_step * (cfg.steps - done) as f64);
-            status.updated_s = crate::rundir::status::now_s();
-            run.write_status(&status)?;
+            run.progress(done, cfg.steps, Some(total as f64), Some(per_step * (cfg.steps - done) as f64))?;
             window = Instant::now();
             window_steps = 0;
         }
@@ -209,11 +241,15 @@ pub fn train_loop(
             }
             let k = cfg.eval_batches.max(1) as f64;
             let test_loss = total_test / k;
-            let mut m = serde_json::json!({"step": done, "split": "test", "loss": test_loss, "time_s": t0.elapsed().as_secs_f64()});
-            for (n, v) in &sums {
-                m[*n] = serde_json::json!(v / k);
-            }
-            run.metric(&m)?;
+            run.metric(&MetricRow {
+                step: done,
+                split: MetricSplit::Test,
+                loss: test_loss,
+                lr: None,
+                samples_per_s: None,
+                time_s: t0.elapsed().as_secs_f64(),
+                terms: sums.iter().map(|(n, v)| (n.to_string(), v / k)).collect(),
+            })?;
             if test_loss < best {
                 best = test_loss;
                 save(ps, &adam, done, best, "best")?;
@@ -223,9 +259,7 @@ pub fn train_loop(
             save(ps, &adam, done, best, "last")?;
         }
     }
-    status.step = cfg.steps;
-    status.eta_s = Some(0.0);
-    run.write_status(&status)?;
+    run.progress(cfg.steps, cfg.steps, None, Some(0.0))?;
     run.log(&format!("training finished: {} steps in {:.1} s", cfg.steps - start, t0.elapsed().as_secs_f64()));
     Ok(Ended::Finished)
 }

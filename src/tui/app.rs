@@ -1,6 +1,6 @@
 //! The dashboard's state and its update from keys and refreshes; drawing lives in view.rs.
 
-use super::state::{curves, log_tail, scan, Curves, RunView};
+use crate::rundir::{curves, log_tail, scan, Curves, RunView};
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use std::collections::VecDeque;
 use std::path::PathBuf;

@@ -1,10 +1,9 @@
 //! The live dashboard (ratatui): a runs table, the selected run's loss curves, events and its
-//! log. State ([`app`]), drawing ([`view`]) and reading the runs folder ([`state`]) are kept
-//! apart; the terminal is restored on quit, on Ctrl-C and on panic (ratatui's init/restore
+//! log. State ([`app`]) and drawing ([`view`]) are kept apart, and the runs folder is read
+//! only through `rundir`; the terminal is restored on quit, on Ctrl-C and on panic (ratatui's init/restore
 //! and its panic hook).
 
 pub mod app;
-pub mod state;
 pub mod view;
 
 pub use app::{App, Exit};
@@ -59,7 +58,7 @@ pub fn run_sweep(plan: &Plan, root: &Path, rx: Receiver<Event>, stop: Arc<Atomic
     let exit = event_loop(&mut app, |app| {
         loop {
             match rx.try_recv() {
-                Ok(ev) => app.push_event(crate::cli::describe_event(&ev)),
+                Ok(ev) => app.push_event(ev.to_string()),
                 Err(TryRecvError::Empty) => break,
                 Err(TryRecvError::Disconnected) => {
                     done = true;

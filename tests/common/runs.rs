@@ -6,8 +6,8 @@ use fisx::data::generate::{generate, GenerateOptions};
 use fisx::eval::EvalConfig;
 use fisx::models::TrunkConfig;
 use fisx::progress::Progress;
-use fisx::rundir::config::RUN_FORMAT_VERSION;
-use fisx::rundir::{Kind, RunConfig};
+use fisx::rundir::config::TrunkRun;
+use fisx::rundir::{KindConfig, RunConfig};
 use fisx::sim::Preset;
 use fisx::train::TrainConfig;
 use std::path::Path;
@@ -23,7 +23,7 @@ pub fn small_lab(dir: &Path) {
 
 /// A BC run config on `dataset` with `steps` steps and tiny evaluation.
 pub fn bc_config(dataset: &Path, steps: u64, lr: f32) -> RunConfig {
-    let mut train = TrainConfig::paper(Kind::Bc, Preset::Lab);
+    let mut train = TrainConfig::paper(Preset::Lab);
     train.steps = steps;
     train.batch = 8;
     train.lr = lr;
@@ -37,19 +37,13 @@ pub fn bc_config(dataset: &Path, steps: u64, lr: f32) -> RunConfig {
     eval.dtw_placements = 1;
     eval.distractor_placements = 0;
     eval.candidates.count = 4;
-    RunConfig {
-        format_version: RUN_FORMAT_VERSION,
-        kind: Kind::Bc,
-        name: "lab/bc/seed1".into(),
-        seed: 1,
-        dataset: Some(dataset.to_path_buf()),
-        predictor_run: None,
-        generate: None,
-        predictor: None,
-        trunk: Some(TrunkConfig { nf: 8, ..Default::default() }),
-        train: Some(train),
-        eval: Some(eval),
-    }
+    let spec = KindConfig::Bc(TrunkRun {
+        dataset: dataset.to_path_buf(),
+        trunk: TrunkConfig { nf: 8, ..Default::default() },
+        train,
+        eval,
+    });
+    RunConfig::new("lab/bc/seed1".into(), 1, "lab", "bc", spec)
 }
 
 pub fn write_run(dir: &Path, cfg: &RunConfig) {

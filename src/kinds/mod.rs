@@ -1,0 +1,161 @@
+//! The run kinds, one file each: what a kind's run builds, trains, evaluates and writes, its
+//! paper defaults and its cost estimate. [`execute`] runs any run folder (`fisx run RUN_DIR`);
+//! the functions below it are the one place where kinds are registered.
+//!
+//! Adding a kind: its config section in `rundir/config.rs` (a [`KindConfig`] variant), its
+//! results shape in `rundir/results.rs` if it measures something new, its file here, and one
+//! arm in each match of this file.
+
+mod bc;
+mod critic;
+mod dataset;
+mod forward_consistency;
+mod handcrafted;
+mod predictor;
+
+use crate::data::Dataset;
+use crate::eval::{evaluate_closed_loop, ClosedLoopResult, EvalConfig};
+use crate::models::Policy;
+use crate::rundir::{self, Kind, KindConfig, RunConfig, RunDir, RunState, Status};
+use crate::sim::{Outcome, Preset};
+use crate::train::{Ended, Sink, TrainConfig};
+use anyhow::{Context, Result};
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Executes the run in `dir`, start to finish or from where it stopped. Returns the state it
+/// ended in ([`rundir::exit::code`] maps it to the exit code).
+pub fn execute(dir: &Path, stop: Arc<AtomicBool>) -> Result<RunState> {
+    let cfg = RunConfig::read(dir)?;
+    if let Some(st) = Status::read(dir) {
+        if st.state == RunState::Done {
+            println!("{} is done already ({})", dir.display(), st.message);
+            return Ok(RunState::Done);
+        }
+    }
+    let _lock = crate::atomic::PidLock::take(&dir.join(rundir::LOCK), |pid| {
+        format!("{} is being run by process {pid}; wait for it or stop it first", dir.display())
+    })?;
+    let run = RunDir::new(dir, stop);
+    std::fs::create_dir_all(dir.join(rundir::CHECKPOINTS))?;
+    run.log(&format!("run {} ({}) starting: {}", cfg.id(), cfg.name, cfg.kind()));
+    let started = Instant::now();
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| execute_kind(&run, &cfg)));
+    let outcome = match result {
+        Ok(r) => r,
+        Err(p) => Err(anyhow::anyhow!(
+            "panicked: {}",
+            p.downcast_ref::<String>()
+                .cloned()
+                .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_default()
+        )),
+    };
+    match outcome {
+        Ok(Ended::Finished) => {
+            let message = format!("finished in {:.1} s", started.elapsed().as_secs_f64());
+            run.update_status(|st| {
+                st.state = RunState::Done;
+                st.stage = "done".into();
+                st.eta_s = Some(0.0);
+                st.message = message.clone();
+            })?;
+            run.log(&message);
+            Ok(RunState::Done)
+        }
+        Ok(Ended::Stopped) => Ok(RunState::Stopped),
+        Err(e) => {
+            run.update_status(|st| {
+                st.state = RunState::Failed;
+                st.message = format!("{e:#}");
+            })?;
+            run.log(&format!("failed: {e:#}"));
+            Err(e)
+        }
+    }
+}
+
+fn execute_kind(run: &RunDir, cfg: &RunConfig) -> Result<Ended> {
+    match &cfg.spec {
+        KindConfig::Dataset(c) => dataset::execute(run, cfg, c),
+        KindConfig::Predictor(c) => predictor::execute(run, cfg, c),
+        KindConfig::Critic(c) => critic::execute(run, cfg, c),
+        KindConfig::Bc(c) => bc::execute(run, cfg, c),
+        KindConfig::Handcrafted(c) => handcrafted::execute(run, cfg, c),
+        KindConfig::ForwardConsistency(c) => forward_consistency::execute(run, cfg, c),
+    }
+}
+
+/// The paper's training hyperparameters for a kind on a preset.
+pub fn train_defaults(kind: Kind, preset: Preset) -> TrainConfig {
+    match kind {
+        Kind::Predictor => predictor::train_defaults(preset),
+        Kind::Critic => critic::train_defaults(preset),
+        Kind::Dataset | Kind::Bc | Kind::Handcrafted | Kind::ForwardConsistency => TrainConfig::paper(preset),
+    }
+}
+
+/// A rough cost estimate of a run in seconds on a 2-core machine, from rates measured in the
+/// ablation sweep's runs; labelled an estimate wherever shown.
+pub fn estimate_s(cfg: &RunConfig) -> f64 {
+    match &cfg.spec {
+        KindConfig::Dataset(c) => dataset::estimate_s(c),
+        KindConfig::Predictor(c) => predictor::estimate_s(c),
+        KindConfig::Critic(c) => critic::estimate_s(c),
+        KindConfig::Bc(c) => bc::estimate_s(c),
+        KindConfig::Handcrafted(c) => handcrafted::estimate_s(c),
+        KindConfig::ForwardConsistency(c) => forward_consistency::estimate_s(c),
+    }
+}
+
+/// Decisions a closed-loop trial takes on average, for estimates.
+const DECISIONS_PER_TRIAL: f64 = 20.0;
+
+/// Closed-loop trials an evaluation runs.
+fn trial_count(e: &EvalConfig, preset: Option<Preset>) -> usize {
+    let distractors = if preset.is_none_or(|p| p == Preset::Lab) { e.distractor_placements } else { 0 };
+    e.classes.len() * e.trials_per_class + distractors
+}
+
+fn load_dataset(run: &RunDir, rel: &Path) -> Result<Dataset> {
+    let p = run.resolve(rel);
+    run.log(&format!("loading dataset {}", p.display()));
+    Dataset::load(&p).with_context(|| format!("dataset of run {}", run.path.display()))
+}
+
+fn preset_of(ds: &Dataset) -> Result<Preset> {
+    Preset::parse(&ds.manifest.preset)
+        .with_context(|| format!("dataset preset `{}` is neither lab nor sim", ds.manifest.preset))
+}
+
+/// The closed-loop stage every driving kind ends with: trials in held-out scenarios, one
+/// line per trial in trials.jsonl, progress in status.json.
+fn drive(run: &RunDir, policy: &mut dyn Policy, preset: Preset, ec: &EvalConfig) -> Result<ClosedLoopResult> {
+    run.begin_stage("evaluate", trial_count(ec, Some(preset)) as u64)?;
+    let mut trial_lines = String::new();
+    let mut successes = 0;
+    let (result, _trials) = evaluate_closed_loop(policy, preset, ec, &mut |done, total, t| {
+        if t.outcome == Outcome::Success {
+            successes += 1;
+        }
+        trial_lines.push_str(&serde_json::to_string(t).expect("trials serialise"));
+        trial_lines.push('\n');
+        let _ = run.update_status(|st| {
+            st.step = done as u64;
+            st.total_steps = total as u64;
+            st.message = format!("{successes}/{done} successes");
+        });
+    })?;
+    run.write_trials(&trial_lines)?;
+    run.log(&format!(
+        "success {}/{} ({:.0}%), DTW {:.2}, decision {:.1} ms median",
+        result.success.successes,
+        result.success.trials,
+        100.0 * result.success.rate,
+        result.dtw.mean,
+        result.decision_ms_median
+    ));
+    Ok(result)
+}

@@ -1,0 +1,64 @@
+//! A predictor run: trains a future image predictor F(I_t, a_t) -> I_t+1 on expert sequences,
+//! then measures SSIM and PSNR of its predictions on test pairs.
+
+use crate::eval::evaluate_ssim;
+use crate::models::predictor::Architecture;
+use crate::models::{Predictor, StateKind};
+use crate::nn::params::ParamStore;
+use crate::rundir::config::PredictorRun;
+use crate::rundir::results::PredictorResults;
+use crate::rundir::{Measured, Results, RunConfig, RunDir};
+use crate::sim::Preset;
+use crate::train::objectives::{Batches, PredictorObjective};
+use crate::train::{train_loop, Ended, Sink, TrainConfig};
+use anyhow::Result;
+use std::time::Instant;
+
+/// The paper's predictor training: 60,000 iterations on sequences of 5 frames.
+pub fn train_defaults(preset: Preset) -> TrainConfig {
+    TrainConfig { steps: 60_000, seq_len: 5, ..TrainConfig::paper(preset) }
+}
+
+pub fn execute(run: &RunDir, cfg: &RunConfig, c: &PredictorRun) -> Result<Ended> {
+    let ds = super::load_dataset(run, &c.dataset)?;
+    let (pc, tc, ec) = (&c.predictor, &c.train, &c.eval);
+    let mut ps = ParamStore::new(cfg.seed);
+    let model = Predictor::new(&mut ps.scope("pred"), pc);
+    let batches = Batches::new(&ds, tc.seq_len, tc.skip, tc.batch)?;
+    let t0 = Instant::now();
+    let mut obj = PredictorObjective { model, batches, cfg: tc.clone() };
+    run.begin_stage("train", tc.steps)?;
+    if train_loop(run, tc, cfg.seed, &mut ps, &ds, &mut obj)? == Ended::Stopped {
+        return Ok(Ended::Stopped);
+    }
+    let train_s = t0.elapsed().as_secs_f64();
+    run.begin_stage("evaluate", ec.ssim_pairs as u64)?;
+    let t1 = Instant::now();
+    let ssim = evaluate_ssim(&obj.model, &mut ps, &ds, tc.skip, ec.ssim_pairs, cfg.seed ^ 0x551)?;
+    run.log(&format!("SSIM {:.4} +- {:.4} over {} test pairs", ssim.ssim.mean, ssim.ssim.std, ssim.ssim.n));
+    let measured = PredictorResults {
+        model: pc.name(),
+        preset: super::preset_of(&ds)?,
+        params: ps.trainable_count(),
+        ssim,
+        train_s,
+        eval_s: t1.elapsed().as_secs_f64(),
+    };
+    run.write_results(&Results::new(&cfg.name, Measured::Predictor(measured)))?;
+    Ok(Ended::Finished)
+}
+
+/// Seconds per sequence step at the reference widths (ablation runs, 2 threads; paper-arch
+/// from `fisx bench`); convolution work grows with the square of the width.
+pub fn estimate_s(c: &PredictorRun) -> f64 {
+    let (t, pc) = (&c.train, &c.predictor);
+    let (per_step, width) = match (pc.arch, pc.state, pc.stochastic) {
+        (Architecture::PaperArch, _, _) => (0.25, pc.vgg.width as f64 / 64.0),
+        (_, StateKind::Conv, false) => (0.00118, pc.nf as f64 / 16.0),
+        (_, StateKind::Conv, true) => (0.00225, pc.nf as f64 / 16.0),
+        (_, StateKind::Linear, false) => (0.00146, pc.nf as f64 / 16.0),
+        (_, StateKind::Linear, true) => (0.00189, pc.nf as f64 / 16.0),
+    };
+    let per_seq = per_step * width * width * (t.seq_len as f64 - 1.0);
+    t.steps as f64 * t.batch as f64 * per_seq + c.eval.ssim_pairs as f64 * 0.002
+}
