@@ -1,38 +1,12 @@
-//! The closed-loop environment every policy is evaluated in: a scenario, the robot's pose,
-//! and the rules that end an episode (success, collision, out of bounds, timeout).
+//! The closed-loop environment every policy is evaluated in: a scenario, the robot's pose and
+//! its camera, stepped under the task's rules (`task.rs`).
 
-use super::expert::{demonstrate, Demonstration};
 use super::render::{Frame, Renderer};
-use super::world::{MaskId, Pose, Scenario, ROBOT_RADIUS};
-use serde::{Deserialize, Serialize};
+use super::task::{failure_at, is_success, target_in_view, Outcome, MAX_STEPS};
+use super::world::{Pose, Scenario};
 
-/// Success radius: robot centre to the target's surface, metres.
-pub const SUCCESS_DISTANCE: f32 = 0.5;
-/// Pixels of the target that must be in view (of 64x64) to count it as seen.
-pub const MIN_TARGET_PIXELS: usize = 16;
-/// Steps a policy gets before the trial is a timeout.
-pub const MAX_STEPS: usize = 30;
 /// Collision checks along a step happen at least every this many metres.
 const SUBSTEP: f32 = 0.02;
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Outcome {
-    Success,
-    Collision,
-    OutOfBounds,
-    Timeout,
-}
-
-/// Distance from the robot centre to the target's surface.
-pub fn target_gap(scn: &Scenario, pose: Pose) -> f32 {
-    scn.target_footprint.distance(pose.x, pose.y)
-}
-
-pub fn in_arena(scn: &Scenario, pose: Pose) -> bool {
-    let [x0, y0, x1, y1] = scn.arena;
-    scn.world.inside(pose.x, pose.y) && pose.x >= x0 && pose.y >= y0 && pose.x <= x1 && pose.y <= y1
-}
 
 /// One trial in progress.
 pub struct Env {
@@ -86,14 +60,9 @@ impl Env {
         for i in 1..=n {
             let f = i as f32 / n as f32;
             let p = start.apply([action[0] * f, action[1] * f, action[2] * f]);
-            if !in_arena(&self.scenario, p) {
+            if let Some(o) = failure_at(&self.scenario, p) {
                 self.pose = p;
-                outcome = Some(Outcome::OutOfBounds);
-                break;
-            }
-            if self.scenario.world.clearance(p.x, p.y, &[]) < ROBOT_RADIUS {
-                self.pose = p;
-                outcome = Some(Outcome::Collision);
+                outcome = Some(o);
                 break;
             }
         }
@@ -102,7 +71,7 @@ impl Env {
         }
         self.path.push(self.pose);
         self.frame = self.renderer.render(&self.scenario.world, self.pose, self.steps as u32);
-        if outcome.is_none() && self.is_success() {
+        if outcome.is_none() && is_success(&self.scenario, self.pose, target_in_view(&self.frame)) {
             outcome = Some(Outcome::Success);
         }
         if outcome.is_none() && self.steps >= MAX_STEPS {
@@ -111,44 +80,13 @@ impl Env {
         self.outcome = outcome;
         outcome
     }
-
-    fn is_success(&self) -> bool {
-        target_gap(&self.scenario, self.pose) <= SUCCESS_DISTANCE
-            && self.frame.mask_count(MaskId::Target) >= MIN_TARGET_PIXELS
-    }
-}
-
-impl Scenario {
-    /// The expert's demonstration from this scenario's start (for DTW and the goal pose).
-    pub fn expert_rollout(&self) -> Demonstration {
-        demonstrate(self, self.seed, false)
-    }
-
-    /// Where the task is complete: the expert's final pose when it succeeds, otherwise the
-    /// pose facing the target at 0.42 m on the straight line from the start.
-    pub fn goal_pose(&self) -> Pose {
-        let demo = self.expert_rollout();
-        if demo.outcome == Outcome::Success {
-            return *demo.poses.last().unwrap();
-        }
-        let (tx, ty) = self.target_footprint.center();
-        let (sx, sy) = (self.start.x, self.start.y);
-        let d = ((tx - sx).powi(2) + (ty - sy).powi(2)).sqrt();
-        let back = self.target_footprint.bounding_radius() + 0.42;
-        let theta = (ty - sy).atan2(tx - sx);
-        Pose::new(tx - (tx - sx) / d * back, ty - (ty - sy) / d * back, theta)
-    }
-
-    /// The view from the goal pose (the forward-consistency baseline's goal image).
-    pub fn goal_image(&self) -> Frame {
-        Renderer::new().render(&self.world, self.goal_pose(), 0)
-    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::world::{Preset, ScenarioSpec};
+    use crate::sim::task::MIN_TARGET_PIXELS;
+    use crate::sim::world::{MaskId, Preset, ScenarioSpec, ROBOT_RADIUS};
 
     #[test]
     fn driving_into_the_obstacle_is_a_collision() {

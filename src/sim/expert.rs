@@ -3,10 +3,10 @@
 //! a unicycle at video rate, so a dataset holds several frames per 0.2 m of travel and training
 //! can sample frames `skip` apart as the paper's code does.
 
-use super::env::{target_gap, Outcome, MIN_TARGET_PIXELS, SUCCESS_DISTANCE};
 use super::geom::wrap_angle;
 use super::render::{Frame, Renderer};
-use super::world::{MaskId, Pose, Preset, Scenario, ROBOT_RADIUS};
+use super::task::{failure_at, is_success, target_gap, target_in_view, Outcome};
+use super::world::{Pose, Preset, Scenario, ROBOT_RADIUS};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use rand_distr::StandardNormal;
@@ -138,8 +138,9 @@ pub fn demonstrate(scn: &Scenario, seed: u64, render: bool) -> Demonstration {
                 if render {
                     frames.push(renderer.render(&scn.world, pose, i as u32));
                 }
-                let visible = !render || frames.last().unwrap().mask_count(MaskId::Target) >= MIN_TARGET_PIXELS;
-                outcome = if gap <= SUCCESS_DISTANCE && visible { Outcome::Success } else { Outcome::Timeout };
+                // Without frames only the distance can be checked.
+                let in_view = !render || target_in_view(frames.last().unwrap());
+                outcome = if is_success(scn, pose, in_view) { Outcome::Success } else { Outcome::Timeout };
                 break;
             }
             v = 0.0;
@@ -163,16 +164,39 @@ pub fn demonstrate(scn: &Scenario, seed: u64, render: bool) -> Demonstration {
         if render {
             frames.push(renderer.render(&scn.world, pose, i as u32));
         }
-        if !super::env::in_arena(scn, pose) {
-            outcome = Outcome::OutOfBounds;
-            break;
-        }
-        if scn.world.clearance(pose.x, pose.y, &[]) < ROBOT_RADIUS {
-            outcome = Outcome::Collision;
+        if let Some(o) = failure_at(scn, pose) {
+            outcome = o;
             break;
         }
     }
     Demonstration { poses, frames, outcome }
+}
+
+impl Scenario {
+    /// The expert's demonstration from this scenario's start (for DTW and the goal pose).
+    pub fn expert_rollout(&self) -> Demonstration {
+        demonstrate(self, self.seed, false)
+    }
+
+    /// Where the task is complete: the expert's final pose when it succeeds, otherwise the
+    /// pose facing the target at 0.42 m on the straight line from the start.
+    pub fn goal_pose(&self) -> Pose {
+        let demo = self.expert_rollout();
+        if demo.outcome == Outcome::Success {
+            return *demo.poses.last().unwrap();
+        }
+        let (tx, ty) = self.target_footprint.center();
+        let (sx, sy) = (self.start.x, self.start.y);
+        let d = ((tx - sx).powi(2) + (ty - sy).powi(2)).sqrt();
+        let back = self.target_footprint.bounding_radius() + 0.42;
+        let theta = (ty - sy).atan2(tx - sx);
+        Pose::new(tx - (tx - sx) / d * back, ty - (ty - sy) / d * back, theta)
+    }
+
+    /// The view from the goal pose (the forward-consistency baseline's goal image).
+    pub fn goal_image(&self) -> Frame {
+        Renderer::new().render(&self.world, self.goal_pose(), 0)
+    }
 }
 
 #[cfg(test)]
