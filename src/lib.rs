@@ -1,6 +1,10 @@
 //! fisx: model-based behavioral cloning with future image similarity learning, as a
 //! terminal-driven experiment manager. See the README for the tour.
 
+// Every unsafe operation sits in its own block with a SAFETY comment saying why it holds.
+#![deny(unsafe_op_in_unsafe_fn)]
+#![deny(clippy::undocumented_unsafe_blocks)]
+
 pub mod atomic;
 pub mod cli;
 pub mod data;

@@ -13,6 +13,7 @@
 
 use super::act::{act_backward, bias_act, bias_grad, Act};
 use super::gemm::{matmul, matmul_abt_into, matmul_new, matmul_serial, Strided};
+use super::shared::SharedMut;
 use super::tensor::*;
 use dfdx::prelude::*;
 use rayon::prelude::*;
@@ -100,33 +101,20 @@ fn each_group<R: Send>(
     }
 }
 
-/// A tensor's buffer shared by tasks that each write their own images' planes.
-#[derive(Clone, Copy)]
-struct SharedOut(*mut f32, usize);
-// SAFETY: only handed to tasks with disjoint image ranges (see `plane` and `columns`).
-unsafe impl Send for SharedOut {}
-unsafe impl Sync for SharedOut {}
+/// The (h x w) plane of channel `c`, image `b`, of a (C, n, h, w) tensor shared by tasks.
+///
+/// # Safety
+/// No two live planes may be the same one: callers give each task its own images.
+unsafe fn image_plane<'a>(x: &SharedMut<'a>, c: usize, b: usize, n: usize, plane: usize) -> &'a mut [f32] {
+    // SAFETY: the caller's promise: this task alone writes image `b`.
+    unsafe { x.part((c * n + b) * plane, plane) }
+}
 
-impl SharedOut {
-    fn new(x: &mut [f32]) -> Self {
-        SharedOut(x.as_mut_ptr(), x.len())
-    }
-    /// The (h x w) plane of channel `c`, image `b`, of a (C, n, h, w) tensor.
-    ///
-    /// # Safety
-    /// No two live planes may be the same one: callers give each task its own images.
-    #[allow(clippy::mut_from_ref)]
-    unsafe fn plane(&self, c: usize, b: usize, n: usize, plane: usize) -> &mut [f32] {
-        let off = (c * n + b) * plane;
-        assert!(off + plane <= self.1);
-        unsafe { std::slice::from_raw_parts_mut(self.0.add(off), plane) }
-    }
-    /// Columns `j0..j0+cols` of this row-major matrix with rows of `row_len`: a gemm target.
-    fn columns(&self, rows: usize, row_len: usize, j0: usize, cols: usize) -> *mut f32 {
-        assert!(rows * row_len <= self.1 && j0 + cols <= row_len);
-        // SAFETY: j0 < row_len <= the buffer's length (asserted).
-        unsafe { self.0.add(j0) }
-    }
+/// Columns `j0..j0+cols` of the row-major matrix with rows of `row_len` in `x`: a gemm target.
+fn columns(x: &SharedMut<'_>, rows: usize, row_len: usize, j0: usize, cols: usize) -> *mut f32 {
+    assert!(rows * row_len <= x.len() && j0 + cols <= row_len);
+    let extent = if rows == 0 { 0 } else { (rows - 1) * row_len + cols };
+    x.ptr_at(j0, extent)
 }
 
 /// A chunk's images zero-padded and split by stride phase: plane (c, i, a, a2) holds
@@ -220,11 +208,11 @@ impl Phases {
     }
 
     /// x's images `imgs` += these phases, unpadded and interleaved.
-    fn add_into(&self, e: Extents, g: ConvGeom, imgs: Range<usize>, x: SharedOut) {
+    fn add_into(&self, e: Extents, g: ConvGeom, imgs: Range<usize>, x: SharedMut<'_>) {
         let s = g.stride;
         self.for_each_row(e, g, |c, i, ih, segs| {
             // SAFETY: this task alone owns the images `imgs`.
-            let plane = unsafe { x.plane(c, imgs.start + i, e.n, e.h * e.w) };
+            let plane = unsafe { image_plane(&x, c, imgs.start + i, e.n, e.h * e.w) };
             let dst = &mut plane[ih * e.w..(ih + 1) * e.w];
             if let [(0, ne, even), (1, no, odd)] = *segs {
                 let (ev, od) = (&self.data[even..even + ne], &self.data[odd..odd + no]);
@@ -358,7 +346,7 @@ fn im2col(x: &[f32], e: Extents, g: ConvGeom, imgs: Range<usize>, sc: &mut Scrat
 
 /// The adjoint of im2col for the images `imgs`, with `sc.cols` as cols:
 /// x[c, b, ih, iw] += cols[(c, kh, kw), (b, oh, ow)].
-fn col2im(e: Extents, g: ConvGeom, imgs: Range<usize>, sc: &mut Scratch, x: SharedOut) {
+fn col2im(e: Extents, g: ConvGeom, imgs: Range<usize>, sc: &mut Scratch, x: SharedMut<'_>) {
     let mut ph = Phases::in_buffer(e, g, imgs.len(), std::mem::take(&mut sc.acc), true);
     let (px, wq) = (e.ho * e.wo, ph.wq);
     let row = imgs.len() * px;
@@ -405,7 +393,7 @@ pub fn conv2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom, act: Act
     }
     let groups = image_groups(n, ckk * px);
     let mut y = vec![0f32; cout * npx];
-    let out = SharedOut::new(&mut y);
+    let out = SharedMut::new(&mut y);
     each_group(&groups, cout * npx * ckk, |chunks| {
         let mut sc = Scratch::default();
         for imgs in chunks {
@@ -413,7 +401,7 @@ pub fn conv2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom, act: Act
             let (j0, nc) = (imgs.start * px, imgs.len() * px);
             let (wm, cm) = (Strided::rows(data(w), cout, ckk), Strided::rows(&sc.cols, ckk, nc));
             // SAFETY: each task writes the output columns of its own images only.
-            unsafe { matmul_serial(cout, nc, ckk, wm, cm, out.columns(cout, npx, j0, nc), npx, false) };
+            unsafe { matmul_serial(cout, nc, ckk, wm, cm, columns(&out, cout, npx, j0, nc), npx, false) };
         }
     });
     bias_act(&mut y, Some(data(b)), npx, act);
@@ -423,7 +411,7 @@ pub fn conv2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom, act: Act
         tape.add_backward_op(move |grads| {
             let dz = output_grad(grads, &y, &b, act, npx);
             let mut dx = input_grad.then(|| std::mem::take(grad_mut(grads, &x)));
-            let dx_out = dx.as_deref_mut().map(SharedOut::new);
+            let dx_out = dx.as_deref_mut().map(SharedMut::new);
             // Per group: dW += dZ cols^T over its images, and dX += col2im(W^T dZ).
             let partials = each_group(&groups, 2 * cout * npx * ckk, |chunks| {
                 let (mut dw, mut sc) = (vec![0f32; cout * ckk], Scratch::default());
@@ -489,7 +477,7 @@ pub fn conv_transpose2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom
     let (px, nin, ckk) = (h * wd, n * h * wd, cout * k * k);
     let groups = image_groups(n, ckk * px);
     let mut y = vec![0f32; cout * n * ho * wo];
-    let out = SharedOut::new(&mut y);
+    let out = SharedMut::new(&mut y);
     // Per chunk of images: cols = W^T x, scattered into the output by col2im.
     each_group(&groups, cout * nin * ckk, |chunks| {
         let mut sc = Scratch::default();
@@ -509,7 +497,7 @@ pub fn conv_transpose2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom
         tape.add_backward_op(move |grads| {
             let dz = output_grad(grads, &y, &b, act, n * ho * wo);
             let mut dx = std::mem::take(grad_mut(grads, &x));
-            let dx_out = SharedOut::new(&mut dx);
+            let dx_out = SharedMut::new(&mut dx);
             // Per group: cols = im2col(dZ); dX += W cols and dW += x cols^T over its images.
             let partials = each_group(&groups, 2 * cout * nin * ckk, |chunks| {
                 let (mut dw, mut sc) = (vec![0f32; cin * ckk], Scratch::default());
@@ -518,7 +506,7 @@ pub fn conv_transpose2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom
                     let (j0, nc) = (imgs.start * px, imgs.len() * px);
                     let (colsm, wm) = (Strided::rows(&sc.cols, ckk, nc), Strided::rows(data(&w), cin, ckk));
                     // SAFETY: this task owns the dX columns of its images.
-                    unsafe { matmul_serial(cin, nc, ckk, wm, colsm, dx_out.columns(cin, nin, j0, nc), nin, true) };
+                    unsafe { matmul_serial(cin, nc, ckk, wm, colsm, columns(&dx_out, cin, nin, j0, nc), nin, true) };
                     matmul_abt_into(cin, ckk, nc, &data(&x)[j0..], nin, &sc.cols, nc, &mut dw, ckk);
                 }
                 dw

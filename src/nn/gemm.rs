@@ -1,6 +1,8 @@
 //! Row-major matrix products through the `gemm` crate, with transposes expressed as strides
 //! (no transposed copies).
 
+use super::shared::SharedMut;
+use std::marker::PhantomData;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 static FLOPS: AtomicU64 = AtomicU64::new(0);
@@ -64,25 +66,27 @@ unsafe fn raw_matmul(
     // threading on the predictor's shapes. Deep, narrow ones (weight gradients) are left to gemm.
     if threads > 1 && n >= 1024 * threads && work >= 1 << 18 {
         let block = n.div_ceil(threads).div_ceil(16) * 16;
-        let (cp, ap, bp) = (c as usize, a.as_ptr() as usize, b.as_ptr() as usize);
+        // SAFETY: the caller's contract: c is valid for m*n elements and ours alone.
+        let out = unsafe { SharedMut::from_raw(c, m * n) };
         rayon::scope(|s| {
             for j0 in (0..n).step_by(block) {
                 let nb = block.min(n - j0);
                 s.spawn(move |_| {
                     let b_off = if b_t { j0 * k } else { j0 };
+                    let dst = out.ptr_at(j0, (m - 1) * n + nb);
                     // SAFETY: column blocks are disjoint; each stays inside c, a and b.
                     unsafe {
                         gemm_call(
                             m,
                             nb,
                             k,
-                            (cp as *mut f32).add(j0),
+                            dst,
                             n as isize,
                             accumulate,
-                            ap as *const f32,
+                            a.as_ptr(),
                             a_cs,
                             a_rs,
-                            (bp as *const f32).add(b_off),
+                            b[b_off..].as_ptr(),
                             b_cs,
                             b_rs,
                             gemm::Parallelism::None,
@@ -99,34 +103,34 @@ unsafe fn raw_matmul(
     if threads > 1 && k >= 2048 * threads && m * n <= 256 * 256 && work >= 1 << 20 {
         let chunk = k.div_ceil(threads).div_ceil(64) * 64;
         let parts: Vec<(usize, usize)> = (0..k).step_by(chunk).map(|k0| (k0, chunk.min(k - k0))).collect();
-        let (ap, bp) = (a.as_ptr() as usize, b.as_ptr() as usize);
-        let part_ptrs = move |k0: usize| {
-            let a_off = if a_t { k0 * m } else { k0 };
-            let b_off = if b_t { k0 } else { k0 * n };
-            ((ap as *const f32).add(a_off), (bp as *const f32).add(b_off))
-        };
         let mut scratch: Vec<Vec<f32>> = parts[1..].iter().map(|_| Vec::with_capacity(m * n)).collect();
         // The first chunk accumulates into c as asked; the others write their scratch whole.
-        let dsts: Vec<(usize, bool)> = std::iter::once((c as usize, accumulate))
-            .chain(scratch.iter_mut().map(|buf| (buf.as_mut_ptr() as usize, false)))
-            .collect();
+        // SAFETY: c is valid for m*n elements (the caller's contract), and each scratch buffer
+        // has that capacity; every destination belongs to one task.
+        let dsts: Vec<(SharedMut<'_>, bool)> = unsafe {
+            std::iter::once((SharedMut::from_raw(c, m * n), accumulate))
+                .chain(scratch.iter_mut().map(|buf| (SharedMut::from_raw(buf.as_mut_ptr(), m * n), false)))
+                .collect()
+        };
         rayon::scope(|s| {
             for (&(dst, acc), &(k0, kn)) in dsts.iter().zip(&parts) {
                 s.spawn(move |_| {
+                    let a_off = if a_t { k0 * m } else { k0 };
+                    let b_off = if b_t { k0 } else { k0 * n };
+                    let (ap, bp) = (a[a_off..].as_ptr(), b[b_off..].as_ptr());
+                    let none = gemm::Parallelism::None;
+                    let dst = dst.ptr_at(0, m * n);
                     // SAFETY: the K-chunks stay inside a and b; each destination holds m*n
-                    // elements (c, or a scratch buffer of that capacity) and is written by
-                    // this task only.
-                    unsafe {
-                        let (ap, bp) = part_ptrs(k0);
-                        let none = gemm::Parallelism::None;
-                        gemm_call(m, n, kn, dst as *mut f32, n as isize, acc, ap, a_cs, a_rs, bp, b_cs, b_rs, none)
-                    }
+                    // elements and is written by this task only.
+                    unsafe { gemm_call(m, n, kn, dst, n as isize, acc, ap, a_cs, a_rs, bp, b_cs, b_rs, none) }
                 });
             }
         });
-        // SAFETY: c is valid for m*n reads and writes; the scratch buffers were written whole.
+        drop(dsts);
+        // SAFETY: c is valid for m*n reads and writes, and no task holds it any more.
         let c = unsafe { std::slice::from_raw_parts_mut(c, m * n) };
         for mut buf in scratch {
+            // SAFETY: the product wrote all m*n elements of the scratch buffer (no accumulation).
             unsafe { buf.set_len(m * n) };
             super::ops::add_into(c, &buf);
         }
@@ -134,6 +138,7 @@ unsafe fn raw_matmul(
     }
     let par =
         if threads > 1 && work >= 32 * 32 * 32 { gemm::Parallelism::Rayon(threads) } else { gemm::Parallelism::None };
+    // SAFETY: the caller's contract covers c; a and b hold their operands (asserted by callers).
     unsafe { gemm_call(m, n, k, c, n as isize, accumulate, a.as_ptr(), a_cs, a_rs, b.as_ptr(), b_cs, b_rs, par) }
 }
 
@@ -157,6 +162,7 @@ unsafe fn gemm_call(
     rhs_rs: isize,
     par: gemm::Parallelism,
 ) {
+    // SAFETY: the caller's contract: every operand is valid at these strides.
     unsafe {
         gemm::gemm(
             m, n, k, dst, 1, dst_rs, accumulate, lhs, lhs_cs, lhs_rs, rhs, rhs_cs, rhs_rs, 1.0, 1.0, false, false,
@@ -168,26 +174,33 @@ unsafe fn gemm_call(
 /// A strided matrix operand: element (i, j) is at `ptr + i*rs + j*cs`. It lets a product
 /// read a block of a larger row-major matrix (a conv's columns for a few images) in place,
 /// transposed or not, without a copy.
+/// It borrows the matrix it views, so it cannot outlive it.
 #[derive(Clone, Copy, Debug)]
-pub struct Strided {
+pub struct Strided<'a> {
     ptr: *const f32,
     rs: isize,
     cs: isize,
+    _data: PhantomData<&'a [f32]>,
 }
 
-impl Strided {
+impl<'a> Strided<'a> {
     /// Columns `j0..j0 + cols` of the row-major `rows` x `row_len` matrix in `data`.
-    pub fn columns(data: &[f32], rows: usize, row_len: usize, j0: usize, cols: usize) -> Strided {
+    pub fn columns(data: &'a [f32], rows: usize, row_len: usize, j0: usize, cols: usize) -> Strided<'a> {
         assert!(data.len() >= rows * row_len && j0 + cols <= row_len, "block outside its {rows}x{row_len} matrix");
-        Strided { ptr: data[j0..].as_ptr(), rs: row_len as isize, cs: 1 }
+        Strided { ptr: data[j0..].as_ptr(), rs: row_len as isize, cs: 1, _data: PhantomData }
     }
     /// The whole row-major matrix with rows of `row_len`.
-    pub fn rows(data: &[f32], rows: usize, row_len: usize) -> Strided {
+    pub fn rows(data: &'a [f32], rows: usize, row_len: usize) -> Strided<'a> {
         Strided::columns(data, rows, row_len, 0, row_len)
     }
+    /// `rows` x `cols` with rows `ld` apart (`ld >= cols`), the last row ending inside `data`.
+    pub fn with_row_stride(data: &'a [f32], rows: usize, cols: usize, ld: usize) -> Strided<'a> {
+        assert!(ld >= cols && (rows == 0 || data.len() >= (rows - 1) * ld + cols), "block outside its buffer");
+        Strided { ptr: data.as_ptr(), rs: ld as isize, cs: 1, _data: PhantomData }
+    }
     /// The transpose, as a view of the same memory.
-    pub fn t(self) -> Strided {
-        Strided { ptr: self.ptr, rs: self.cs, cs: self.rs }
+    pub fn t(self) -> Strided<'a> {
+        Strided { ptr: self.ptr, rs: self.cs, cs: self.rs, _data: PhantomData }
     }
 }
 
@@ -202,8 +215,8 @@ pub unsafe fn matmul_serial(
     m: usize,
     n: usize,
     k: usize,
-    a: Strided,
-    b: Strided,
+    a: Strided<'_>,
+    b: Strided<'_>,
     c: *mut f32,
     c_rs: usize,
     accumulate: bool,
@@ -215,12 +228,14 @@ pub unsafe fn matmul_serial(
     if k == 0 {
         if !accumulate {
             for i in 0..m {
+                // SAFETY: row i of the m x n block at stride c_rs (the caller's contract).
                 unsafe { std::slice::from_raw_parts_mut(c.add(i * c_rs), n).fill(0.0) };
             }
         }
         return;
     }
     let none = gemm::Parallelism::None;
+    // SAFETY: the caller's contract; a and b are views of live borrowed matrices.
     unsafe { gemm_call(m, n, k, c, c_rs as isize, accumulate, a.ptr, a.cs, a.rs, b.ptr, b.cs, b.rs, none) }
 }
 
@@ -280,8 +295,7 @@ fn abt(
         return;
     }
     let _ = own;
-    let am = Strided { ptr: a.as_ptr(), rs: lda as isize, cs: 1 };
-    let bm = Strided { ptr: b.as_ptr(), rs: ldb as isize, cs: 1 };
+    let (am, bm) = (Strided::with_row_stride(a, m, k, lda), Strided::with_row_stride(b, n, k, ldb));
     // SAFETY: bounds asserted above; c is exclusively borrowed.
     unsafe { matmul_serial(m, n, k, am, bm.t(), c.as_mut_ptr(), ldc, true) }
 }
@@ -291,6 +305,10 @@ mod abt_avx2 {
     use std::arch::x86_64::*;
 
     /// Dot products of MI rows of A with NJ rows of B, added into C.
+    ///
+    /// # Safety
+    /// AVX2 and FMA present; `a` holds MI rows of `k` at stride `lda`, `b` NJ rows of `k` at
+    /// stride `ldb`, `c` MI rows of NJ at stride `ldc`.
     #[target_feature(enable = "avx2,fma")]
     #[allow(clippy::too_many_arguments)]
     unsafe fn block<const MI: usize, const NJ: usize>(
@@ -302,6 +320,8 @@ mod abt_avx2 {
         c: *mut f32,
         ldc: usize,
     ) {
+        // SAFETY: every load and store stays inside the rows the caller vouches for; the
+        // vector loads read 8 of the k elements only while p + 8 <= k.
         unsafe {
             let mut acc = [[_mm256_setzero_ps(); NJ]; MI];
             let mut p = 0;
@@ -348,6 +368,8 @@ mod abt_avx2 {
         ldc: usize,
     ) {
         let (a, b, c) = (a.as_ptr(), b.as_ptr(), c.as_mut_ptr());
+        // SAFETY: blocks of at most 4 x 3 tile the m x n result; each reads its rows of a and
+        // b and writes its block of c, all inside the operands the caller vouches for.
         unsafe {
             let mut i = 0;
             while i < m {

@@ -13,6 +13,7 @@ pub mod loss;
 pub mod norm;
 pub mod ops;
 pub mod params;
+pub mod shared;
 pub mod tensor;
 
 #[cfg(test)]

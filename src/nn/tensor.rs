@@ -36,71 +36,17 @@ pub fn zeros(dev: &Dev, d: [usize; 4]) -> T4 {
     tensor(dev, vec![0.0; numel(d)], d)
 }
 
-/// Panics unless `ptr(k)` (the address of the element one step along axis k) is where a
-/// contiguous row-major layout puts it.
-fn check_layout(d: [usize; 4], base: *const f32, step: [Option<*const f32>; 4], last: *const f32) {
-    let mut expect = 1isize;
-    for k in (0..4).rev() {
-        if let Some(p) = step[k] {
-            let off = (p as isize - base as isize) / 4;
-            assert_eq!(off, expect, "tensor is not contiguous along axis {k} (dims {d:?})");
-        }
-        expect *= d[k] as isize;
-    }
-    let off = (last as isize - base as isize) / 4;
-    assert_eq!(off, numel(d) as isize - 1, "tensor buffer does not reach its last element (dims {d:?})");
-}
-
-/// The tensor's elements as a slice, without copying.
-///
-/// dfdx 0.13 has no public borrow of a CPU tensor's buffer, but `Index` returns references
-/// into it (bounds-checked against the buffer). Reading the addresses of the first element,
-/// of one step along every axis and of the last element proves the layout is the standard
-/// contiguous one over a buffer of at least `numel` elements, which makes the slice sound.
-/// Broadcast or permuted views fail the check and panic instead of reading out of bounds.
+/// The tensor's elements as a slice, without copying. Broadcast or permuted views panic
+/// (fisx's ops work on contiguous CNHW buffers only).
 pub fn data<T>(t: &T4<T>) -> &[f32] {
-    let d = dims(t);
-    let n = numel(d);
-    if n == 0 {
-        return &[];
-    }
-    let base: *const f32 = &t[[0, 0, 0, 0]];
-    let step = |k: usize| -> Option<*const f32> {
-        if d[k] < 2 {
-            return None;
-        }
-        let mut i = [0; 4];
-        i[k] = 1;
-        Some(&t[i] as *const f32)
-    };
-    let last: *const f32 = &t[[d[0] - 1, d[1] - 1, d[2] - 1, d[3] - 1]];
-    check_layout(d, base, [step(0), step(1), step(2), step(3)], last);
-    // SAFETY: check_layout proved that base..base+n lies in the tensor's buffer.
-    unsafe { std::slice::from_raw_parts(base, n) }
+    t.contiguous_slice().unwrap_or_else(|| panic!("tensor is not contiguous (dims {:?})", dims(t)))
 }
 
 /// Mutable access for in-place parameter updates; copies the buffer first only if it is
-/// shared (dfdx's copy-on-write through `IndexMut`).
+/// shared (copy-on-write).
 pub fn data_mut(t: &mut T4) -> &mut [f32] {
     let d = dims(t);
-    let n = numel(d);
-    if n == 0 {
-        return &mut [];
-    }
-    let base: *mut f32 = &mut t[[0, 0, 0, 0]];
-    let mut steps = [None; 4];
-    for (k, s) in steps.iter_mut().enumerate() {
-        if d[k] >= 2 {
-            let mut i = [0; 4];
-            i[k] = 1;
-            *s = Some(&mut t[i] as *mut f32 as *const f32);
-        }
-    }
-    let last: *const f32 = &mut t[[d[0] - 1, d[1] - 1, d[2] - 1, d[3] - 1]] as *mut f32;
-    check_layout(d, base, steps, last);
-    // SAFETY: as in `data`; the buffer is uniquely owned after IndexMut's make_mut, and the
-    // returned borrow holds `t` mutably.
-    unsafe { std::slice::from_raw_parts_mut(base, n) }
+    t.contiguous_slice_mut().unwrap_or_else(|| panic!("tensor is not contiguous (dims {d:?})"))
 }
 
 /// A gradient buffer for `t` in `grads`, allocated as zeros on first use.
