@@ -212,6 +212,11 @@ pub fn watch(a: WatchArgs) -> Result<i32> {
                 Some(st) => println!("{:<13} {}", run.id, st.progress_line(&run.name)),
                 None => println!("{:<13} {}: pending", run.id, run.name),
             }
+            match crate::rundir::Results::read(&run.dir) {
+                Ok(Some(res)) => res.summary().iter().for_each(|l| println!("{:<13}   {l}", "")),
+                Ok(None) => {}
+                Err(e) => println!("{:<13}   {e}", ""),
+            }
         }
     }
     Ok(0)

@@ -59,6 +59,7 @@ pub fn execute(dir: &Path, stop: Arc<AtomicBool>) -> Result<RunState> {
             run.update_status(|st| {
                 st.state = RunState::Done;
                 st.stage = "done".into();
+                st.step = st.total_steps;
                 st.eta_s = Some(0.0);
                 st.message = message.clone();
             })?;

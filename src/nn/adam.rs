@@ -55,17 +55,6 @@ impl Adam {
     }
 }
 
-/// Sum of squares of all trainable gradients (for logging and non-finite checks).
-pub fn grad_norm(ps: &ParamStore, grads: &mut Grads) -> f32 {
-    let mut s = 0f64;
-    for e in ps.entries() {
-        if e.kind == Kind::Trainable {
-            s += grad_mut(grads, &e.tensor).iter().map(|g| (*g as f64).powi(2)).sum::<f64>();
-        }
-    }
-    s.sqrt() as f32
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -397,7 +397,8 @@ pub fn reparameterize<T: Tape<f32, Cpu>>(mu: T4<T>, logvar: T4<T>, eps: &T4) -> 
     z.put_tape(tape)
 }
 
-/// Reshape without moving data (the CNHW buffer is kept; only the dims change).
+/// Reshape: the same elements in the same order under new dims. The output is a copy (dfdx
+/// tensors cannot share a buffer under two shapes); the gradient flows back unchanged.
 pub fn reshape<T: Tape<f32, Cpu>>(x: T4<T>, to: [usize; 4]) -> T4<T> {
     let (x, mut tape) = split(x);
     assert_eq!(numel(dims(&x)), numel(to), "reshape {:?} to {to:?}", dims(&x));

@@ -114,6 +114,59 @@ impl Results {
         }
     }
 
+    /// What a person wants to see first, a line each (the dashboard's details, `watch`).
+    pub fn summary(&self) -> Vec<String> {
+        let pct = |r: &crate::eval::Rate| {
+            format!(
+                "{}/{} ({:.0}%) [{:.0}-{:.0}% Wilson 95%]",
+                r.successes,
+                r.trials,
+                100.0 * r.rate,
+                100.0 * r.ci95.0,
+                100.0 * r.ci95.1
+            )
+        };
+        match &self.measured {
+            Measured::Dataset(d) => vec![format!(
+                "{} preset: {} train / {} test trajectories, {} + {} frames",
+                d.manifest.preset,
+                d.manifest.counts.train_trajectories,
+                d.manifest.counts.test_trajectories,
+                d.manifest.counts.train_frames,
+                d.manifest.counts.test_frames
+            )],
+            Measured::Predictor(p) => vec![
+                format!("{} on {}: {} parameters", p.model, p.preset.name(), p.params),
+                format!("SSIM {:.4} ± {:.4} over {} test pairs", p.ssim.ssim.mean, p.ssim.ssim.std, p.ssim.ssim.n),
+                format!("PSNR {:.2} ± {:.2} dB", p.ssim.psnr.mean, p.ssim.psnr.std),
+                format!("action sensitivity {:.4}", p.ssim.action_sensitivity.mean),
+            ],
+            Measured::Critic(p) | Measured::Bc(p) | Measured::Handcrafted(p) | Measured::ForwardConsistency(p) => {
+                let c = &p.closed_loop;
+                let mut v = vec![
+                    format!("{} on {}: {} parameters", p.model, p.preset.name(), p.params),
+                    format!("success {}", pct(&c.success)),
+                    format!("DTW {:.2} ± {:.2} over {} placements", c.dtw.mean, c.dtw.std, c.dtw.n),
+                    format!("decision {:.1} ms median, {:.1} ms p90", c.decision_ms_median, c.decision_ms_p90),
+                ];
+                if let Some(d) = &c.distractor_success {
+                    v.push(format!("with a distractor: success {}", pct(d)));
+                }
+                if let Some(r) = &p.ranking {
+                    v.push(format!(
+                        "expert action in the top {} of {}: critic {}, oracle {}, chance {:.0}%",
+                        r.top,
+                        r.candidates,
+                        pct(&r.critic),
+                        pct(&r.oracle),
+                        100.0 * r.chance
+                    ));
+                }
+                v
+            }
+        }
+    }
+
     pub fn to_json(&self) -> String {
         // Through a Value, whose maps are sorted: one canonical text for one result.
         let v = serde_json::to_value(self).expect("results serialise");
@@ -138,5 +191,61 @@ impl Results {
             return Err(ResultsError::Version { path, found: v.format_version });
         }
         serde_json::from_str(&text).map(Some).map_err(|source| ResultsError::Invalid { path, source })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::eval::{MeanStd, Rate};
+    use crate::sim::Outcome;
+
+    fn policy() -> PolicyResults {
+        PolicyResults {
+            model: "bc".into(),
+            preset: Preset::Lab,
+            params: 12,
+            closed_loop: ClosedLoopResult {
+                success: Rate::of(3, 4),
+                per_class: vec![("cone".into(), Rate::of(3, 4))],
+                outcomes: vec![(Outcome::Success, 3), (Outcome::Timeout, 1)],
+                // No DTW placements: a mean over nothing, written as null.
+                dtw: MeanStd::of(&[]),
+                distractor_success: Some(Rate::of(0, 0)),
+                distractor_dtw: None,
+                decision_ms_median: 1.5,
+                decision_ms_p90: 2.25,
+            },
+            ranking: None,
+            train_s: 1.0,
+            eval_s: 2.0,
+        }
+    }
+
+    #[test]
+    fn results_round_trip_through_the_folder_with_nan_as_null() {
+        let d = tempfile::tempdir().unwrap();
+        let r = Results::new("lab/bc/seed1", Measured::Bc(policy()));
+        let text = r.to_json();
+        assert!(text.contains("\"kind\": \"bc\"") && text.contains("\"mean\": null"), "{text}");
+        std::fs::write(d.path().join(super::super::RESULTS), &text).unwrap();
+        let back = Results::read(d.path()).unwrap().unwrap();
+        let p = back.policy().unwrap();
+        assert!(p.closed_loop.dtw.mean.is_nan() && p.closed_loop.dtw.n == 0);
+        assert!(p.closed_loop.distractor_success.as_ref().unwrap().rate.is_nan());
+        assert_eq!(p.closed_loop.success, Rate::of(3, 4));
+        assert_eq!(back.to_json(), text, "one canonical text");
+    }
+
+    #[test]
+    fn a_missing_file_is_no_results_and_another_version_is_an_error() {
+        let d = tempfile::tempdir().unwrap();
+        assert!(Results::read(d.path()).unwrap().is_none());
+        let text = Results::new("x", Measured::Bc(policy()))
+            .to_json()
+            .replace("\"format_version\": 1", "\"format_version\": 9");
+        std::fs::write(d.path().join(super::super::RESULTS), text).unwrap();
+        let e = Results::read(d.path()).unwrap_err().to_string();
+        assert!(e.contains("results format_version 9 is not 1"), "{e}");
     }
 }

@@ -186,16 +186,13 @@ impl SweepSpec {
                     ),
                 )
             })?;
-            let kinds = ["critic", "bc", "handcrafted", "forward-consistency", "predictor"];
-            let kind = match kind_s {
-                "critic" => Kind::Critic,
-                "bc" => Kind::Bc,
-                "handcrafted" => Kind::Handcrafted,
-                "forward-consistency" => Kind::ForwardConsistency,
-                "predictor" => Kind::Predictor,
-                other => {
-                    let hint = nearest(other, &kinds).map(|n| format!("; did you mean `{n}`?")).unwrap_or_default();
-                    return Err(p.err(&["variants", vname, "kind"], format!("unknown kind `{other}`{hint}")));
+            // Datasets are stages of their own, named in [datasets], not variants.
+            let kinds: Vec<&str> = Kind::ALL.iter().filter(|k| **k != Kind::Dataset).map(|k| k.name()).collect();
+            let kind = match Kind::parse(kind_s).filter(|k| *k != Kind::Dataset) {
+                Some(k) => k,
+                None => {
+                    let hint = nearest(kind_s, &kinds).map(|n| format!("; did you mean `{n}`?")).unwrap_or_default();
+                    return Err(p.err(&["variants", vname, "kind"], format!("unknown kind `{kind_s}`{hint}")));
                 }
             };
             let sub = |k: &str| -> Result<toml::Table, SpecError> {

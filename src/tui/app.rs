@@ -1,6 +1,6 @@
 //! The dashboard's state and its update from keys and refreshes; drawing lives in view.rs.
 
-use crate::rundir::{curves, log_tail, scan, Curves, RunView};
+use crate::rundir::{curves, log_tail, scan, Curves, Results, RunView};
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use std::collections::VecDeque;
 use std::path::PathBuf;
@@ -38,6 +38,11 @@ pub struct App {
     pub events: VecDeque<String>,
     pub curves: Curves,
     pub log: Vec<String>,
+    /// The selected run's results (a line each) once it has written them, or why they cannot
+    /// be read.
+    pub results: Option<Vec<String>>,
+    /// The selected run's config.toml as written.
+    pub config_text: String,
     pub exit: Option<Exit>,
 }
 
@@ -57,6 +62,8 @@ impl App {
             events: VecDeque::new(),
             curves: Curves::default(),
             log: Vec::new(),
+            results: None,
+            config_text: String::new(),
             exit: None,
         };
         app.refresh();
@@ -76,6 +83,11 @@ impl App {
         if let Some(r) = self.runs.get(self.selected) {
             self.curves = curves(&r.dir);
             self.log = log_tail(&r.dir, 50);
+            self.results = match Results::read(&r.dir) {
+                Ok(res) => res.map(|x| x.summary()),
+                Err(e) => Some(vec![format!("cannot read: {e}")]),
+            };
+            self.config_text = r.config.to_toml();
         }
     }
 

@@ -244,16 +244,14 @@ fn draw_details(f: &mut Frame, app: &App) {
             s.state, s.stage, s.step, s.total_steps, s.message
         )));
     }
-    if let Ok(res) = std::fs::read_to_string(r.dir.join(crate::rundir::RESULTS)) {
+    if let Some(res) = &app.results {
         text.push(Line::from(""));
-        text.push(Line::from(Span::styled("results.json", Style::new().bold())));
-        text.extend(res.lines().take(12).map(|l| Line::from(l.to_string())));
+        text.push(Line::from(Span::styled("results", Style::new().bold())));
+        text.extend(res.iter().map(|l| Line::from(l.clone())));
     }
-    if let Ok(cfg) = std::fs::read_to_string(r.dir.join(crate::rundir::CONFIG)) {
-        text.push(Line::from(""));
-        text.push(Line::from(Span::styled("config.toml", Style::new().bold())));
-        text.extend(cfg.lines().map(|l| Line::from(l.to_string())));
-    }
+    text.push(Line::from(""));
+    text.push(Line::from(Span::styled("config.toml", Style::new().bold())));
+    text.extend(app.config_text.lines().map(|l| Line::from(l.to_string())));
     let p = Paragraph::new(text).block(Block::bordered().title(" details (Esc closes) ")).wrap(Wrap { trim: false });
     f.render_widget(p, area);
 }
