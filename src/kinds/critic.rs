@@ -2,6 +2,7 @@
 //! drives with both (predict every candidate's future, take the one V_hat scores best), and
 //! measures whether V_hat prefers the expert's action.
 
+use super::Trained;
 use crate::eval::ranking::critic_ranking;
 use crate::models::policy::CriticPolicy;
 use crate::models::trunk::TrunkHead;
@@ -9,15 +10,13 @@ use crate::models::Predictor;
 use crate::nn::checkpoint;
 use crate::nn::params::ParamStore;
 use crate::rundir::config::CriticRun;
-use crate::rundir::results::PolicyResults;
-use crate::rundir::{self, KindConfig, Measured, Results, RunConfig, RunDir, RunState, Status};
+use crate::rundir::{self, KindConfig, Measured, RunConfig, RunDir, RunState, Status};
 use crate::sim::Preset;
-use crate::train::objectives::{Batches, CriticObjective};
-use crate::train::{train_loop, Ended, Sink, TrainConfig};
+use crate::train::objectives::CriticObjective;
+use crate::train::{Ended, Sink, TrainConfig};
 use anyhow::{bail, Context, Result};
 use rand::rngs::StdRng;
 use rand::SeedableRng;
-use std::time::Instant;
 
 /// Training states the ranking diagnostic scores.
 const RANKING_STATES: usize = 64;
@@ -28,8 +27,7 @@ pub fn train_defaults(preset: Preset) -> TrainConfig {
 }
 
 pub fn execute(run: &RunDir, cfg: &RunConfig, c: &CriticRun) -> Result<Ended> {
-    let ds = super::load_dataset(run, &c.dataset)?;
-    let preset = super::preset_of(&ds)?;
+    let (ds, preset) = super::load_dataset(run, &c.dataset)?;
     let (tc, ec) = (&c.train, &c.eval);
     let pred_dir = run.resolve(&c.predictor_run);
     let pred_cfg = RunConfig::read(&pred_dir).context("the critic's predictor run")?;
@@ -42,15 +40,13 @@ pub fn execute(run: &RunDir, cfg: &RunConfig, c: &CriticRun) -> Result<Ended> {
     let mut predictor_ps = ParamStore::new(pred_cfg.seed);
     let predictor = Predictor::new(&mut predictor_ps.scope("pred"), &pred.predictor);
     checkpoint::load(&rundir::final_checkpoint(&pred_dir), &mut predictor_ps, None)?;
-    let batches = Batches::new(&ds, 2, tc.skip, tc.batch)?;
     let mut ps = ParamStore::new(cfg.seed);
-    let t0 = Instant::now();
     let critic = TrunkHead::new(&mut ps.scope("critic"), &c.trunk, 1);
+    let batches = super::pairs(&ds, tc)?;
     let mut obj = CriticObjective { predictor, predictor_ps, critic, batches, cfg: tc.clone() };
-    run.begin_stage("train", tc.steps)?;
-    if train_loop(run, tc, cfg.seed, &mut ps, &ds, &mut obj)? == Ended::Stopped {
+    let Some(train_s) = super::train(run, tc, cfg.seed, &mut ps, &ds, &mut obj)? else {
         return Ok(Ended::Stopped);
-    }
+    };
     let params = ps.trainable_count();
     let CriticObjective { predictor, mut predictor_ps, critic, .. } = obj;
     let r = critic_ranking(
@@ -72,7 +68,7 @@ pub fn execute(run: &RunDir, cfg: &RunConfig, c: &CriticRun) -> Result<Ended> {
         100.0 * r.oracle.rate,
         100.0 * r.chance
     ));
-    let train_s = t0.elapsed().as_secs_f64();
+    let trained = Trained { model: pred.predictor.name(), params, train_s, ranking: Some(r) };
     let mut policy = CriticPolicy {
         predictor,
         predictor_ps,
@@ -81,19 +77,7 @@ pub fn execute(run: &RunDir, cfg: &RunConfig, c: &CriticRun) -> Result<Ended> {
         candidates: ec.candidates,
         rng: StdRng::seed_from_u64(cfg.seed ^ 0xe7a1),
     };
-    let t1 = Instant::now();
-    let closed_loop = super::drive(run, &mut policy, preset, ec)?;
-    let measured = PolicyResults {
-        model: pred.predictor.name(),
-        preset,
-        params,
-        closed_loop,
-        ranking: Some(r),
-        train_s,
-        eval_s: t1.elapsed().as_secs_f64(),
-    };
-    run.write_results(&Results::new(&cfg.name, Measured::Critic(measured)))?;
-    Ok(Ended::Finished)
+    super::drive_and_report(run, cfg, &mut policy, preset, ec, trained, Measured::Critic)
 }
 
 /// Every training sample runs the predictor and V_hat on each candidate.

@@ -14,11 +14,15 @@ mod handcrafted;
 mod predictor;
 
 use crate::data::Dataset;
+use crate::eval::ranking::Ranking;
 use crate::eval::{evaluate_closed_loop, ClosedLoopResult, EvalConfig};
 use crate::models::Policy;
-use crate::rundir::{self, Kind, KindConfig, RunConfig, RunDir, RunState, Status};
+use crate::nn::params::ParamStore;
+use crate::rundir::results::PolicyResults;
+use crate::rundir::{self, Kind, KindConfig, Measured, Results, RunConfig, RunDir, RunState, Status};
 use crate::sim::{Outcome, Preset};
-use crate::train::{Ended, Sink, TrainConfig};
+use crate::train::objectives::Batches;
+use crate::train::{train_loop, Ended, Objective, Sink, TrainConfig};
 use anyhow::{Context, Result};
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
@@ -120,15 +124,64 @@ fn trial_count(e: &EvalConfig, preset: Option<Preset>) -> usize {
     e.classes.len() * e.trials_per_class + distractors
 }
 
-fn load_dataset(run: &RunDir, rel: &Path) -> Result<Dataset> {
+/// Loads the dataset a run names and its preset.
+fn load_dataset(run: &RunDir, rel: &Path) -> Result<(Dataset, Preset)> {
     let p = run.resolve(rel);
     run.log(&format!("loading dataset {}", p.display()));
-    Dataset::load(&p).with_context(|| format!("dataset of run {}", run.path.display()))
+    let ds = Dataset::load(&p).with_context(|| format!("dataset of run {}", run.path.display()))?;
+    let preset = Preset::parse(&ds.manifest.preset)
+        .with_context(|| format!("dataset preset `{}` is neither lab nor sim", ds.manifest.preset))?;
+    Ok((ds, preset))
 }
 
-fn preset_of(ds: &Dataset) -> Result<Preset> {
-    Preset::parse(&ds.manifest.preset)
-        .with_context(|| format!("dataset preset `{}` is neither lab nor sim", ds.manifest.preset))
+/// Batches of (I_t, a_t, I_t+1) pairs, what every model but the predictor learns from.
+fn pairs(ds: &Dataset, tc: &TrainConfig) -> Result<Batches> {
+    Batches::new(ds, 2, tc.skip, tc.batch)
+}
+
+/// The training stage: trains (or resumes) `obj`; `None` when it stopped on request, else
+/// the seconds it took.
+fn train(
+    run: &RunDir,
+    tc: &TrainConfig,
+    seed: u64,
+    ps: &mut ParamStore,
+    ds: &Dataset,
+    obj: &mut dyn Objective,
+) -> Result<Option<f64>> {
+    let t0 = Instant::now();
+    run.begin_stage("train", tc.steps)?;
+    Ok(match train_loop(run, tc, seed, ps, ds, obj)? {
+        Ended::Stopped => None,
+        Ended::Finished => Some(t0.elapsed().as_secs_f64()),
+    })
+}
+
+/// What training produced, for a driving kind's results.
+struct Trained {
+    model: String,
+    params: usize,
+    train_s: f64,
+    ranking: Option<Ranking>,
+}
+
+/// The end of every driving kind: closed-loop trials with `policy`, then results.json.
+fn drive_and_report(
+    run: &RunDir,
+    cfg: &RunConfig,
+    policy: &mut dyn Policy,
+    preset: Preset,
+    ec: &EvalConfig,
+    trained: Trained,
+    wrap: fn(PolicyResults) -> Measured,
+) -> Result<Ended> {
+    let t1 = Instant::now();
+    let closed_loop = drive(run, policy, preset, ec)?;
+    let Trained { model, params, train_s, ranking } = trained;
+    let measured =
+        PolicyResults { model, preset, params, closed_loop, ranking, train_s, eval_s: t1.elapsed().as_secs_f64() };
+    run.write_results(&Results::new(&cfg.name, wrap(measured)))?;
+    Ok(Ended::Finished)
 }
 
 /// The closed-loop stage every driving kind ends with: trials in held-out scenarios, one

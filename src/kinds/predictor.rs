@@ -10,7 +10,7 @@ use crate::rundir::results::PredictorResults;
 use crate::rundir::{Measured, Results, RunConfig, RunDir};
 use crate::sim::Preset;
 use crate::train::objectives::{Batches, PredictorObjective};
-use crate::train::{train_loop, Ended, Sink, TrainConfig};
+use crate::train::{Ended, Sink, TrainConfig};
 use anyhow::Result;
 use std::time::Instant;
 
@@ -20,25 +20,22 @@ pub fn train_defaults(preset: Preset) -> TrainConfig {
 }
 
 pub fn execute(run: &RunDir, cfg: &RunConfig, c: &PredictorRun) -> Result<Ended> {
-    let ds = super::load_dataset(run, &c.dataset)?;
+    let (ds, preset) = super::load_dataset(run, &c.dataset)?;
     let (pc, tc, ec) = (&c.predictor, &c.train, &c.eval);
     let mut ps = ParamStore::new(cfg.seed);
     let model = Predictor::new(&mut ps.scope("pred"), pc);
     let batches = Batches::new(&ds, tc.seq_len, tc.skip, tc.batch)?;
-    let t0 = Instant::now();
     let mut obj = PredictorObjective { model, batches, cfg: tc.clone() };
-    run.begin_stage("train", tc.steps)?;
-    if train_loop(run, tc, cfg.seed, &mut ps, &ds, &mut obj)? == Ended::Stopped {
+    let Some(train_s) = super::train(run, tc, cfg.seed, &mut ps, &ds, &mut obj)? else {
         return Ok(Ended::Stopped);
-    }
-    let train_s = t0.elapsed().as_secs_f64();
+    };
     run.begin_stage("evaluate", ec.ssim_pairs as u64)?;
     let t1 = Instant::now();
     let ssim = evaluate_ssim(&obj.model, &mut ps, &ds, tc.skip, ec.ssim_pairs, cfg.seed ^ 0x551)?;
     run.log(&format!("SSIM {:.4} +- {:.4} over {} test pairs", ssim.ssim.mean, ssim.ssim.std, ssim.ssim.n));
     let measured = PredictorResults {
         model: pc.name(),
-        preset: super::preset_of(&ds)?,
+        preset,
         params: ps.trainable_count(),
         ssim,
         train_s,
