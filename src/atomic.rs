@@ -98,28 +98,36 @@ impl Drop for TempDirGuard {
     }
 }
 
-/// A lock file holding the owner's pid, removed on drop. A lock whose process is gone is
-/// stale and taken over; a live one is an error built by `busy` from the owner's pid.
+/// A lock file holding the owner's process identity (pid, start time, boot), removed on
+/// drop. A lock whose process is gone (or whose pid now belongs to another process) is stale
+/// and taken over; a live one is an error built by `busy` from the owner's pid.
 pub struct PidLock(PathBuf);
 
 impl PidLock {
     pub fn take(path: &Path, busy: impl Fn(u32) -> String) -> Result<PidLock> {
+        let me = crate::process::ProcessId::current();
         for _ in 0..2 {
             match fs::OpenOptions::new().write(true).create_new(true).open(path) {
                 Ok(mut f) => {
-                    write!(f, "{}", std::process::id()).with_context(|| format!("cannot write {}", path.display()))?;
+                    write!(f, "{}", me.to_line()).with_context(|| format!("cannot write {}", path.display()))?;
                     return Ok(PidLock(path.to_path_buf()));
                 }
-                Err(_) => {
-                    let pid: u32 = fs::read_to_string(path).ok().and_then(|s| s.trim().parse().ok()).unwrap_or(0);
-                    if pid != 0 && Path::new(&format!("/proc/{pid}")).exists() {
-                        anyhow::bail!("{}", busy(pid));
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                    let owner = fs::read_to_string(path).ok().and_then(|s| crate::process::ProcessId::parse_line(&s));
+                    if let Some(o) = owner.filter(|o| o.is_alive()) {
+                        anyhow::bail!("{}", busy(o.pid));
                     }
-                    let _ = fs::remove_file(path);
+                    // Stale: its process is gone. Take it over.
+                    if let Err(e) = fs::remove_file(path) {
+                        if e.kind() != std::io::ErrorKind::NotFound {
+                            return Err(e).with_context(|| format!("cannot remove the stale lock {}", path.display()));
+                        }
+                    }
                 }
+                Err(e) => return Err(e).with_context(|| format!("cannot take the lock {}", path.display())),
             }
         }
-        anyhow::bail!("cannot take the lock {}", path.display())
+        anyhow::bail!("cannot take the lock {}: another process keeps re-creating it", path.display())
     }
 }
 
@@ -166,5 +174,27 @@ mod tests {
         let g = TempDirGuard::new(p.clone()).unwrap();
         g.disarm();
         assert!(p.exists());
+    }
+
+    #[test]
+    fn a_lock_is_refused_while_its_owner_lives_and_taken_over_from_a_foreign_pid() {
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join(".lock");
+        let held = PidLock::take(&p, |pid| format!("held by {pid}")).unwrap();
+        let e = PidLock::take(&p, |pid| format!("held by {pid}")).err().unwrap().to_string();
+        assert_eq!(e, format!("held by {}", std::process::id()));
+        drop(held);
+        assert!(!p.exists());
+        // A live but unrelated pid (init) written by hand is not an owner.
+        fs::write(&p, "1").unwrap();
+        let _l = PidLock::take(&p, |pid| format!("held by {pid}")).unwrap();
+        assert!(fs::read_to_string(&p).unwrap().starts_with(&format!("{} ", std::process::id())));
+    }
+
+    #[test]
+    fn a_lock_that_cannot_be_created_says_why() {
+        let e = PidLock::take(Path::new("/nonexistent-dir/x/.lock"), |_| String::new()).err().unwrap();
+        let msg = format!("{e:#}");
+        assert!(msg.contains("cannot take the lock /nonexistent-dir/x/.lock: No such file"), "{msg}");
     }
 }

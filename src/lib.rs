@@ -13,6 +13,7 @@ pub mod kinds;
 pub mod models;
 pub mod nn;
 pub mod plot;
+pub mod process;
 pub mod progress;
 pub mod report;
 pub mod rundir;

@@ -181,7 +181,16 @@ fn import_of_the_paper_lab_layout() {
     fs::write(&odom, broken.join("\n")).unwrap();
     let o = run(d.path(), &["dataset", "import", "--layout", "fis-lab", "fis", "--out", "imported2"]);
     assert!(!o.status.success());
-    assert!(stderr(&o).contains("run1_zed_odom.txt:"), "{}", stderr(&o));
+    // The deleted line is line 4 (`z` of frame 0's position): reported there, not at the end.
+    assert!(stderr(&o).contains("run1_zed_odom.txt:4: expected `z:`"), "{}", stderr(&o));
+    assert!(!d.path().join("imported2").exists());
+    // An extra pose after the last frame is an error naming the counts and its first line.
+    let mut extra = text.clone();
+    extra.push_str(&odometry(&[(9.0, 9.0, 0.0)]));
+    fs::write(&odom, extra).unwrap();
+    let o = run(d.path(), &["dataset", "import", "--layout", "fis-lab", "fis", "--out", "imported2"]);
+    let e = stderr(&o);
+    assert!(e.contains("run1_zed_odom.txt:307: 35 poses for 34 frames"), "{e}");
     assert!(!d.path().join("imported2").exists());
 }
 

@@ -30,7 +30,7 @@ fn a_stopped_run_resumes_from_its_checkpoint() {
     let d = tempfile::tempdir().unwrap();
     runs::small_lab(&d.path().join("data"));
     let run_dir = d.path().join("run");
-    runs::write_run(&run_dir, &runs::bc_config(&d.path().join("data"), 3000, 1e-3));
+    runs::write_run(&run_dir, &runs::bc_config(&d.path().join("data"), 600, 1e-3));
     let mut child =
         fisx().arg("run").arg(&run_dir).arg("--threads").arg("1").stdout(std::process::Stdio::null()).spawn().unwrap();
     let t0 = Instant::now();
@@ -45,19 +45,27 @@ fn a_stopped_run_resumes_from_its_checkpoint() {
     assert_eq!(st["state"], "stopped");
     let stopped_at = st["step"].as_u64().unwrap();
     assert!(run_dir.join("checkpoints/last.safetensors").exists());
-    // Shorten the run, then resume it: it continues from the checkpoint's step.
-    let cfg = fs::read_to_string(run_dir.join("config.toml"))
-        .unwrap()
-        .replace("steps = 3000", &format!("steps = {}", stopped_at + 10));
-    fs::write(run_dir.join("config.toml"), cfg).unwrap();
+    // A config edited after the run started is refused: its checkpoint came from the old one.
+    let original = fs::read_to_string(run_dir.join("config.toml")).unwrap();
+    fs::write(run_dir.join("config.toml"), original.replace("steps = 600", "steps = 610")).unwrap();
+    let o = run(d.path(), &["run", run_dir.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("started from other inputs: its config.toml changed"), "{}", stderr(&o));
+    assert!(status(&run_dir)["message"].as_str().unwrap().contains("its config.toml changed"));
+    // Restored, it resumes from the checkpoint's step.
+    fs::write(run_dir.join("config.toml"), original).unwrap();
     let out = ok(d.path(), &["run", run_dir.to_str().unwrap()]);
     assert!(out.contains(&format!("at step {stopped_at}")), "{out}");
     assert_eq!(status(&run_dir)["state"], "done");
+    // Each step is logged once: the rows past the checkpoint were dropped on resume.
     let steps: Vec<u64> = losses(&run_dir)
         .iter()
-        .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap()["step"].as_u64().unwrap())
+        .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap())
+        .filter(|v| v["split"] == "train")
+        .map(|v| v["step"].as_u64().unwrap())
         .collect();
-    assert!(steps.contains(&(stopped_at + 10)), "{steps:?}");
+    assert!(steps.windows(2).all(|w| w[0] < w[1]), "{steps:?}");
+    assert_eq!(steps.last(), Some(&600), "{steps:?}");
     assert!(run_dir.join("results.json").exists() && run_dir.join("trials.jsonl").exists());
     // Running a finished run again does nothing.
     let again = ok(d.path(), &["run", run_dir.to_str().unwrap()]);

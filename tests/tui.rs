@@ -57,6 +57,7 @@ fn fixture(root: &Path) {
             } else {
                 String::new()
             },
+            process: None,
         };
         std::fs::write(dir.join("status.json"), serde_json::to_string(&st).unwrap()).unwrap();
         let mut m = String::new();

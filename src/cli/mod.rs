@@ -37,9 +37,13 @@ pub enum Command {
     Report {
         /// A sweep's runs folder (runs/<sweep>).
         runs: std::path::PathBuf,
-        /// Output folder [default: reports/<sweep>]
+        /// Output folder [default: reports/<sweep> beside the runs folder's parent, e.g.
+        /// runs/ablation -> reports/ablation]
         #[arg(long)]
         out: Option<std::path::PathBuf>,
+        /// Replace a report built from another runs folder or from more finished runs.
+        #[arg(long)]
+        force: bool,
     },
     /// Execute one run folder (train, then evaluate); resumes where it stopped.
     Run(run::RunArgs),
@@ -52,6 +56,12 @@ pub enum Command {
 
 /// Entry point of the binary; returns the process exit code.
 pub fn main() -> i32 {
+    // A closed pipe ends fisx quietly, as it does any Unix tool (`fisx ... | head`), instead
+    // of a panic on the next print; a sweep's runs get SIGTERM when it dies and checkpoint.
+    // SAFETY: restoring a signal's default disposition before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     let cli = Cli::parse();
     crate::nn::tune_allocator();
     let result = match cli.command {
@@ -59,10 +69,9 @@ pub fn main() -> i32 {
         Command::Sweep(a) => sweep::sweep(a),
         Command::Watch(a) => sweep::watch(a),
         Command::Run(a) => run::run(a),
-        Command::Report { runs, out } => {
-            let name = runs.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "report".into());
-            let out = out.unwrap_or_else(|| std::path::Path::new("reports").join(name));
-            crate::report::write(&runs, &out).map(|p| {
+        Command::Report { runs, out, force } => {
+            let out = out.unwrap_or_else(|| crate::report::default_out(&runs));
+            crate::report::write(&runs, &out, force).map(|p| {
                 println!("wrote {}", p.display());
                 0
             })

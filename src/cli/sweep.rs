@@ -2,7 +2,7 @@
 
 use crate::rundir::{format_duration as fmt_secs, state_of, Plan, RunState, Status};
 use crate::sweep::plan::{estimate_s, plan};
-use crate::sweep::runner::{self, Event, RunnerOptions, Summary};
+use crate::sweep::runner::{self, Changed, Event, RunnerOptions, Summary};
 use crate::sweep::SweepSpec;
 use anyhow::{Context, Result};
 use clap::Args;
@@ -29,6 +29,10 @@ pub struct SweepArgs {
     /// Run failed runs again (otherwise they are reported and left alone).
     #[arg(long)]
     pub retry_failed: bool,
+    /// Move runs whose config or inputs changed since they ran aside (into .replaced/) and run
+    /// them again (otherwise the sweep refuses to start and lists them).
+    #[arg(long)]
+    pub rerun_changed: bool,
     /// Plain progress lines instead of the dashboard.
     #[arg(long)]
     pub no_tui: bool,
@@ -40,19 +44,20 @@ pub struct SweepArgs {
     pub no_report: bool,
 }
 
-pub fn print_plan(plan: &Plan, root: &Path) {
+pub fn print_plan(plan: &Plan, root: &Path, changed: &[Changed]) {
     println!("sweep `{}`: {} runs in {}", plan.name, plan.runs.len(), root.display());
-    println!("{:<13} {:<20} {:<40} {:<8} {:>9}  needs", "id", "kind", "name", "state", "estimate");
+    println!("{:<13} {:<20} {:<40} {:<11} {:>9}  needs", "id", "kind", "name", "state", "estimate");
     let mut todo = 0.0;
     for r in &plan.runs {
         let st = state_of(root, &r.id);
+        let is_changed = changed.iter().any(|c| c.id == r.id);
         let est = estimate_s(r);
-        if st != RunState::Done {
+        if st != RunState::Done || is_changed {
             todo += est;
         }
-        let state = format!("{st:?}").to_lowercase();
+        let state = if is_changed { "changed".to_string() } else { st.to_string() };
         println!(
-            "{:<13} {:<20} {:<40} {:<8} {:>9}  {}",
+            "{:<13} {:<20} {:<40} {:<11} {:>9}  {}",
             r.id,
             r.kind.name(),
             r.name,
@@ -72,10 +77,32 @@ pub fn sweep(a: SweepArgs) -> Result<i32> {
     let plan = plan(&spec)?;
     let root = a.runs.join(&plan.name);
     if a.dry_run {
-        print_plan(&plan, &root);
+        let changed = runner::changed_runs(&plan, &root);
+        print_plan(&plan, &root, &changed);
+        for c in &changed {
+            println!("changed: {}: {}", c.name, c.why.join("; "));
+        }
         return Ok(0);
     }
     let _lock = runner::lock(&root)?;
+    let changed = runner::changed_runs(&plan, &root);
+    if !changed.is_empty() {
+        if !a.rerun_changed {
+            let lines: Vec<String> =
+                changed.iter().map(|c| format!("  {} ({}): {}", c.name, c.id, c.why.join("; "))).collect();
+            anyhow::bail!(
+                "{} run(s) in {} no longer match what they were run with:\n{}\nnothing was run; pass --rerun-changed to \
+                 move them aside (into {}/.replaced/) and run them again",
+                changed.len(),
+                root.display(),
+                lines.join("\n"),
+                root.display()
+            );
+        }
+        for (c, to) in changed.iter().zip(runner::set_aside(&changed, &root)?) {
+            println!("{} ({}) is changed ({}); its folder moved to {}", c.name, c.id, c.why.join("; "), to.display());
+        }
+    }
     runner::prepare(&plan, &root)?;
     let stop = Arc::new(AtomicBool::new(false));
     let threads = a.threads.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(2));
@@ -114,6 +141,9 @@ pub fn sweep(a: SweepArgs) -> Result<i32> {
         if a.retry_failed {
             cmd.arg("--retry-failed");
         }
+        if a.rerun_changed {
+            cmd.arg("--rerun-changed");
+        }
         if a.no_report {
             cmd.arg("--no-report");
         }
@@ -130,7 +160,7 @@ pub fn sweep(a: SweepArgs) -> Result<i32> {
     }
     print_summary(&summary);
     if !a.no_report && !stop.load(Ordering::Relaxed) {
-        match crate::report::write(&root, &Path::new("reports").join(&plan.name)) {
+        match crate::report::write(&root, &crate::report::default_out(&root), false) {
             Ok(p) => println!("report: {}", p.display()),
             Err(e) => eprintln!("report not written: {e:#}"),
         }
@@ -151,8 +181,11 @@ fn print_summary(s: &Summary) {
     if s.not_started > 0 {
         println!("  stopped before {} run(s) started; run the sweep again to continue", s.not_started);
     }
-    for f in &s.failed {
-        println!("  failed: {f} (see its log.txt and console.txt)");
+    if s.held > 0 {
+        println!("  {} run(s) held by another live process were not started", s.held);
+    }
+    for (name, why) in &s.failed {
+        println!("  failed: {name}: {why}");
     }
 }
 
@@ -203,6 +236,12 @@ pub struct WatchArgs {
 pub fn watch(a: WatchArgs) -> Result<i32> {
     if !a.dir.is_dir() {
         anyhow::bail!("{} is not a runs folder", a.dir.display());
+    }
+    if crate::rundir::scan(&a.dir).is_empty() {
+        anyhow::bail!(
+            "{} holds no runs (no sub-folder with a readable config.toml); a sweep's runs folder is runs/<sweep>",
+            a.dir.display()
+        );
     }
     if !a.no_tui && std::io::stdout().is_terminal() {
         crate::tui::watch(&a.dir)?;

@@ -80,7 +80,11 @@ fn find_runs(src: &Path, layout: Layout) -> Result<Vec<Run>> {
     Ok(runs)
 }
 
-/// Parses the 9-line-per-frame odometry text into world-frame poses.
+/// The keys of the 9 lines of a printed ROS Pose, in order.
+const POSE_LINES: [&str; 9] = ["position", "x", "y", "z", "orientation", "x", "y", "z", "w"];
+
+/// Parses the 9-line-per-frame odometry text into world-frame poses. Every line is checked
+/// against its place in the block, so a missing or extra line is reported where it happens.
 pub fn read_odometry(path: &Path) -> Result<Vec<Pose>> {
     let text = fs::read_to_string(path).with_context(|| format!("cannot read odometry {}", path.display()))?;
     let lines: Vec<&str> = text.lines().collect();
@@ -89,24 +93,29 @@ pub fn read_odometry(path: &Path) -> Result<Vec<Pose>> {
     while n > 0 && lines[n - 1].trim().is_empty() {
         n -= 1;
     }
-    if n % 9 != 0 {
-        bail!(
-            "{}:{}: odometry has {n} lines, not a multiple of 9 (a printed ROS Pose per frame); the last block is incomplete",
-            path.display(),
-            n - n % 9 + 1
-        );
-    }
-    let value = |i: usize, what: &str| -> Result<f32> {
-        let line = lines[i];
-        let bad =
-            || anyhow::anyhow!("{}:{}: expected `{what}: <number>`, found `{}`", path.display(), i + 1, line.trim());
-        let (key, v) = line.trim().split_once(':').ok_or_else(bad)?;
-        if key.trim() != what {
-            return Err(bad()).context(
-                "the odometry blocks are misaligned: each frame has 9 lines, x on +1, y on +2, z on +7, w on +8",
+    for (i, line) in lines[..n].iter().enumerate() {
+        let want = POSE_LINES[i % 9];
+        let key = line.trim().split_once(':').map(|(k, _)| k.trim());
+        if key != Some(want) {
+            bail!(
+                "{}:{}: expected `{want}:` (line {} of the pose of frame {}), found `{}`; a line is missing or extra \
+                 here (each frame's pose has 9 lines: position, x, y, z, orientation, x, y, z, w)",
+                path.display(),
+                i + 1,
+                i % 9 + 1,
+                i / 9,
+                line.trim()
             );
         }
-        let x: f32 = v.trim().parse().map_err(|_| bad())?;
+    }
+    if n % 9 != 0 {
+        bail!("{}:{}: the pose of frame {} is cut short after {} of its 9 lines", path.display(), n + 1, n / 9, n % 9);
+    }
+    let value = |i: usize, what: &str| -> Result<f32> {
+        let v = lines[i].trim().split_once(':').map(|(_, v)| v.trim()).unwrap_or("");
+        let x: f32 = v.parse().map_err(|_| {
+            anyhow::anyhow!("{}:{}: expected `{what}: <number>`, found `{}`", path.display(), i + 1, lines[i].trim())
+        })?;
         if !x.is_finite() {
             bail!("{}:{}: {what} is not finite", path.display(), i + 1);
         }
@@ -154,9 +163,17 @@ pub fn import(src: &Path, layout: Layout, out: &Path, force: bool) -> Result<Man
     for run in &runs {
         let frames = frame_files(&run.frames_dir)?;
         let poses = read_odometry(&run.odom)?;
-        if poses.len() < frames.len() {
+        if poses.len() != frames.len() {
+            // The first line that has no counterpart: the pose after the last frame, or the
+            // end of the file where a frame's pose is missing.
+            let first = 9 * poses.len().min(frames.len()) + 1;
+            let what = if poses.len() > frames.len() {
+                "poses without a frame start"
+            } else {
+                "frames without a pose: the file ends"
+            };
             bail!(
-                "{}: {} odometry blocks for {} frames in {}; every frame needs its pose",
+                "{}:{first}: {} poses for {} frames in {}; {what} here. Each frame needs exactly one pose",
                 run.odom.display(),
                 poses.len(),
                 frames.len(),

@@ -19,11 +19,11 @@ use crate::eval::{evaluate_closed_loop, ClosedLoopResult, EvalConfig};
 use crate::models::Policy;
 use crate::nn::params::ParamStore;
 use crate::rundir::results::PolicyResults;
-use crate::rundir::{self, Kind, KindConfig, Measured, Results, RunConfig, RunDir, RunState, Status};
+use crate::rundir::{self, Inputs, Kind, KindConfig, Measured, Results, RunConfig, RunDir, RunState, Status};
 use crate::sim::{Outcome, Preset};
 use crate::train::objectives::Batches;
 use crate::train::{train_loop, Ended, Objective, Sink, TrainConfig};
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -83,6 +83,7 @@ pub fn execute(dir: &Path, stop: Arc<AtomicBool>) -> Result<RunState> {
 }
 
 fn execute_kind(run: &RunDir, cfg: &RunConfig) -> Result<Ended> {
+    check_inputs(run, cfg)?;
     match &cfg.spec {
         KindConfig::Dataset(c) => dataset::execute(run, cfg, c),
         KindConfig::Predictor(c) => predictor::execute(run, cfg, c),
@@ -90,6 +91,27 @@ fn execute_kind(run: &RunDir, cfg: &RunConfig) -> Result<Ended> {
         KindConfig::Bc(c) => bc::execute(run, cfg, c),
         KindConfig::Handcrafted(c) => handcrafted::execute(run, cfg, c),
         KindConfig::ForwardConsistency(c) => forward_consistency::execute(run, cfg, c),
+    }
+}
+
+/// Records what the run starts from, or, when it started before, refuses to go on from
+/// inputs other than those its checkpoint and logs came from.
+fn check_inputs(run: &RunDir, cfg: &RunConfig) -> Result<()> {
+    let now = Inputs::now(&run.path, cfg);
+    match Inputs::read(&run.path) {
+        None => now.write(&run.path),
+        Some(was) => {
+            let changes = was.changes(&now);
+            if changes.is_empty() {
+                return Ok(());
+            }
+            bail!(
+                "{} started from other inputs: {}. Its checkpoint and logs come from those; remove the run folder to \
+                 start it afresh (a sweep does so with --rerun-changed)",
+                run.path.display(),
+                changes.join("; ")
+            )
+        }
     }
 }
 
@@ -129,6 +151,16 @@ fn load_dataset(run: &RunDir, rel: &Path) -> Result<(Dataset, Preset)> {
     let p = run.resolve(rel);
     run.log(&format!("loading dataset {}", p.display()));
     let ds = Dataset::load(&p).with_context(|| format!("dataset of run {}", run.path.display()))?;
+    // Frames changed since the manifest was written would train silently on other data.
+    let sum = crate::data::format::checksum(&p)?;
+    if sum != ds.manifest.checksum {
+        bail!(
+            "{}: the dataset's files no longer match its checksum (a frame or pose file was changed, added or \
+             removed); `fisx dataset check {}` lists what it can find; regenerate or re-import it",
+            p.join(crate::data::format::MANIFEST).display(),
+            p.display()
+        );
+    }
     let preset = Preset::parse(&ds.manifest.preset)
         .with_context(|| format!("dataset preset `{}` is neither lab nor sim", ds.manifest.preset))?;
     Ok((ds, preset))

@@ -130,6 +130,11 @@ impl ParamStore {
         &self.entries
     }
 
+    /// The first tensor (trainable or state) holding a NaN or an infinity, by name.
+    pub fn first_non_finite(&self) -> Option<&str> {
+        self.entries.iter().find(|e| !data(&e.tensor).iter().all(|v| v.is_finite())).map(|e| e.name.as_str())
+    }
+
     pub fn entries_mut(&mut self) -> &mut [Entry] {
         &mut self.entries
     }

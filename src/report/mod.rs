@@ -146,11 +146,42 @@ fn machine() -> String {
     format!("{cores} cores, {cpu}")
 }
 
-/// Writes report.md, report.json, one CSV per table and the figures to `out`.
-pub fn write(root: &Path, out: &Path) -> Result<PathBuf> {
+/// Where a runs folder's report goes by default: beside the folder its sweeps write into, so
+/// `runs/ablation` -> `reports/ablation`, `/scratch/runs/x` -> `/scratch/reports/x`.
+pub fn default_out(root: &Path) -> PathBuf {
+    let sweep = root.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "report".into());
+    let base = root.parent().and_then(|p| p.parent()).unwrap_or(Path::new(""));
+    base.join("reports").join(sweep)
+}
+
+/// What an existing report at `out` was built from: its runs folder and finished runs.
+fn existing_report(out: &Path) -> Option<(Option<String>, usize)> {
+    let text = std::fs::read_to_string(out.join("report.json")).ok()?;
+    let v: Value = serde_json::from_str(&text).ok()?;
+    let done = v["runs"].as_array().map(|a| a.iter().filter(|r| r["state"] == "done").count()).unwrap_or(0);
+    Some((v["runs_folder"].as_str().map(String::from), done))
+}
+
+/// Writes report.md, report.json, one CSV per table and the figures to `out`. A report there
+/// built from another runs folder, or from more finished runs, is kept unless `force`.
+pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
     let recs = collect(root);
     if recs.is_empty() {
         bail!("{} holds no runs", root.display());
+    }
+    let folder = std::fs::canonicalize(root).unwrap_or_else(|_| root.to_path_buf()).display().to_string();
+    let done_now = recs.iter().filter(|r| r.state == RunState::Done).count();
+    if let (Some((from, done_before)), false) = (existing_report(out), force) {
+        let other_folder = from.as_ref().is_some_and(|f| *f != folder);
+        if other_folder || done_before > done_now {
+            bail!(
+                "{} holds a report of {done_before} finished runs from {}; this one would have {done_now} from {folder}. \
+                 Not replaced: write it elsewhere with --out DIR, or replace it with `fisx report {} --force`",
+                out.display(),
+                from.as_deref().unwrap_or("an unrecorded runs folder"),
+                root.display()
+            );
+        }
     }
     std::fs::create_dir_all(out)?;
     let mut tables: Vec<Table> = Vec::new();
@@ -433,7 +464,7 @@ pub fn write(root: &Path, out: &Path) -> Result<PathBuf> {
     crate::atomic::write_file(
         &out.join("report.json"),
         serde_json::to_string_pretty(
-            &json!({"sweep": sweep, "config_hash": hash, "machine": machine(), "tables": tables_json, "runs": runs}),
+            &json!({"sweep": sweep, "runs_folder": folder, "config_hash": hash, "machine": machine(), "tables": tables_json, "runs": runs}),
         )?
         .as_bytes(),
     )?;

@@ -4,6 +4,7 @@
 //!
 //! ```text
 //! RUN/config.toml       the resolved configuration, every value explicit (RunConfig)
+//! RUN/inputs.json       fingerprints of the config, dataset and predictor it started from (Inputs)
 //! RUN/status.json       state, stage, progress, last loss, ETA, pid; rewritten atomically (Status)
 //! RUN/metrics.jsonl     append-only: one MetricRow per logged step or test evaluation
 //! RUN/log.txt           what happened, for people
@@ -19,12 +20,14 @@
 //! `fisx run RUN_DIR` exits with [`exit::DONE`], [`exit::FAILED`] or [`exit::STOPPED`].
 
 pub mod config;
+pub mod inputs;
 pub mod plan;
 pub mod results;
 pub mod scan;
 pub mod status;
 
 pub use config::{Kind, KindConfig, RunConfig};
+pub use inputs::Inputs;
 pub use plan::{Plan, PlannedRun};
 pub use results::{Measured, Results};
 pub use scan::{curves, log_tail, scan, state_of, Curves, RunView};
@@ -39,6 +42,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
 pub const CONFIG: &str = "config.toml";
+pub const INPUTS: &str = "inputs.json";
 pub const STATUS: &str = "status.json";
 pub const METRICS: &str = "metrics.jsonl";
 pub const LOG: &str = "log.txt";
@@ -123,6 +127,7 @@ impl RunDir {
             st.eta_s = None;
             st.pid = std::process::id();
             st.host = status::hostname();
+            st.process = Some(crate::process::ProcessId::current());
         })
     }
 
@@ -176,6 +181,21 @@ impl Sink for RunDir {
     /// True once a stop was requested (SIGINT or SIGTERM): checkpoint and exit.
     fn stop_requested(&self) -> bool {
         self.stop.load(Ordering::Relaxed)
+    }
+
+    fn rewind_metrics(&self, step: u64) -> Result<f64> {
+        let path = self.path.join(METRICS);
+        if !path.exists() {
+            return Ok(0.0);
+        }
+        let kept: Vec<MetricRow> = read_metrics(&self.path).into_iter().filter(|m| m.step <= step).collect();
+        let mut text = String::new();
+        for m in &kept {
+            text.push_str(&serde_json::to_value(m)?.to_string());
+            text.push('\n');
+        }
+        crate::atomic::write_file(&path, text.as_bytes())?;
+        Ok(kept.iter().map(|m| m.time_s).fold(0.0, f64::max))
     }
 }
 

@@ -23,9 +23,10 @@ pub struct RunView {
 }
 
 impl RunView {
-    /// What status.json says, or pending when the run has not started.
+    /// What status.json says (a run whose process died is interrupted), or pending when the
+    /// run has not started.
     pub fn state(&self) -> RunState {
-        self.status.as_ref().map(|s| s.state).unwrap_or(RunState::Pending)
+        self.status.as_ref().map(|s| s.state_now()).unwrap_or(RunState::Pending)
     }
 }
 
@@ -68,9 +69,10 @@ pub fn scan(root: &Path) -> Vec<RunView> {
     out
 }
 
-/// What a run folder says about a run: its state, or pending when it has not started.
+/// What a run folder says about a run: its state (a run whose process died is interrupted),
+/// or pending when it has not started.
 pub fn state_of(root: &Path, id: &str) -> RunState {
-    Status::read(&root.join(id)).map(|s| s.state).unwrap_or(RunState::Pending)
+    Status::read(&root.join(id)).map(|s| s.state_now()).unwrap_or(RunState::Pending)
 }
 
 /// Loss curves of one run: (step, loss) for the train and test splits.

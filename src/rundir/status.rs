@@ -1,5 +1,6 @@
 //! status.json: what a run is doing now, for watchers.
 
+use crate::process::ProcessId;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -12,6 +13,29 @@ pub enum RunState {
     Stopped,
     Failed,
     Done,
+    /// status.json says running, but the process that ran it is gone (killed, or its machine
+    /// restarted): resumable like a stopped run. Derived when read ([`Status::state_now`]),
+    /// never written.
+    Interrupted,
+}
+
+impl RunState {
+    pub fn name(self) -> &'static str {
+        match self {
+            RunState::Pending => "pending",
+            RunState::Running => "running",
+            RunState::Stopped => "stopped",
+            RunState::Failed => "failed",
+            RunState::Done => "done",
+            RunState::Interrupted => "interrupted",
+        }
+    }
+}
+
+impl std::fmt::Display for RunState {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -28,6 +52,9 @@ pub struct Status {
     pub pid: u32,
     pub host: String,
     pub message: String,
+    /// The process running it, to tell a live run from one whose process died.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub process: Option<ProcessId>,
 }
 
 pub fn now_s() -> f64 {
@@ -53,6 +80,24 @@ impl Status {
             pid: std::process::id(),
             host: hostname(),
             message: String::new(),
+            process: Some(ProcessId::current()),
+        }
+    }
+
+    /// The state, with a run whose process is gone reported as [`RunState::Interrupted`].
+    /// A run on another host is taken at its word (its process cannot be seen from here).
+    pub fn state_now(&self) -> RunState {
+        if self.state != RunState::Running || self.host != hostname() {
+            return self.state;
+        }
+        let alive = match &self.process {
+            Some(p) => p.is_alive(),
+            None => Path::new(&format!("/proc/{}", self.pid)).exists(),
+        };
+        if alive {
+            RunState::Running
+        } else {
+            RunState::Interrupted
         }
     }
 
@@ -79,17 +124,22 @@ pub fn format_duration(s: f64) -> String {
 }
 
 impl Status {
-    /// `lab/bc/seed1: train 120/300 (40%) loss 0.1234 eta 1m05s`.
+    /// `lab/bc/seed1: running train 120/300 (40%) loss 0.1234 eta 1m05s`; a run that is not
+    /// running says where it ended and why.
     pub fn progress_line(&self, name: &str) -> String {
         let frac = if self.total_steps > 0 { self.step as f64 / self.total_steps as f64 } else { 0.0 };
-        format!(
-            "{name}: {} {}/{} ({:.0}%) loss {} eta {}",
-            self.stage,
-            self.step,
-            self.total_steps,
-            100.0 * frac,
-            self.last_loss.map(|l| format!("{l:.4}")).unwrap_or_else(|| "-".into()),
-            self.eta_s.map(format_duration).unwrap_or_else(|| "-".into())
-        )
+        let at = format!("{} {}/{} ({:.0}%)", self.stage, self.step, self.total_steps, 100.0 * frac);
+        let loss = self.last_loss.map(|l| format!("{l:.4}")).unwrap_or_else(|| "-".into());
+        match self.state_now() {
+            RunState::Running => {
+                let eta = self.eta_s.map(format_duration).unwrap_or_else(|| "-".into());
+                format!("{name}: running {at} loss {loss} eta {eta}")
+            }
+            RunState::Done => format!("{name}: done, {}", self.message),
+            RunState::Interrupted => {
+                format!("{name}: interrupted at {at} (process {} is gone); resumes when run again", self.pid)
+            }
+            s => format!("{name}: {s} at {at} loss {loss}: {}", self.message),
+        }
     }
 }

@@ -177,6 +177,12 @@ pub fn resolve_all(spec: &SweepSpec, p: &Parser) -> Result<Vec<PlannedRun>, Spec
 /// The plan for `spec`: every value of its model sections resolved, errors at their position.
 pub fn plan(spec: &SweepSpec) -> Result<Plan, SpecError> {
     let runs = resolve_all(spec, &spec.parser())?;
+    if runs.iter().all(|r| r.kind == Kind::Dataset) {
+        return Err(spec.parser().err(
+            &["variants"],
+            "the sweep trains nothing: no variant applies to any dataset (see each variant's `datasets`)",
+        ));
+    }
     Ok(Plan { name: spec.name.clone(), spec_file: spec.file.clone(), runs })
 }
 

@@ -2,7 +2,7 @@
 //! each with its share of the cores, in dependency order. Finished runs are skipped, stopped
 //! or interrupted ones resume, failed ones are retried only on request.
 
-use crate::rundir::{self, exit, format_duration, state_of, Plan, RunState};
+use crate::rundir::{self, exit, format_duration, state_of, Inputs, Plan, RunConfig, RunState, Status};
 use anyhow::{Context, Result};
 use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
@@ -41,11 +41,90 @@ pub fn prepare(plan: &Plan, root: &Path) -> Result<()> {
     plan.write(root)
 }
 
+/// A run of the plan whose folder holds work that no longer matches it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Changed {
+    pub id: String,
+    pub name: String,
+    pub why: Vec<String>,
+}
+
+/// The runs whose folders must not be reused as they are: a config.toml that differs from the
+/// plan (edited in place), inputs that changed since the run started (a dataset regenerated
+/// at its path, a predictor trained again), or a dependency that is itself changed.
+pub fn changed_runs(plan: &Plan, root: &Path) -> Vec<Changed> {
+    let mut out: Vec<Changed> = Vec::new();
+    for r in &plan.runs {
+        let dir = root.join(&r.id);
+        if !dir.join(rundir::CONFIG).exists() {
+            continue;
+        }
+        let Some(planned) = &r.config else { continue };
+        let mut why = Vec::new();
+        match RunConfig::read(&dir) {
+            Err(e) => why.push(format!("{e}")),
+            Ok(c) if &c != planned => {
+                let (on_disk, plan_text) = (c.to_toml(), planned.to_toml());
+                let plan_lines: Vec<&str> = plan_text.lines().collect();
+                let edited: Vec<&str> = on_disk.lines().filter(|l| !plan_lines.contains(l)).take(3).collect();
+                why.push(format!("its config.toml differs from the plan (edited in place?): {}", edited.join(", ")));
+            }
+            Ok(_) => {}
+        }
+        if let Some(was) = Inputs::read(&dir) {
+            why.extend(was.changes(&Inputs::now(&dir, planned)));
+        }
+        for d in &r.deps {
+            if let Some(dep) = out.iter().find(|c| &c.id == d) {
+                why.push(format!("it builds on {}, which is changed", dep.name));
+            }
+        }
+        if !why.is_empty() {
+            out.push(Changed { id: r.id.clone(), name: r.name.clone(), why });
+        }
+    }
+    out
+}
+
+/// Moves changed runs' folders to `root/.replaced/<id>-<unix time>/`, so that they run again
+/// from scratch and nothing they held is lost. Returns where each went.
+pub fn set_aside(changed: &[Changed], root: &Path) -> Result<Vec<PathBuf>> {
+    let stamp = crate::rundir::status::now_s() as u64;
+    let base = root.join(".replaced");
+    std::fs::create_dir_all(&base).with_context(|| format!("cannot create {}", base.display()))?;
+    let mut moved = Vec::new();
+    for c in changed {
+        let to = base.join(format!("{}-{stamp}", c.id));
+        std::fs::rename(root.join(&c.id), &to).with_context(|| format!("cannot move {} aside", c.id))?;
+        moved.push(to);
+    }
+    Ok(moved)
+}
+
 #[derive(Clone, Debug)]
 pub enum Event {
-    Started { id: String, name: String },
-    Finished { id: String, name: String, state: RunState, seconds: f64, message: String },
-    Blocked { id: String, name: String, because: String },
+    Started {
+        id: String,
+        name: String,
+    },
+    Finished {
+        id: String,
+        name: String,
+        state: RunState,
+        seconds: f64,
+        message: String,
+    },
+    Blocked {
+        id: String,
+        name: String,
+        because: String,
+    },
+    /// Another live process runs it (an earlier sweep's child, or someone's `fisx run`).
+    Held {
+        id: String,
+        name: String,
+        pid: u32,
+    },
     Note(String),
 }
 
@@ -57,7 +136,13 @@ impl std::fmt::Display for Event {
                 let state = format!("{state:?}").to_lowercase();
                 write!(f, "{state:<8} {name} after {}: {message}", format_duration(*seconds))
             }
-            Event::Blocked { name, because, .. } => write!(f, "blocked  {name}: its dependency {because} failed"),
+            Event::Blocked { name, because, .. } => {
+                write!(f, "blocked  {name}: its dependency {because} failed or is held elsewhere")
+            }
+            Event::Held { name, pid, .. } => write!(
+                f,
+                "held     {name}: process {pid} is running it; not started (wait for it, or stop that process)"
+            ),
             Event::Note(s) => f.write_str(s),
         }
     }
@@ -67,7 +152,10 @@ impl std::fmt::Display for Event {
 pub struct Summary {
     pub already_done: usize,
     pub done: usize,
-    pub failed: Vec<String>,
+    /// Failed runs: name and why.
+    pub failed: Vec<(String, String)>,
+    /// Runs another live process was running.
+    pub held: usize,
     pub stopped: usize,
     pub blocked: usize,
     /// Runs never started because the sweep was stopped first.
@@ -77,7 +165,7 @@ pub struct Summary {
 
 impl Summary {
     pub fn ok(&self) -> bool {
-        self.failed.is_empty() && self.blocked == 0 && self.stopped == 0 && self.not_started == 0
+        self.failed.is_empty() && self.blocked == 0 && self.held == 0 && self.stopped == 0 && self.not_started == 0
     }
 }
 
@@ -91,7 +179,65 @@ pub struct RunnerOptions {
 struct Running {
     child: Child,
     started: Instant,
+    /// Wall clock at the start, to tell this attempt's status from an earlier one's.
+    started_s: f64,
     name: String,
+}
+
+/// The child gets SIGTERM (checkpoint and stop) when the sweep dies, however it dies: no run
+/// goes on as an orphan holding its folder.
+fn die_with_parent(cmd: &mut Command) {
+    let parent = std::process::id();
+    // SAFETY: between fork and exec the closure calls only async-signal-safe functions
+    // (prctl, getppid) and allocates nothing on success.
+    unsafe {
+        std::os::unix::process::CommandExt::pre_exec(cmd, move || {
+            if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            // The sweep may have died before the signal was armed.
+            if libc::getppid() as u32 != parent {
+                return Err(std::io::Error::other("the sweep is gone"));
+            }
+            Ok(())
+        });
+    }
+}
+
+fn signal_name(sig: i32) -> String {
+    match sig {
+        libc::SIGKILL => "SIGKILL".into(),
+        libc::SIGTERM => "SIGTERM".into(),
+        libc::SIGINT => "SIGINT".into(),
+        libc::SIGABRT => "SIGABRT".into(),
+        libc::SIGSEGV => "SIGSEGV".into(),
+        libc::SIGBUS => "SIGBUS".into(),
+        _ => format!("signal {sig}"),
+    }
+}
+
+/// Why a run's process ended as it did, in one line: its own status message when this attempt
+/// wrote one, else what killed it, else the last error line of its console.txt.
+fn ended_message(dir: &Path, code: std::process::ExitStatus, st: Option<&Status>, started_s: f64) -> String {
+    use std::os::unix::process::ExitStatusExt;
+    let fresh = st.filter(|s| s.updated_s >= started_s - 1.0 && !s.message.is_empty());
+    if code.success() || code.code() == Some(exit::STOPPED) {
+        return fresh.or(st).map(|s| s.message.clone()).unwrap_or_else(|| "no status written".into());
+    }
+    let console = std::fs::read_to_string(dir.join(rundir::CONSOLE)).unwrap_or_default();
+    let last_error = console.lines().rev().find(|l| l.starts_with("error:")).map(|l| l.trim().to_string());
+    if let Some(sig) = code.signal() {
+        return format!("killed by {} (status.json was not updated)", signal_name(sig));
+    }
+    match (fresh.filter(|s| s.state == RunState::Failed), last_error) {
+        (Some(s), _) => s.message.clone(),
+        (None, Some(e)) => e.trim_start_matches("error:").trim().to_string(),
+        (None, None) => format!(
+            "exited with code {} and no message (see {})",
+            code.code().unwrap_or(-1),
+            dir.join(rundir::CONSOLE).display()
+        ),
+    }
 }
 
 fn terminate(pid: u32) {
@@ -126,6 +272,16 @@ pub fn run(
     let mut running: HashMap<String, Running> = HashMap::new();
     let mut started: HashSet<String> = HashSet::new();
     let mut blocked: HashSet<String> = HashSet::new();
+    // Runs a live process outside this sweep is running: never started here.
+    let mut held: HashSet<String> = HashSet::new();
+    for r in &plan.runs {
+        if state[&r.id] == RunState::Running {
+            let pid = Status::read(&root.join(&r.id)).map(|s| s.pid).unwrap_or(0);
+            held.insert(r.id.clone());
+            summary.held += 1;
+            let _ = events.send(Event::Held { id: r.id.clone(), name: r.name.clone(), pid });
+        }
+    }
     let mut stopping = false;
     loop {
         if stop.load(Ordering::Relaxed) && !stopping {
@@ -141,20 +297,20 @@ pub fn run(
             let r = running.get_mut(&id).unwrap();
             if let Some(code) = r.child.try_wait()? {
                 let r = running.remove(&id).unwrap();
-                let st = crate::rundir::Status::read(&root.join(&id));
+                let st = Status::read(&root.join(&id));
                 let s = match (code.code(), st.as_ref().map(|s| s.state)) {
                     (Some(exit::DONE), _) => RunState::Done,
                     (Some(exit::STOPPED), _) => RunState::Stopped,
                     (_, Some(RunState::Stopped)) => RunState::Stopped,
                     _ => RunState::Failed,
                 };
+                let message = ended_message(&root.join(&id), code, st.as_ref(), r.started_s);
                 match s {
                     RunState::Done => summary.done += 1,
                     RunState::Stopped => summary.stopped += 1,
-                    _ => summary.failed.push(r.name.clone()),
+                    _ => summary.failed.push((r.name.clone(), message.clone())),
                 }
                 state.insert(id.clone(), s);
-                let message = st.map(|s| s.message).unwrap_or_else(|| format!("exited with {code}"));
                 let _ = events.send(Event::Finished {
                     id,
                     name: r.name,
@@ -173,10 +329,11 @@ pub fn run(
         }
         // Block runs whose dependencies failed.
         for r in &plan.runs {
-            if blocked.contains(&r.id) || state[&r.id] == RunState::Done {
+            if blocked.contains(&r.id) || held.contains(&r.id) || state[&r.id] == RunState::Done {
                 continue;
             }
-            if let Some(d) = r.deps.iter().find(|d| state[*d] == RunState::Failed || blocked.contains(*d)) {
+            let unusable = |d: &String| state[d] == RunState::Failed || blocked.contains(d) || held.contains(d);
+            if let Some(d) = r.deps.iter().find(|d| unusable(d)) {
                 blocked.insert(r.id.clone());
                 summary.blocked += 1;
                 let dep = plan.runs.iter().find(|x| &x.id == d).map(|x| x.name.clone()).unwrap_or_default();
@@ -189,9 +346,10 @@ pub fn run(
                 break;
             }
             let s = state[&r.id];
-            let ready = matches!(s, RunState::Pending | RunState::Running | RunState::Stopped)
+            let ready = matches!(s, RunState::Pending | RunState::Interrupted | RunState::Stopped)
                 && !started.contains(&r.id)
                 && !blocked.contains(&r.id)
+                && !held.contains(&r.id)
                 && r.deps.iter().all(|d| state[d] == RunState::Done);
             if !ready {
                 continue;
@@ -204,14 +362,17 @@ pub fn run(
             // Own process group: a Ctrl-C at the terminal reaches the sweep only, which then
             // asks each child once to checkpoint (a second signal would kill it).
             std::os::unix::process::CommandExt::process_group(&mut cmd, 0);
+            die_with_parent(&mut cmd);
             let child = cmd.spawn().with_context(|| format!("cannot start {}", opts.exe.display()))?;
             started.insert(r.id.clone());
             let _ = events.send(Event::Started { id: r.id.clone(), name: r.name.clone() });
-            running.insert(r.id.clone(), Running { child, started: Instant::now(), name: r.name.clone() });
+            let started_s = crate::rundir::status::now_s();
+            running.insert(r.id.clone(), Running { child, started: Instant::now(), started_s, name: r.name.clone() });
         }
         let pending = plan.runs.iter().any(|r| {
             !started.contains(&r.id)
                 && !blocked.contains(&r.id)
+                && !held.contains(&r.id)
                 && !matches!(state[&r.id], RunState::Done | RunState::Failed)
         });
         if running.is_empty() && !pending {
@@ -220,8 +381,10 @@ pub fn run(
         std::thread::sleep(Duration::from_millis(100));
     }
     for r in &plan.runs {
-        if state[&r.id] == RunState::Failed && !started.contains(&r.id) && !summary.failed.contains(&r.name) {
-            summary.failed.push(r.name.clone());
+        if state[&r.id] == RunState::Failed && !started.contains(&r.id) && !summary.failed.iter().any(|f| f.0 == r.name)
+        {
+            let why = Status::read(&root.join(&r.id)).map(|s| s.message).unwrap_or_default();
+            summary.failed.push((r.name.clone(), why));
             let _ = events.send(Event::Note(format!("{} failed earlier; pass --retry-failed to run it again", r.name)));
         }
     }
@@ -232,6 +395,7 @@ pub fn run(
             .filter(|r| {
                 !started.contains(&r.id)
                     && !blocked.contains(&r.id)
+                    && !held.contains(&r.id)
                     && !matches!(state[&r.id], RunState::Done | RunState::Failed)
             })
             .count();

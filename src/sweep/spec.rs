@@ -169,6 +169,9 @@ impl SweepSpec {
         let mut variants = Vec::new();
         let vt =
             table_at(&root, "variants").ok_or_else(|| p.err(&[], "missing [variants]: name at least one model"))?;
+        if vt.is_empty() {
+            return Err(p.err(&["variants"], "[variants] is empty: name at least one model to train"));
+        }
         for (vname, v) in &vt {
             let t = v
                 .as_table()

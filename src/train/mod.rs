@@ -56,6 +56,9 @@ pub trait Sink {
     fn checkpoint(&self, name: &str) -> PathBuf;
     /// True once a stop was requested: checkpoint and return [`Ended::Stopped`].
     fn stop_requested(&self) -> bool;
+    /// Training (re)starts after `step` steps: drop logged rows past it, so that each step is
+    /// logged once. Returns the `time_s` of the last row kept (0 without one).
+    fn rewind_metrics(&self, step: u64) -> Result<f64>;
 }
 
 /// How the critic's training candidates are drawn around each expert state.
@@ -175,17 +178,36 @@ pub fn train_loop(
     let mut best = f64::INFINITY;
     if last.exists() {
         let meta = checkpoint::load(&last, ps, Some(&mut adam))?;
+        if let Some(name) = ps.first_non_finite() {
+            bail!(
+                "{} holds non-finite values in `{name}` (written by an older fisx); remove it to train from scratch",
+                last.display()
+            );
+        }
         start = meta.get("step").and_then(|s| s.parse().ok()).unwrap_or(0);
         best = meta.get("best_test_loss").and_then(|s| s.parse().ok()).unwrap_or(f64::INFINITY);
-        run.log(&format!("resuming from {} at step {start}", last.display()));
+        run.log(&format!("resuming from the last checkpoint, {} at step {start}", last.display()));
+    } else {
+        run.log("training from scratch (no checkpoint)");
     }
+    // Rows past the checkpoint came from steps that are about to run again.
+    let time_offset = run.rewind_metrics(start)?;
     run.progress(start, cfg.steps, None, None)?;
+    // Only finite parameters are checkpointed: a run that diverged resumes from before it did.
     let save = |ps: &ParamStore, adam: &Adam, step: u64, best: f64, name: &str| -> Result<()> {
+        if let Some(p) = ps.first_non_finite() {
+            bail!(
+                "step {step}: parameter `{p}` is not finite after the update (lr {}); not checkpointed, so a retry \
+                 resumes from the last finite checkpoint",
+                cfg.lr
+            );
+        }
         let meta =
             HashMap::from([("step".to_string(), step.to_string()), ("best_test_loss".to_string(), best.to_string())]);
         checkpoint::save(&run.checkpoint(name), ps, Some(adam), &meta)
     };
     let t0 = Instant::now();
+    let elapsed = || time_offset + t0.elapsed().as_secs_f64();
     let mut window = Instant::now();
     let mut window_steps = 0u64;
     for step in start..cfg.steps {
@@ -200,7 +222,8 @@ pub fn train_loop(
         let total = loss.array();
         for (name, v) in terms.iter().chain([&("loss", total)]) {
             if !v.is_finite() {
-                bail!("step {step}: loss term `{name}` is not finite ({v})");
+                // Steps are counted from 1, as in metrics.jsonl.
+                bail!("step {}: loss term `{name}` is not finite ({v})", step + 1);
             }
         }
         let mut grads = loss.backward();
@@ -217,7 +240,7 @@ pub fn train_loop(
                 loss: total as f64,
                 lr: Some(cfg.lr),
                 samples_per_s: Some(rate),
-                time_s: t0.elapsed().as_secs_f64(),
+                time_s: elapsed(),
                 terms: terms.iter().map(|(n, v)| (n.to_string(), *v as f64)).collect(),
             })?;
             let per_step = secs / window_steps as f64;
@@ -247,7 +270,7 @@ pub fn train_loop(
                 loss: test_loss,
                 lr: None,
                 samples_per_s: None,
-                time_s: t0.elapsed().as_secs_f64(),
+                time_s: elapsed(),
                 terms: sums.iter().map(|(n, v)| (n.to_string(), v / k)).collect(),
             })?;
             if test_loss < best {

@@ -17,6 +17,7 @@ fn state_style(s: Option<RunState>) -> (String, Style) {
         Some(RunState::Running) => ("running".into(), Style::new().fg(Color::Yellow)),
         Some(RunState::Failed) => ("failed".into(), Style::new().fg(Color::Red).add_modifier(Modifier::BOLD)),
         Some(RunState::Stopped) => ("stopped".into(), Style::new().fg(Color::Magenta)),
+        Some(RunState::Interrupted) => ("interrupted".into(), Style::new().fg(Color::Magenta)),
         Some(RunState::Pending) | None => ("pending".into(), Style::new().fg(Color::DarkGray)),
     }
 }
@@ -83,9 +84,10 @@ pub fn draw(f: &mut Frame, app: &App) {
 }
 
 fn draw_header(f: &mut Frame, app: &App, area: Rect) {
-    let count = |s: RunState| app.runs.iter().filter(|r| r.status.as_ref().map(|x| x.state) == Some(s)).count();
-    let pending = app.runs.iter().filter(|r| r.status.as_ref().is_none_or(|x| x.state == RunState::Pending)).count();
-    let line = Line::from(vec![
+    let count = |s: RunState| app.runs.iter().filter(|r| r.state() == s).count();
+    let pending = count(RunState::Pending);
+    let interrupted = count(RunState::Interrupted);
+    let mut line = Line::from(vec![
         Span::styled(format!(" {} ", app.title), Style::new().bold()),
         Span::raw(format!("{} runs: ", app.runs.len())),
         Span::styled(format!("{} done", count(RunState::Done)), Style::new().fg(Color::Green)),
@@ -95,6 +97,9 @@ fn draw_header(f: &mut Frame, app: &App, area: Rect) {
         Span::styled(format!("{} failed", count(RunState::Failed)), Style::new().fg(Color::Red)),
         Span::raw(format!(", {} stopped", count(RunState::Stopped))),
     ]);
+    if interrupted > 0 {
+        line.push_span(Span::styled(format!(", {interrupted} interrupted"), Style::new().fg(Color::Magenta)));
+    }
     f.render_widget(Paragraph::new(line), area);
 }
 
@@ -107,10 +112,10 @@ fn draw_table(f: &mut Frame, app: &App, area: Rect) {
     };
     let rows = app.runs.iter().map(|r| {
         let st = r.status.as_ref();
-        let (state, style) = state_style(st.map(|s| s.state));
+        let (state, style) = state_style(st.map(|_| r.state()));
         let frac =
             st.map(|s| if s.total_steps > 0 { s.step as f64 / s.total_steps as f64 } else { 0.0 }).unwrap_or(0.0);
-        let frac = if st.map(|s| s.state) == Some(RunState::Done) { 1.0 } else { frac };
+        let frac = if r.state() == RunState::Done { 1.0 } else { frac };
         let stage = st.map(|s| s.stage.clone()).unwrap_or_else(|| "-".into());
         let loss = st.and_then(|s| s.last_loss).map(|l| format!("{l:.4}")).unwrap_or_else(|| "-".into());
         let mut cells = vec![Cell::from(r.name.clone())];
@@ -241,7 +246,11 @@ fn draw_details(f: &mut Frame, app: &App) {
     if let Some(s) = &r.status {
         text.push(Line::from(format!(
             "{:?} · {} · step {}/{} · {}",
-            s.state, s.stage, s.step, s.total_steps, s.message
+            r.state(),
+            s.stage,
+            s.step,
+            s.total_steps,
+            s.message
         )));
     }
     if let Some(res) = &app.results {
