@@ -30,6 +30,11 @@ impl ProcessId {
         ProcessId { pid, start_ticks: start_ticks(pid).unwrap_or(0), boot_id: boot_id() }
     }
 
+    /// The identity of a running process, if there is one with that pid.
+    pub fn of(pid: u32) -> Option<ProcessId> {
+        Some(ProcessId { pid, start_ticks: start_ticks(pid)?, boot_id: boot_id() })
+    }
+
     /// True while this very process runs (not merely some process with its pid).
     pub fn is_alive(&self) -> bool {
         self.boot_id == boot_id() && start_ticks(self.pid) == Some(self.start_ticks)

@@ -165,9 +165,10 @@ fn a_second_sweep_on_the_same_runs_folder_is_refused() {
     write(d.path(), "s.toml", SMALL);
     let root = d.path().join("runs/small");
     fs::create_dir_all(&root).unwrap();
-    // A live process holds the lock.
+    // A live process holds the lock (as a lock records it: pid, start time, boot).
     let mut holder = std::process::Command::new("sleep").arg("30").spawn().unwrap();
-    fs::write(root.join(".sweep.lock"), holder.id().to_string()).unwrap();
+    let owner = fisx::process::ProcessId::of(holder.id()).unwrap();
+    fs::write(root.join(".sweep.lock"), owner.to_line()).unwrap();
     let o = run(d.path(), &["sweep", "s.toml", "--no-tui"]);
     holder.kill().unwrap();
     let _ = holder.wait();

@@ -24,11 +24,17 @@ pub fn run(a: RunArgs) -> Result<i32> {
     // SIGINT and SIGTERM ask the run to checkpoint and exit; a second one kills.
     ctrlc::set_handler(move || {
         if flag.swap(true, Ordering::SeqCst) {
+            eprintln!("second stop request: exiting without a checkpoint");
             std::process::exit(130);
         }
         eprintln!("stop requested: checkpointing");
     })
     .context("cannot install the signal handler")?;
+    // A sweep arms SIGUSR1 as its children's parent-death signal (see sweep/runner.rs). It
+    // can arrive more than once (once per exiting thread of the sweep), so it only ever asks
+    // for the checkpoint, never for the immediate exit a second Ctrl-C means.
+    signal_hook::flag::register(signal_hook::consts::SIGUSR1, stop.clone())
+        .context("cannot install the parent-death handler")?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads.unwrap_or(0)).build()?;
     let state = pool.install(|| crate::kinds::execute(&a.dir, stop))?;
     Ok(exit::code(state))

@@ -184,15 +184,16 @@ struct Running {
     name: String,
 }
 
-/// The child gets SIGTERM (checkpoint and stop) when the sweep dies, however it dies: no run
-/// goes on as an orphan holding its folder.
+/// The child gets SIGUSR1 (checkpoint and stop) when the sweep dies, however it dies: no run
+/// goes on as an orphan holding its folder. Not SIGTERM: Linux sends the signal again each
+/// time a thread the child gets re-parented to exits, and a second SIGTERM means "exit now".
 fn die_with_parent(cmd: &mut Command) {
     let parent = std::process::id();
     // SAFETY: between fork and exec the closure calls only async-signal-safe functions
     // (prctl, getppid) and allocates nothing on success.
     unsafe {
         std::os::unix::process::CommandExt::pre_exec(cmd, move || {
-            if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGTERM) != 0 {
+            if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGUSR1) != 0 {
                 return Err(std::io::Error::last_os_error());
             }
             // The sweep may have died before the signal was armed.
