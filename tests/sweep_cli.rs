@@ -206,3 +206,52 @@ fn the_smoke_sweep_runs_every_model_and_writes_its_report() {
         assert!(rows.iter().all(|r| !r.contains("no data")), "{label} has an empty cell: {rows:?}");
     }
 }
+
+#[test]
+fn reference_policies_run_the_same_trials_and_get_their_own_report_rows() {
+    let d = tempfile::tempdir().unwrap();
+    let spec = format!(
+        "{BASE}[defaults.eval]\ntrials_per_class = 2\nclasses = [\"cone\"]\ndtw_placements = 1\ndistractor_placements = 0\n\
+         [variants.straight]\nkind = \"reference\"\npolicy = \"straight-ahead\"\n\
+         [variants.random]\nkind = \"reference\"\npolicy = \"random-candidate\"\n\
+         [variants.privileged]\nkind = \"reference\"\npolicy = \"privileged-heading\"\n"
+    );
+    write(d.path(), "s.toml", &spec);
+    let out = ok(d.path(), &["sweep", "s.toml", "--no-tui"]);
+    assert!(out.contains("4 run(s) done now"), "{out}");
+    let md = fs::read_to_string(d.path().join("reports/t/report.md")).unwrap();
+    for label in ["Straight ahead (floor)", "Random candidate (floor)", "Privileged heading (ceiling)"] {
+        let row =
+            md.lines().find(|l| l.starts_with(&format!("| {label} |"))).unwrap_or_else(|| panic!("{label}:\n{md}"));
+        assert!(row.contains("(2 trials)") || row.contains("/2)"), "{row}");
+    }
+    // Every trial was one of the held-out scenarios every model meets.
+    let seeds = |policy: &str| -> Vec<u64> {
+        let root = d.path().join("runs/t");
+        let dir = fs::read_dir(&root)
+            .unwrap()
+            .flatten()
+            .map(|e| e.path())
+            .find(|p| {
+                fs::read_to_string(p.join("config.toml"))
+                    .unwrap_or_default()
+                    .contains(&format!("policy = \"{policy}\""))
+            })
+            .unwrap();
+        fs::read_to_string(dir.join("trials.jsonl"))
+            .unwrap()
+            .lines()
+            .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap()["scenario_seed"].as_u64().unwrap())
+            .collect()
+    };
+    assert_eq!(seeds("straight-ahead"), seeds("privileged-heading"));
+    assert_eq!(seeds("straight-ahead"), seeds("random-candidate"));
+    // A reference variant names its policy; a typo is caught with a suggestion.
+    write(d.path(), "bad.toml", &format!("{BASE}[variants.r]\nkind = \"reference\"\npolicy = \"privileged\"\n"));
+    let o = run(d.path(), &["sweep", "bad.toml", "--dry-run"]);
+    assert!(
+        stderr(&o).contains("unknown reference policy `privileged`; did you mean `privileged-heading`?"),
+        "{}",
+        stderr(&o)
+    );
+}

@@ -4,6 +4,7 @@
 
 pub mod metrics;
 pub mod ranking;
+pub mod reference;
 
 use crate::data::{Dataset, SequenceSampler, Split};
 use crate::models::{CandidateConfig, Policy, Predictor};
@@ -260,6 +261,8 @@ fn run_trial(policy: &mut dyn Policy, scn: Scenario, class: &str, with_dtw: bool
     let mut lat = Vec::new();
     let mut outcome = None;
     while outcome.is_none() {
+        let p = env.pose();
+        policy.observe_state([p.x, p.y, p.theta], [target.0, target.1]);
         let t = Instant::now();
         let a = policy.act(&env.observe().rgb, Some(&goal.rgb));
         lat.push(t.elapsed().as_secs_f64() * 1e3);
@@ -369,15 +372,5 @@ pub fn aggregate(trials: &[Trial], classes: &[String], mut latencies: Vec<f64>) 
         distractor_dtw: (!dis.is_empty()).then(|| MeanStd::of(&dis.iter().filter_map(|t| t.dtw).collect::<Vec<_>>())),
         decision_ms_median: q(0.5),
         decision_ms_p90: q(0.9),
-    }
-}
-
-/// A reference policy that always drives 0.2 m straight ahead: the floor any learned policy
-/// should clear, and a fixed policy for testing the evaluation itself.
-pub struct StraightAhead;
-
-impl Policy for StraightAhead {
-    fn act(&mut self, _frame: &[u8], _goal: Option<&[u8]>) -> [f32; 3] {
-        [0.2, 0.0, 0.0]
     }
 }

@@ -12,6 +12,7 @@ mod dataset;
 mod forward_consistency;
 mod handcrafted;
 mod predictor;
+mod reference;
 
 use crate::data::Dataset;
 use crate::eval::ranking::Ranking;
@@ -91,6 +92,7 @@ fn execute_kind(run: &RunDir, cfg: &RunConfig) -> Result<Ended> {
         KindConfig::Bc(c) => bc::execute(run, cfg, c),
         KindConfig::Handcrafted(c) => handcrafted::execute(run, cfg, c),
         KindConfig::ForwardConsistency(c) => forward_consistency::execute(run, cfg, c),
+        KindConfig::Reference(c) => reference::execute(run, cfg, c),
     }
 }
 
@@ -120,7 +122,9 @@ pub fn train_defaults(kind: Kind, preset: Preset) -> TrainConfig {
     match kind {
         Kind::Predictor => predictor::train_defaults(preset),
         Kind::Critic => critic::train_defaults(preset),
-        Kind::Dataset | Kind::Bc | Kind::Handcrafted | Kind::ForwardConsistency => TrainConfig::paper(preset),
+        Kind::Dataset | Kind::Bc | Kind::Handcrafted | Kind::ForwardConsistency | Kind::Reference => {
+            TrainConfig::paper(preset)
+        }
     }
 }
 
@@ -134,6 +138,7 @@ pub fn estimate_s(cfg: &RunConfig) -> f64 {
         KindConfig::Bc(c) => bc::estimate_s(c),
         KindConfig::Handcrafted(c) => handcrafted::estimate_s(c),
         KindConfig::ForwardConsistency(c) => forward_consistency::estimate_s(c),
+        KindConfig::Reference(c) => reference::estimate_s(c),
     }
 }
 

@@ -13,6 +13,11 @@ use serde::{Deserialize, Serialize};
 pub trait Policy {
     /// `frame` and `goal` are 64x64 RGB, HWC bytes as the simulator renders them.
     fn act(&mut self, frame: &[u8], goal: Option<&[u8]>) -> [f32; 3];
+
+    /// The simulator's state before each decision: the robot's pose (x, y, theta) and the
+    /// target's centre. Only reference policies (the privileged ceiling) use it; every learned
+    /// policy sees images only.
+    fn observe_state(&mut self, _pose: [f32; 3], _target: [f32; 2]) {}
 }
 
 /// Candidate actions for one decision.

@@ -5,8 +5,9 @@ use crate::rundir::Results;
 use crate::rundir::{scan, Kind, KindConfig, RunConfig, RunState, Status};
 use std::path::{Path, PathBuf};
 
-/// The seven models of the paper's tables, in their order.
-pub const MODELS: [(&str, &str); 7] = [
+/// The seven models of the paper's tables, in their order, then fisx's reference policies (the
+/// floors a learned policy must beat, and the privileged ceiling of the action interface).
+pub const MODELS: [(&str, &str); 10] = [
     ("bc", "Behavioral Cloning"),
     ("forward-consistency", "Forward Consistency"),
     ("handcrafted", "Critic Learning-Hand"),
@@ -14,6 +15,9 @@ pub const MODELS: [(&str, &str); 7] = [
     ("det-conv", "Det. Conv State"),
     ("stoch-linear", "Stoch. Linear State"),
     ("stoch-conv", "Stoch. Conv State"),
+    ("straight-ahead", "Straight ahead (floor)"),
+    ("random-candidate", "Random candidate (floor)"),
+    ("privileged-heading", "Privileged heading (ceiling)"),
 ];
 
 pub const PREDICTORS: [(&str, &str); 4] = [

@@ -129,8 +129,21 @@ fn rate_cell(runs: &[&Record], get: impl Fn(&Record) -> Option<Rate>) -> String 
     format!("{:.0}% [{:.0}–{:.0}] ({k}/{n}{seeds})", 100.0 * k as f64 / n as f64, 100.0 * lo, 100.0 * hi)
 }
 
-fn closed_loop_kinds() -> [Kind; 4] {
-    [Kind::Critic, Kind::Bc, Kind::Handcrafted, Kind::ForwardConsistency]
+/// The rows of the closed-loop tables: the paper's seven models always (a model without runs
+/// says "no data"), the reference policies only where the sweep ran them.
+fn models_of(recs: &[Record]) -> Vec<(&'static str, &'static str)> {
+    MODELS
+        .into_iter()
+        .filter(|(key, _)| !is_reference(key) || recs.iter().any(|r| r.kind == Kind::Reference && r.model == *key))
+        .collect()
+}
+
+fn is_reference(model: &str) -> bool {
+    crate::eval::reference::ReferencePolicy::ALL.iter().any(|r| r.name() == model)
+}
+
+fn closed_loop_kinds() -> [Kind; 5] {
+    [Kind::Critic, Kind::Bc, Kind::Handcrafted, Kind::ForwardConsistency, Kind::Reference]
 }
 
 fn machine() -> String {
@@ -175,7 +188,7 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
         let other_folder = from.as_ref().is_some_and(|f| *f != folder);
         if other_folder || done_before > done_now {
             bail!(
-                "{} holds a report of {done_before} finished runs from {}; this one would have {done_now} from {folder}. \
+                "{} holds a report of {done_before} finished run(s) from {}; this one would have {done_now} from {folder}. \
                  Not replaced: write it elsewhere with --out DIR, or replace it with `fisx report {} --force`",
                 out.display(),
                 from.as_deref().unwrap_or("an unrecorded runs folder"),
@@ -234,7 +247,7 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
         header: vec!["run kind".into(), "runs".into(), "train (s)".into(), "evaluate (s)".into()],
         rows: vec![],
     };
-    for kind in [Kind::Predictor, Kind::Critic, Kind::Bc, Kind::Handcrafted, Kind::ForwardConsistency] {
+    for kind in Kind::ALL.into_iter().filter(|k| *k != Kind::Dataset) {
         let rs: Vec<&Record> = recs.iter().filter(|r| r.kind == kind && r.results.is_some()).collect();
         if rs.is_empty() {
             continue;
@@ -346,7 +359,7 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
                 vec!["paper Obst.1", "paper Obst.2", "paper Mean"]
             };
             t.header.extend(pcols.iter().map(|s| s.to_string()));
-            for (key, label) in MODELS {
+            for (key, label) in models_of(&recs) {
                 let runs = runs_of(&recs, key, d, &closed_loop_kinds());
                 let mut row = vec![label.to_string()];
                 for c in &classes {
@@ -396,7 +409,7 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
         lat.header.push(format!("{d}: median ms"));
         lat.header.push(format!("{d}: p90 ms"));
     }
-    for (key, label) in MODELS {
+    for (key, label) in models_of(&recs) {
         let mut row = vec![label.to_string()];
         let mut lrow = vec![label.to_string()];
         for d in &all_ds {

@@ -14,6 +14,7 @@
 //! ```
 
 use crate::data::generate::GenerateSpec;
+use crate::eval::reference::ReferencePolicy;
 use crate::eval::EvalConfig;
 use crate::models::{PredictorConfig, TrunkConfig};
 use crate::train::TrainConfig;
@@ -39,11 +40,20 @@ pub enum Kind {
     Handcrafted,
     /// Forward consistency (goal-conditioned policy plus a Det-Linear forward model).
     ForwardConsistency,
+    /// A reference policy (a floor or the privileged ceiling) through the same trials.
+    Reference,
 }
 
 impl Kind {
-    pub const ALL: [Kind; 6] =
-        [Kind::Dataset, Kind::Predictor, Kind::Critic, Kind::Bc, Kind::Handcrafted, Kind::ForwardConsistency];
+    pub const ALL: [Kind; 7] = [
+        Kind::Dataset,
+        Kind::Predictor,
+        Kind::Critic,
+        Kind::Bc,
+        Kind::Handcrafted,
+        Kind::ForwardConsistency,
+        Kind::Reference,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -53,6 +63,7 @@ impl Kind {
             Kind::Bc => "bc",
             Kind::Handcrafted => "handcrafted",
             Kind::ForwardConsistency => "forward-consistency",
+            Kind::Reference => "reference",
         }
     }
 
@@ -62,7 +73,7 @@ impl Kind {
 
     /// Kinds that end in closed-loop trials.
     pub fn drives(self) -> bool {
-        matches!(self, Kind::Critic | Kind::Bc | Kind::Handcrafted | Kind::ForwardConsistency)
+        matches!(self, Kind::Critic | Kind::Bc | Kind::Handcrafted | Kind::ForwardConsistency | Kind::Reference)
     }
 }
 
@@ -124,6 +135,16 @@ pub struct ForwardConsistencyRun {
     pub eval: EvalConfig,
 }
 
+/// A reference policy driven through the trials of `dataset`'s preset; nothing is trained.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReferenceRun {
+    /// The dataset whose preset (and trials) it is compared on.
+    pub dataset: PathBuf,
+    pub policy: ReferencePolicy,
+    pub eval: EvalConfig,
+}
+
 /// What a run does, one variant per kind with exactly that kind's sections.
 #[derive(Clone, Debug, PartialEq)]
 pub enum KindConfig {
@@ -133,6 +154,7 @@ pub enum KindConfig {
     Bc(TrunkRun),
     Handcrafted(TrunkRun),
     ForwardConsistency(ForwardConsistencyRun),
+    Reference(ReferenceRun),
 }
 
 impl KindConfig {
@@ -144,6 +166,7 @@ impl KindConfig {
             KindConfig::Bc(_) => Kind::Bc,
             KindConfig::Handcrafted(_) => Kind::Handcrafted,
             KindConfig::ForwardConsistency(_) => Kind::ForwardConsistency,
+            KindConfig::Reference(_) => Kind::Reference,
         }
     }
 
@@ -155,6 +178,7 @@ impl KindConfig {
             KindConfig::Critic(c) => toml::to_string_pretty(c),
             KindConfig::Bc(c) | KindConfig::Handcrafted(c) => toml::to_string_pretty(c),
             KindConfig::ForwardConsistency(c) => toml::to_string_pretty(c),
+            KindConfig::Reference(c) => toml::to_string_pretty(c),
         }
     }
 
@@ -166,6 +190,7 @@ impl KindConfig {
             Kind::Bc => KindConfig::Bc(t.try_into()?),
             Kind::Handcrafted => KindConfig::Handcrafted(t.try_into()?),
             Kind::ForwardConsistency => KindConfig::ForwardConsistency(t.try_into()?),
+            Kind::Reference => KindConfig::Reference(t.try_into()?),
         })
     }
 }
@@ -219,6 +244,7 @@ impl RunConfig {
             KindConfig::Critic(c) => Some(&c.dataset),
             KindConfig::Bc(c) | KindConfig::Handcrafted(c) => Some(&c.dataset),
             KindConfig::ForwardConsistency(c) => Some(&c.dataset),
+            KindConfig::Reference(c) => Some(&c.dataset),
         }
     }
 
@@ -229,6 +255,7 @@ impl RunConfig {
             KindConfig::Critic(c) => Some(&c.eval),
             KindConfig::Bc(c) | KindConfig::Handcrafted(c) => Some(&c.eval),
             KindConfig::ForwardConsistency(c) => Some(&c.eval),
+            KindConfig::Reference(c) => Some(&c.eval),
         }
     }
 
@@ -239,6 +266,7 @@ impl RunConfig {
             KindConfig::Critic(c) => Some(&c.train),
             KindConfig::Bc(c) | KindConfig::Handcrafted(c) => Some(&c.train),
             KindConfig::ForwardConsistency(c) => Some(&c.train),
+            KindConfig::Reference(_) => None,
         }
     }
 

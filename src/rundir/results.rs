@@ -31,6 +31,7 @@ pub enum Measured {
     Bc(PolicyResults),
     Handcrafted(PolicyResults),
     ForwardConsistency(PolicyResults),
+    Reference(PolicyResults),
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -84,9 +85,11 @@ impl Results {
         match &self.measured {
             Measured::Dataset(d) => (d.seconds, 0.0),
             Measured::Predictor(p) => (p.train_s, p.eval_s),
-            Measured::Critic(p) | Measured::Bc(p) | Measured::Handcrafted(p) | Measured::ForwardConsistency(p) => {
-                (p.train_s, p.eval_s)
-            }
+            Measured::Critic(p)
+            | Measured::Bc(p)
+            | Measured::Handcrafted(p)
+            | Measured::ForwardConsistency(p)
+            | Measured::Reference(p) => (p.train_s, p.eval_s),
         }
     }
 
@@ -100,9 +103,11 @@ impl Results {
     /// The closed-loop results of a kind that drives.
     pub fn policy(&self) -> Option<&PolicyResults> {
         match &self.measured {
-            Measured::Critic(p) | Measured::Bc(p) | Measured::Handcrafted(p) | Measured::ForwardConsistency(p) => {
-                Some(p)
-            }
+            Measured::Critic(p)
+            | Measured::Bc(p)
+            | Measured::Handcrafted(p)
+            | Measured::ForwardConsistency(p)
+            | Measured::Reference(p) => Some(p),
             _ => None,
         }
     }
@@ -141,7 +146,11 @@ impl Results {
                 format!("PSNR {:.2} ± {:.2} dB", p.ssim.psnr.mean, p.ssim.psnr.std),
                 format!("action sensitivity {:.4}", p.ssim.action_sensitivity.mean),
             ],
-            Measured::Critic(p) | Measured::Bc(p) | Measured::Handcrafted(p) | Measured::ForwardConsistency(p) => {
+            Measured::Critic(p)
+            | Measured::Bc(p)
+            | Measured::Handcrafted(p)
+            | Measured::ForwardConsistency(p)
+            | Measured::Reference(p) => {
                 let c = &p.closed_loop;
                 let mut v = vec![
                     format!("{} on {}: {} parameters", p.model, p.preset.name(), p.params),

@@ -7,7 +7,7 @@ use super::spec::{DatasetSource, SweepSpec};
 use crate::data::generate::GenerateSpec;
 use crate::eval::EvalConfig;
 use crate::models::{PredictorConfig, StateKind, TrunkConfig};
-use crate::rundir::config::{CriticRun, DatasetRun, ForwardConsistencyRun, PredictorRun, TrunkRun};
+use crate::rundir::config::{CriticRun, DatasetRun, ForwardConsistencyRun, PredictorRun, ReferenceRun, TrunkRun};
 use crate::rundir::{Kind, KindConfig, Plan, PlannedRun, RunConfig};
 use crate::sim::Preset;
 use std::collections::HashMap;
@@ -164,6 +164,11 @@ pub fn resolve_all(spec: &SweepSpec, p: &Parser) -> Result<Vec<PlannedRun>, Spec
                             eval: eval.clone(),
                         };
                         (v.kind.name().to_string(), KindConfig::ForwardConsistency(body))
+                    }
+                    Kind::Reference => {
+                        let policy = v.policy.expect("the spec parser requires a reference variant's policy");
+                        let body = ReferenceRun { dataset, policy, eval: eval.clone() };
+                        (policy.name().to_string(), KindConfig::Reference(body))
                     }
                     Kind::Dataset => unreachable!("the spec parser admits no dataset variants"),
                 };

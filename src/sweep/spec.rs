@@ -20,6 +20,7 @@
 //! checked when the plan resolves them (`plan.rs`), at their position in this text.
 
 use super::parser::{line_col, nearest, Parser, SpecError};
+use crate::eval::reference::ReferencePolicy;
 use crate::rundir::Kind;
 use crate::sim::Preset;
 use std::collections::BTreeMap;
@@ -59,6 +60,8 @@ pub struct VariantSpec {
     pub eval: toml::Table,
     /// Restricts the variant to these datasets (default: all).
     pub datasets: Option<Vec<String>>,
+    /// Which reference policy a `reference` variant drives.
+    pub policy: Option<ReferencePolicy>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -179,7 +182,7 @@ impl SweepSpec {
             p.check_keys(
                 t,
                 &["variants", vname],
-                &["kind", "predictor", "predictor_train", "trunk", "train", "eval", "datasets"],
+                &["kind", "predictor", "predictor_train", "trunk", "train", "eval", "datasets", "policy"],
             )?;
             let kind_s = t.get("kind").and_then(|k| k.as_str()).ok_or_else(|| {
                 p.err(
@@ -223,6 +226,26 @@ impl SweepSpec {
                 }
                 Some(_) => return Err(p.err(&["variants", vname, "datasets"], "`datasets` must be a list")),
             };
+            let policies: Vec<&str> = ReferencePolicy::ALL.iter().map(|r| r.name()).collect();
+            let policy = match (kind, t.get("policy")) {
+                (Kind::Reference, Some(toml::Value::String(name))) => {
+                    Some(ReferencePolicy::ALL.into_iter().find(|r| r.name() == name).ok_or_else(|| {
+                        let hint =
+                            nearest(name, &policies).map(|n| format!("; did you mean `{n}`?")).unwrap_or_default();
+                        p.err(&["variants", vname, "policy"], format!("unknown reference policy `{name}`{hint}"))
+                    })?)
+                }
+                (Kind::Reference, _) => {
+                    return Err(p.err(
+                        &["variants", vname],
+                        format!("a reference variant needs `policy`: {}", policies.join(", ")),
+                    ))
+                }
+                (_, Some(_)) => {
+                    return Err(p.err(&["variants", vname, "policy"], "`policy` is for `kind = \"reference\"` variants"))
+                }
+                (_, None) => None,
+            };
             variants.push(VariantSpec {
                 name: vname.clone(),
                 kind,
@@ -232,6 +255,7 @@ impl SweepSpec {
                 train: sub("train")?,
                 eval: sub("eval")?,
                 datasets: only,
+                policy,
             });
         }
         Ok(SweepSpec { file: file.to_path_buf(), text: text.to_string(), name, seeds, datasets, variants, defaults })

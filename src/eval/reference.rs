@@ -1,0 +1,127 @@
+//! Reference policies: floors a learned policy must beat and a ceiling that shows what the
+//! action interface allows, driven through the same closed-loop trials as every model.
+//!
+//! - straight ahead: 0.2 m forward every step;
+//! - random candidate: one of the run-time candidates, uniformly (seeded);
+//! - privileged heading: the candidate whose heading is closest to the bearing of the target,
+//!   read from the simulator's state (no learned policy has it).
+
+use crate::models::{CandidateConfig, Policy};
+use crate::sim::geom::wrap_angle;
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ReferencePolicy {
+    StraightAhead,
+    RandomCandidate,
+    PrivilegedHeading,
+}
+
+impl ReferencePolicy {
+    pub const ALL: [ReferencePolicy; 3] =
+        [ReferencePolicy::StraightAhead, ReferencePolicy::RandomCandidate, ReferencePolicy::PrivilegedHeading];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            ReferencePolicy::StraightAhead => "straight-ahead",
+            ReferencePolicy::RandomCandidate => "random-candidate",
+            ReferencePolicy::PrivilegedHeading => "privileged-heading",
+        }
+    }
+
+    /// The policy over `candidates`, random choices seeded by `seed`.
+    pub fn build(self, candidates: CandidateConfig, seed: u64) -> Box<dyn Policy> {
+        match self {
+            ReferencePolicy::StraightAhead => Box::new(StraightAhead),
+            ReferencePolicy::RandomCandidate => {
+                Box::new(RandomCandidate { actions: candidates.actions(), rng: StdRng::seed_from_u64(seed) })
+            }
+            ReferencePolicy::PrivilegedHeading => {
+                Box::new(PrivilegedHeading { actions: candidates.actions(), bearing: 0.0 })
+            }
+        }
+    }
+}
+
+/// Always 0.2 m straight ahead: the floor any learned policy should clear, and a fixed policy
+/// for testing the evaluation itself.
+pub struct StraightAhead;
+
+impl Policy for StraightAhead {
+    fn act(&mut self, _frame: &[u8], _goal: Option<&[u8]>) -> [f32; 3] {
+        [0.2, 0.0, 0.0]
+    }
+}
+
+/// A candidate drawn uniformly: what a critic that ranks at chance does.
+pub struct RandomCandidate {
+    actions: Vec<f32>,
+    rng: StdRng,
+}
+
+impl Policy for RandomCandidate {
+    fn act(&mut self, _frame: &[u8], _goal: Option<&[u8]>) -> [f32; 3] {
+        let j = self.rng.gen_range(0..self.actions.len() / 3);
+        [self.actions[3 * j], self.actions[3 * j + 1], self.actions[3 * j + 2]]
+    }
+}
+
+/// The candidate whose heading is closest to the target's bearing from the robot.
+pub struct PrivilegedHeading {
+    actions: Vec<f32>,
+    /// Bearing of the target in the robot frame, radians (set before each decision).
+    bearing: f32,
+}
+
+impl Policy for PrivilegedHeading {
+    fn observe_state(&mut self, pose: [f32; 3], target: [f32; 2]) {
+        self.bearing = wrap_angle((target[1] - pose[1]).atan2(target[0] - pose[0]) - pose[2]);
+    }
+
+    fn act(&mut self, _frame: &[u8], _goal: Option<&[u8]>) -> [f32; 3] {
+        let k = self.actions.len() / 3;
+        let j = (0..k)
+            .min_by(|&a, &b| {
+                let (da, db) =
+                    ((self.actions[3 * a + 2] - self.bearing).abs(), (self.actions[3 * b + 2] - self.bearing).abs());
+                da.total_cmp(&db)
+            })
+            .unwrap_or(0);
+        [self.actions[3 * j], self.actions[3 * j + 1], self.actions[3 * j + 2]]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_privileged_policy_turns_towards_the_target_within_the_candidates() {
+        let c = CandidateConfig::default();
+        let mut p = ReferencePolicy::PrivilegedHeading.build(c, 0);
+        // Target 45 degrees to the left: the widest left candidate (+30 degrees).
+        p.observe_state([0.0, 0.0, 0.0], [1.0, 1.0]);
+        let a = p.act(&[], None);
+        assert!((a[2] - 30f32.to_radians()).abs() < 1e-6, "{a:?}");
+        // Straight ahead: the candidate nearest 0 (60 candidates over +-30 have none at 0).
+        p.observe_state([0.0, 0.0, 0.5], [0.5f32.cos(), 0.5f32.sin()]);
+        let a = p.act(&[], None);
+        assert!(a[2].abs() < 1.1f32.to_radians(), "{a:?}");
+    }
+
+    #[test]
+    fn the_random_candidate_is_seeded_and_spreads_over_the_candidates() {
+        let c = CandidateConfig { count: 5, ..Default::default() };
+        let draw = |seed| {
+            let mut p = ReferencePolicy::RandomCandidate.build(c, seed);
+            (0..200).map(|_| p.act(&[], None)[2]).collect::<Vec<f32>>()
+        };
+        assert_eq!(draw(3), draw(3));
+        let a = draw(3);
+        let distinct = c.actions().chunks(3).filter(|x| a.contains(&x[2])).count();
+        assert_eq!(distinct, 5, "200 draws reach all 5 candidates");
+    }
+}
