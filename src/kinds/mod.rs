@@ -2,9 +2,10 @@
 //! paper defaults and its cost estimate. [`execute`] runs any run folder (`fisx run RUN_DIR`);
 //! the functions below it are the one place where kinds are registered.
 //!
-//! Adding a kind: its config section in `rundir/config.rs` (a [`KindConfig`] variant), its
-//! results shape in `rundir/results.rs` if it measures something new, its file here, and one
-//! arm in each match of this file.
+//! Adding a kind: its file here; its config section in `rundir/config.rs` (a [`KindConfig`]
+//! variant) and its results in `rundir/results.rs` (a `Measured` variant); one arm in each
+//! match of this file; how a sweep variant becomes its config in `sweep/plan.rs`; its rows in
+//! the report. Every one of those is an exhaustive match, so the compiler lists what is left.
 
 mod bc;
 mod critic;
@@ -37,6 +38,15 @@ pub fn execute(dir: &Path, stop: Arc<AtomicBool>) -> Result<RunState> {
     if let Some(st) = Status::read(dir) {
         if st.state == RunState::Done {
             println!("{} is done already ({})", dir.display(), st.message);
+            if let Some(was) = Inputs::read(dir) {
+                let changes = was.changes(&Inputs::now(dir, &cfg));
+                if !changes.is_empty() {
+                    eprintln!(
+                        "warning: its results come from other inputs than it has now: {}; remove the folder to run it again",
+                        changes.join("; ")
+                    );
+                }
+            }
             return Ok(RunState::Done);
         }
     }
