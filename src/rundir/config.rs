@@ -236,38 +236,30 @@ impl RunConfig {
         self.spec.kind()
     }
 
-    /// The dataset folder this run reads (none for a dataset run, which writes one).
-    pub fn dataset(&self) -> Option<&Path> {
+    /// The dataset, evaluation and training sections of the kinds that have them (a dataset
+    /// run has none; a reference run trains nothing).
+    fn sections(&self) -> Option<(&Path, &EvalConfig, Option<&TrainConfig>)> {
         match &self.spec {
             KindConfig::Dataset(_) => None,
-            KindConfig::Predictor(c) => Some(&c.dataset),
-            KindConfig::Critic(c) => Some(&c.dataset),
-            KindConfig::Bc(c) | KindConfig::Handcrafted(c) => Some(&c.dataset),
-            KindConfig::ForwardConsistency(c) => Some(&c.dataset),
-            KindConfig::Reference(c) => Some(&c.dataset),
+            KindConfig::Predictor(c) => Some((&c.dataset, &c.eval, Some(&c.train))),
+            KindConfig::Critic(c) => Some((&c.dataset, &c.eval, Some(&c.train))),
+            KindConfig::Bc(c) | KindConfig::Handcrafted(c) => Some((&c.dataset, &c.eval, Some(&c.train))),
+            KindConfig::ForwardConsistency(c) => Some((&c.dataset, &c.eval, Some(&c.train))),
+            KindConfig::Reference(c) => Some((&c.dataset, &c.eval, None)),
         }
+    }
+
+    /// The dataset folder this run reads (none for a dataset run, which writes one).
+    pub fn dataset(&self) -> Option<&Path> {
+        self.sections().map(|s| s.0)
     }
 
     pub fn eval(&self) -> Option<&EvalConfig> {
-        match &self.spec {
-            KindConfig::Dataset(_) => None,
-            KindConfig::Predictor(c) => Some(&c.eval),
-            KindConfig::Critic(c) => Some(&c.eval),
-            KindConfig::Bc(c) | KindConfig::Handcrafted(c) => Some(&c.eval),
-            KindConfig::ForwardConsistency(c) => Some(&c.eval),
-            KindConfig::Reference(c) => Some(&c.eval),
-        }
+        self.sections().map(|s| s.1)
     }
 
     pub fn train(&self) -> Option<&TrainConfig> {
-        match &self.spec {
-            KindConfig::Dataset(_) => None,
-            KindConfig::Predictor(c) => Some(&c.train),
-            KindConfig::Critic(c) => Some(&c.train),
-            KindConfig::Bc(c) | KindConfig::Handcrafted(c) => Some(&c.train),
-            KindConfig::ForwardConsistency(c) => Some(&c.train),
-            KindConfig::Reference(_) => None,
-        }
+        self.sections().and_then(|s| s.2)
     }
 
     pub fn read(run: &Path) -> Result<RunConfig, ConfigError> {

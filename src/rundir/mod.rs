@@ -95,18 +95,9 @@ impl RunDir {
         RunDir { path: path.to_path_buf(), stop, status: Mutex::new(status) }
     }
 
-    pub fn config(&self) -> Result<RunConfig> {
-        Ok(RunConfig::read(&self.path)?)
-    }
-
     /// Resolves a path from this run's config against its folder.
     pub fn resolve(&self, p: &Path) -> PathBuf {
         RunConfig::resolve(&self.path, p)
-    }
-
-    /// The status last written.
-    pub fn status(&self) -> Status {
-        self.status.lock().unwrap().clone()
     }
 
     /// Changes status.json through `f` and writes it.

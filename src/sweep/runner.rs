@@ -133,8 +133,7 @@ impl std::fmt::Display for Event {
         match self {
             Event::Started { id, name } => write!(f, "started  {name} ({id})"),
             Event::Finished { name, state, seconds, message, .. } => {
-                let state = format!("{state:?}").to_lowercase();
-                write!(f, "{state:<8} {name} after {}: {message}", format_duration(*seconds))
+                write!(f, "{:<8} {name} after {}: {message}", state.name(), format_duration(*seconds))
             }
             Event::Blocked { name, because, .. } => {
                 write!(f, "blocked  {name}: its dependency {because} failed or is held elsewhere")
