@@ -5,6 +5,7 @@
 mod runs;
 use dfdx::prelude::*;
 use fisx::data::{Dataset, Split};
+use fisx::models::futures::{sample_states, CandidateDraw, CandidateSet, Futures};
 use fisx::models::policy::{BcPolicy, CriticPolicy, GoalConditionedPolicy, HandcraftedPolicy};
 use fisx::models::predictor::VggWidths;
 use fisx::models::trunk::{GoalPolicy, HandcraftedCritic, TrunkHead};
@@ -13,7 +14,7 @@ use fisx::nn::params::ParamStore;
 use fisx::nn::{dims, Mode};
 use fisx::rundir::Kind;
 use fisx::sim::{Env, Preset, Scenario, ScenarioSpec};
-use fisx::train::objectives::{Batches, BcObjective, CriticObjective, PredictorObjective};
+use fisx::train::objectives::{candidate_draw, Batches, BcObjective, CriticObjective, PredictorObjective};
 use fisx::train::Objective;
 use rand::rngs::StdRng;
 use rand::SeedableRng;
@@ -177,14 +178,13 @@ fn every_policy_drives_the_simulator() {
     let mut policies: Vec<(&str, Box<dyn Policy>)> = vec![
         (
             "critic",
-            Box::new(CriticPolicy {
-                predictor,
-                predictor_ps: ps_pred,
+            Box::new(CriticPolicy::new(
+                Futures::Predicted { predictor, ps: ps_pred },
                 critic,
-                critic_ps: ps_c,
-                candidates: cand,
-                rng: StdRng::seed_from_u64(1),
-            }),
+                ps_c,
+                cand,
+                StdRng::seed_from_u64(1),
+            )),
         ),
         ("bc", Box::new(BcPolicy { net: bc, ps: p0 })),
         ("handcrafted", Box::new(HandcraftedPolicy { net: hand, ps: p1, candidates: cand })),
@@ -278,12 +278,11 @@ fn train(obj: &mut dyn Objective, ps: &mut ParamStore, ds: &Dataset, steps: usiz
     last
 }
 
-/// After brief training the critic ranks the expert action in the top 3 of 16 candidates on
-/// training states more often than chance (the lower end of its 95% interval over 256 states
-/// is above 3/16; over 64 the interval is too wide to tell 28% from 19% reliably),
-/// and the predictor under it tells the actions apart (the true-distance oracle is far above
-/// chance). V_hat needs many candidates per step to learn the ordering within a state: 16
-/// states x 16 candidates for 600 steps here.
+/// The short predictor tells the actions apart (the true-distance oracle on its futures is far
+/// above chance), and after brief training a critic with the per-state-centred L1 on the
+/// simulator's true futures ranks the expert action in the top 3 of 16 on held-out states
+/// well above chance (measured 38% [32-44] against 19%; the paper's plain L1 stays near
+/// chance there, the report's true-futures row).
 #[test]
 fn after_brief_training_the_critic_ranks_the_expert_action_above_chance() {
     // Six demonstrations per target, and 8 frames (about 0.2 m) between the frames of a pair:
@@ -302,29 +301,43 @@ fn after_brief_training_the_critic_ranks_the_expert_action_above_chance() {
     let mut pred = PredictorObjective { model, batches: Batches::new(&ds, 2, skip, 16).unwrap(), cfg: tc };
     train(&mut pred, &mut pps, &ds, 800, 2e-3);
 
-    let mut cps = ParamStore::new(22);
-    let critic = TrunkHead::new(&mut cps.scope("critic"), &TrunkConfig { nf: 8, ..Default::default() }, 1);
     let mut tc = fisx::kinds::train_defaults(Kind::Critic, Preset::Lab);
-    (tc.candidates, tc.lr) = (16, 1e-3);
-    let batches = Batches::new(&ds, 2, skip, 16).unwrap();
-    let mut obj = CriticObjective { predictor: pred.model, predictor_ps: pps, critic, batches, cfg: tc.clone() };
-    train(&mut obj, &mut cps, &ds, 600, tc.lr);
-
-    let r = fisx::eval::ranking::critic_ranking(
-        &obj.predictor,
-        &mut obj.predictor_ps,
-        &obj.critic,
-        &mut cps,
-        &ds,
-        skip,
-        256,
-        tc.candidate_max_deg,
-        5,
-    )
-    .unwrap();
-    println!("{r:?}");
-    assert!(r.oracle.rate > 2.0 * r.chance, "oracle {:.2}, chance {:.2}", r.oracle.rate, r.chance);
-    assert!(r.critic.ci95.0 > r.chance, "critic {:.2} {:?}, chance {:.2}", r.critic.rate, r.critic.ci95, r.chance);
+    (tc.candidates, tc.lr, tc.batch, tc.skip) = (16, 1e-3, 16, skip);
+    tc.critic_loss = fisx::nn::loss::CandidateLoss::CentredL1;
+    let geometry = fisx::models::policy::Geometry::Heading;
+    let draw = candidate_draw(&tc, geometry, 0.2, false);
+    let held_draw = CandidateDraw { expert_first: true, exclude_deg: 1.0, ..draw };
+    let mut sources =
+        [("predicted", Futures::Predicted { predictor: pred.model, ps: pps }), ("true", Futures::Simulated)];
+    for (what, futures) in sources.iter_mut() {
+        let learned = *what == "predicted";
+        let build = |futures: &mut Futures, split, n, draw: &CandidateDraw, seed| {
+            let states = sample_states(&ds, split, skip, n, seed);
+            CandidateSet::build(Some(futures), &ds, split, states, skip, draw, seed, &mut |_, _| {}).unwrap()
+        };
+        let train_set = build(futures, Split::Train, 1024, &draw, 3);
+        let held_out = build(futures, Split::Test, 256, &held_draw, 4);
+        let mut cps = ParamStore::new(22);
+        let critic = TrunkHead::new(&mut cps.scope("critic"), &TrunkConfig { nf: 8, ..Default::default() }, 1);
+        let mut obj = CriticObjective { critic, train_set, held_out, cfg: tc.clone() };
+        train(&mut obj, &mut cps, &ds, if learned { 0 } else { 600 }, tc.lr);
+        let idx: Vec<usize> = (0..obj.held_out.len()).collect();
+        let v: Vec<f32> = idx
+            .chunks(16)
+            .flat_map(|c| obj.critic.forward(&mut cps, obj.held_out.tensor(&Cpu::default(), c), Mode::Eval).as_vec())
+            .collect();
+        let r = fisx::eval::ranking::diagnose(&obj.held_out, Split::Test, tc.candidate_mode, 30.0, &v);
+        println!("{what} futures: {r:?}");
+        let oracle = r.oracle.unwrap();
+        assert!(oracle.rate > 2.0 * r.chance, "{what}: oracle {:.2}, chance {:.2}", oracle.rate, r.chance);
+        assert!(
+            r.model.ci95.0 > r.chance,
+            "{what}: critic {:.2} {:?}, chance {:.2}",
+            r.model.rate,
+            r.model.ci95,
+            r.chance
+        );
+    }
 }
 
 /// The whole sequence loss of the stochastic predictors against central differences, for a

@@ -25,7 +25,7 @@ fn config(kind: Kind, name: &str, predictor: Option<PredictorConfig>) -> RunConf
         }),
         Kind::Critic => KindConfig::Critic(CriticRun {
             dataset: "../data".into(),
-            predictor_run: "../p1".into(),
+            predictor_run: Some("../p1".into()),
             trunk: TrunkConfig::default(),
             train,
             eval,

@@ -4,6 +4,7 @@
 //! DIR/dataset.toml                      manifest
 //! DIR/{train,test}/NNNNNN/frameNNNNNN.png
 //! DIR/{train,test}/NNNNNN/poses.csv     frame,x,y,theta,target,obstacle
+//! DIR/{train,test}/NNNNNN/scenario.toml generated data only: the simulator scenario's seed
 //! ```
 
 use crate::atomic;
@@ -19,6 +20,48 @@ pub const MANIFEST: &str = "dataset.toml";
 pub const POSES_CSV: &str = "poses.csv";
 pub const POSES_HEADER: &str = "frame,x,y,theta,target,obstacle";
 pub const SPLITS: [&str; 2] = ["train", "test"];
+pub const SCENARIO_TOML: &str = "scenario.toml";
+
+/// Which simulator scenario a generated trajectory demonstrates: with the manifest's preset,
+/// the class in poses.csv and the manifest's distractor flag it rebuilds the world, so the
+/// simulator can render the true future of any action from any of its states.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ScenarioRecord {
+    pub seed: u64,
+}
+
+/// On disk the seed is a string: TOML integers stop at 2^63.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ScenarioFile {
+    seed: String,
+}
+
+impl ScenarioRecord {
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        let text = format!(
+            "# the simulator scenario of this demonstration (fisx dataset generate)\nseed = \"{}\"\n",
+            self.seed
+        );
+        let path = dir.join(SCENARIO_TOML);
+        fs::write(&path, text).with_context(|| format!("cannot write {}", path.display()))
+    }
+
+    /// The record in `dir`, or None when the trajectory has none (imported data).
+    pub fn read(dir: &Path) -> Result<Option<ScenarioRecord>> {
+        let path = dir.join(SCENARIO_TOML);
+        if !path.exists() {
+            return Ok(None);
+        }
+        let text = fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
+        let f: ScenarioFile = toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        let seed = f
+            .seed
+            .parse()
+            .map_err(|_| anyhow::anyhow!("{}: seed `{}` is not a whole number below 2^64", path.display(), f.seed))?;
+        Ok(Some(ScenarioRecord { seed }))
+    }
+}
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]

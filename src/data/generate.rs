@@ -90,6 +90,11 @@ pub fn classes(preset: Preset) -> Vec<(String, ScenarioSpec)> {
     }
 }
 
+/// The scenario spec of class `name` of `preset` (None for an unknown class).
+pub fn class_spec(preset: Preset, name: &str, distractor: bool) -> Option<ScenarioSpec> {
+    classes(preset).into_iter().find(|(n, _)| n == name).map(|(_, s)| ScenarioSpec { distractor, ..s })
+}
+
 struct Job {
     split: &'static str,
     number: usize,
@@ -216,6 +221,7 @@ fn write_trajectory(
             rows.push(PoseRow { frame: i, pose: *pose, target: scn.target.name().into(), obstacle: obstacle.into() });
         }
         format::write_poses(&dir.join(format::POSES_CSV), &rows)?;
+        format::ScenarioRecord { seed }.write(&dir)?;
         return Ok((attempt + 1, rows.len()));
     }
     bail!("the expert failed {MAX_ATTEMPTS} scenarios in a row for class {} slot {}", class.0, job.index)

@@ -18,6 +18,8 @@ pub struct Trajectory {
     pub poses: Vec<Pose>,
     pub target: String,
     pub obstacle: String,
+    /// The simulator scenario it demonstrates (generated data only).
+    pub scenario: Option<format::ScenarioRecord>,
 }
 
 impl Trajectory {
@@ -96,6 +98,7 @@ fn load_trajectory(dir: &Path, size: usize) -> Result<Trajectory> {
         poses: rows.iter().map(|r| r.pose).collect(),
         target: first.map(|r| r.target.clone()).unwrap_or_default(),
         obstacle: first.map(|r| r.obstacle.clone()).unwrap_or_default(),
+        scenario: format::ScenarioRecord::read(dir)?,
     })
 }
 

@@ -7,5 +7,6 @@ pub mod generate;
 pub mod import;
 pub mod loader;
 pub mod show;
+pub mod truth;
 
 pub use loader::{Dataset, SequenceBatch, SequenceSampler, Split};

@@ -261,9 +261,9 @@ fn run_trial(policy: &mut dyn Policy, scn: Scenario, class: &str, with_dtw: bool
     let mut lat = Vec::new();
     let mut outcome = None;
     while outcome.is_none() {
-        let p = env.pose();
-        policy.observe_state([p.x, p.y, p.theta], [target.0, target.1]);
+        // Observing is part of deciding: a critic on true futures renders them here.
         let t = Instant::now();
+        policy.observe_state(&env);
         let a = policy.act(&env.observe().rgb, Some(&goal.rgb));
         lat.push(t.elapsed().as_secs_f64() * 1e3);
         outcome = env.step(a);

@@ -1,94 +1,175 @@
-//! Does a trained critic prefer the expert's action? On training states, the expert action
-//! and `k - 1` others at its step length go through the predictor and V_hat; the expert's
-//! rank among them is compared with chance and with the oracle that ranks by the true
-//! distance to the next frame (what V_hat regresses). A critic at chance while the oracle is
-//! well above it has not learned the within-state ordering; an oracle at chance means the
-//! predictor does not tell the actions apart.
+//! Does a trained policy prefer the expert's action? On held-out expert states, the expert's
+//! action and `k - 1` candidates drawn as in training (none within `exclude_deg` of the
+//! expert's heading change, so no near-twin competes) are scored; the expert's rank is read
+//! against three references on the same states and candidates:
+//!
+//! - chance, `top / k`;
+//! - the oracle, which ranks each candidate's future by its true distance to the next frame
+//!   (what V_hat regresses): at chance, the futures do not tell the actions apart;
+//! - the ceiling, which ranks candidates by closeness to the expert's noise-free command (the
+//!   heading that faces where it steers, known to the simulator): the expert is noisy on
+//!   purpose, so even a perfect image-only critic rarely puts its exact action first.
+//!
+//! Beside the rates, the heading error of each ranking's choice against the expert's heading
+//! change, and per state the correlation of the scores with the true distance.
 
 use super::{MeanStd, Rate};
-use crate::data::{Dataset, SequenceSampler, Split};
-use crate::models::trunk::TrunkHead;
-use crate::models::Predictor;
-use crate::nn::loss::per_sample_l1;
-use crate::nn::params::ParamStore;
-use crate::nn::{data, Mode};
-use anyhow::Result;
-use rand::rngs::StdRng;
-use rand::SeedableRng;
+use crate::data::Split;
+use crate::models::futures::{CandidateMode, CandidateSet};
 use serde::{Deserialize, Serialize};
+
+/// States and candidates of the diagnostic; fixed, so every model of a dataset is scored on
+/// the same states.
+pub const STATES: usize = 256;
+pub const CANDIDATES: usize = 16;
+pub const TOP: usize = 3;
+pub const EXCLUDE_DEG: f32 = 1.0;
+pub const SEED: u64 = 0xd1a6_0057;
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Ranking {
-    /// Candidates per state (the expert's first) and their heading spread around the expert's.
+    /// Which split the states come from (`test`, or `train` when the dataset has no test).
+    pub split: String,
+    pub states: usize,
+    /// Candidates per state, the expert's first, and how the others were drawn.
     pub candidates: usize,
-    pub spread_deg: f32,
+    pub candidate_mode: CandidateMode,
+    pub max_deg: f32,
+    pub exclude_deg: f32,
     /// "Top" means among the `top` lowest scores; ties count against the expert.
     pub top: usize,
     #[serde(with = "super::nan_as_null")]
     pub chance: f64,
-    /// V_hat ranks the expert in the top.
-    pub critic: Rate,
-    /// The true distance of each prediction to the next frame ranks the expert in the top.
-    pub oracle: Rate,
-    /// Per state, the correlation between V_hat and that true distance, over states.
-    pub within_state_correlation: MeanStd,
+    /// The model's own scores rank the expert in the top.
+    pub model: Rate,
+    /// The true distance of each future to the next frame does (policies with futures).
+    pub oracle: Option<Rate>,
+    /// Closeness to the expert's noise-free command does (generated data).
+    pub ceiling: Option<Rate>,
+    /// |heading change of the choice - the expert's|, degrees.
+    pub heading_error_deg: HeadingErrors,
+    /// Per state, the correlation of the scores with the true distance, over states.
+    pub within_state_correlation: Option<MeanStd>,
 }
 
-/// The expert's rank on `states` training states drawn with `seed`.
-#[allow(clippy::too_many_arguments)]
-pub fn critic_ranking(
-    predictor: &Predictor,
-    predictor_ps: &mut ParamStore,
-    critic: &TrunkHead,
-    critic_ps: &mut ParamStore,
-    ds: &Dataset,
-    skip: usize,
-    states: usize,
-    spread_deg: f32,
-    seed: u64,
-) -> Result<Ranking> {
-    let (k, top) = (16, 3);
-    let sampler = SequenceSampler::new(ds, Split::Train, 2, skip, 0)?;
-    let mut rng = StdRng::seed_from_u64(seed);
-    let b = sampler.sample(ds, states, &mut rng);
-    let (n, px) = (b.batch, b.size * b.size);
-    let mut cands = Vec::with_capacity(n * k * 3);
-    for s in 0..n {
-        let e = &b.actions_at(0)[3 * s..3 * s + 3];
-        let r = (e[0] * e[0] + e[1] * e[1]).sqrt();
-        cands.extend_from_slice(e);
-        for j in 0..k - 1 {
-            let phi = e[2] + (-spread_deg + 2.0 * spread_deg * j as f32 / (k - 2) as f32).to_radians();
-            cands.extend_from_slice(&[r * phi.cos(), r * phi.sin(), phi]);
-        }
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HeadingErrors {
+    pub model: MeanStd,
+    pub oracle: Option<MeanStd>,
+    pub ceiling: Option<MeanStd>,
+    /// A candidate picked at random (the mean over a state's candidates).
+    pub random: MeanStd,
+}
+
+fn split_name(s: Split) -> String {
+    match s {
+        Split::Train => "train".into(),
+        Split::Test => "test".into(),
     }
-    let x = crate::models::predictor::sequence_frames(predictor_ps.device(), &b, 0, 1);
-    let imgs = predictor.predict_candidates(predictor_ps, x, &cands, k, &mut rng, Mode::Eval);
-    // The true distance of every prediction to its state's next frame.
-    let truth = per_sample_l1(data(&imgs), b.frames_at(1), n * k, k, px);
-    let v = data(&critic.forward(critic_ps, imgs, Mode::Eval)).to_vec();
-    let in_top = |scores: &[f32]| scores[1..].iter().filter(|&&o| o <= scores[0]).count() < top;
-    let (mut hits, mut oracle_hits, mut corr) = (0, 0, Vec::with_capacity(n));
-    for s in 0..n {
-        let truth = &truth[s * k..(s + 1) * k];
-        let vs = &v[s * k..(s + 1) * k];
-        hits += in_top(vs) as usize;
-        oracle_hits += in_top(truth) as usize;
-        corr.push(correlation(vs, truth));
+}
+
+/// The share of states whose expert is in the top by `scores` (lower is better).
+fn rate_of(set: &CandidateSet, scores: &[f32]) -> Rate {
+    let k = set.k;
+    let hits = (0..set.len()).filter(|&s| in_top(&scores[s * k..(s + 1) * k], TOP)).count();
+    Rate::of(hits, set.len())
+}
+
+/// The expert (candidate 0) is among the `top` lowest; ties count against it.
+pub fn in_top(scores: &[f32], top: usize) -> bool {
+    scores[1..].iter().filter(|&&o| o <= scores[0]).count() < top
+}
+
+/// The error of the choice by `scores`; a tie for the best is a choice among the tied (their
+/// mean error), so that identical futures do not pick the expert's action by its position.
+fn heading_error(set: &CandidateSet, scores: &[f32]) -> MeanStd {
+    let k = set.k;
+    let errs: Vec<f64> = (0..set.len())
+        .map(|s| {
+            let v = &scores[s * k..(s + 1) * k];
+            let best = v.iter().copied().fold(f32::INFINITY, f32::min);
+            let tied: Vec<usize> = (0..k).filter(|&j| v[j] == best).collect();
+            tied.iter()
+                .map(|&j| (set.actions[(s * k + j) * 3 + 2] - set.expert[s][2]).abs().to_degrees() as f64)
+                .sum::<f64>()
+                / tied.len().max(1) as f64
+        })
+        .collect();
+    MeanStd::of(&errs)
+}
+
+/// Per candidate, its heading's distance to the expert's aim (None without replays).
+fn aim_scores(set: &CandidateSet) -> Option<Vec<f32>> {
+    if set.aim.iter().any(|a| !a.is_finite()) {
+        return None;
     }
-    Ok(Ranking {
+    let k = set.k;
+    Some((0..set.len() * k).map(|i| (set.actions[i * 3 + 2] - set.aim[i / k]).abs()).collect())
+}
+
+/// The diagnostic for `scores` (lower is better) on `set`, whose candidate 0 is the expert's.
+pub fn diagnose(set: &CandidateSet, split: Split, mode: CandidateMode, max_deg: f32, scores: &[f32]) -> Ranking {
+    assert!(set.expert_first, "the ranking diagnostic needs the expert's action as candidate 0");
+    let k = set.k;
+    let has_futures = set.to_next.iter().all(|d| d.is_finite());
+    let aim = aim_scores(set);
+    let random: Vec<f64> = (0..set.len())
+        .map(|s| {
+            (0..k).map(|j| (set.actions[(s * k + j) * 3 + 2] - set.expert[s][2]).abs().to_degrees() as f64).sum::<f64>()
+                / k as f64
+        })
+        .collect();
+    let corr = has_futures.then(|| {
+        let c: Vec<f64> = (0..set.len())
+            .map(|s| correlation(&scores[s * k..(s + 1) * k], &set.to_next[s * k..(s + 1) * k]))
+            .collect();
+        MeanStd::of(&c)
+    });
+    Ranking {
+        split: split_name(split),
+        states: set.len(),
         candidates: k,
-        spread_deg,
-        top,
-        chance: top as f64 / k as f64,
-        critic: Rate::of(hits, n),
-        oracle: Rate::of(oracle_hits, n),
-        within_state_correlation: MeanStd::of(&corr),
-    })
+        candidate_mode: mode,
+        max_deg,
+        exclude_deg: EXCLUDE_DEG,
+        top: TOP,
+        chance: TOP as f64 / k as f64,
+        model: rate_of(set, scores),
+        oracle: has_futures.then(|| rate_of(set, &set.to_next)),
+        ceiling: aim.as_ref().map(|a| rate_of(set, a)),
+        heading_error_deg: HeadingErrors {
+            model: heading_error(set, scores),
+            oracle: has_futures.then(|| heading_error(set, &set.to_next)),
+            ceiling: aim.as_ref().map(|a| heading_error(set, a)),
+            random: MeanStd::of(&random),
+        },
+        within_state_correlation: corr,
+    }
+}
+
+/// Mean |predicted - expert| heading change in degrees, for a policy that outputs actions.
+pub fn action_heading_error(expert: &[[f32; 3]], predicted: &[[f32; 3]]) -> MeanStd {
+    let e: Vec<f64> = expert.iter().zip(predicted).map(|(e, p)| (p[2] - e[2]).abs().to_degrees() as f64).collect();
+    MeanStd::of(&e)
+}
+
+/// Over the states `picks` of `set` scored by `v` (lower is better): the share with the
+/// expert in the top, and the mean within-state correlation with the true distance.
+pub fn batch_terms(set: &CandidateSet, picks: &[usize], v: &[f32]) -> (f32, f32) {
+    let k = set.k;
+    let mut hits = 0;
+    let mut corr = 0.0;
+    for (b, &s) in picks.iter().enumerate() {
+        let scores = &v[b * k..(b + 1) * k];
+        hits += in_top(scores, TOP) as usize;
+        corr += correlation(scores, &set.to_next[s * k..(s + 1) * k]);
+    }
+    let n = picks.len().max(1) as f64;
+    (hits as f32 / n as f32, (corr / n) as f32)
 }
 
 /// Pearson correlation; 0 when either side is constant.
-fn correlation(a: &[f32], b: &[f32]) -> f64 {
+pub fn correlation(a: &[f32], b: &[f32]) -> f64 {
     let n = a.len() as f64;
     let (ma, mb) = (a.iter().map(|&x| x as f64).sum::<f64>() / n, b.iter().map(|&x| x as f64).sum::<f64>() / n);
     let (mut cov, mut va, mut vb) = (0.0, 0.0, 0.0);
@@ -98,7 +179,7 @@ fn correlation(a: &[f32], b: &[f32]) -> f64 {
         va += dx * dx;
         vb += dy * dy;
     }
-    if va == 0.0 || vb == 0.0 {
+    if va == 0.0 || vb == 0.0 || !cov.is_finite() {
         0.0
     } else {
         cov / (va * vb).sqrt()
@@ -107,12 +188,59 @@ fn correlation(a: &[f32], b: &[f32]) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::correlation;
+    use super::*;
 
     #[test]
     fn correlation_of_known_series() {
         assert!((correlation(&[1.0, 2.0, 3.0], &[2.0, 4.0, 6.0]) - 1.0).abs() < 1e-12);
         assert!((correlation(&[1.0, 2.0, 3.0], &[3.0, 2.0, 1.0]) + 1.0).abs() < 1e-12);
         assert_eq!(correlation(&[1.0, 1.0, 1.0], &[1.0, 2.0, 3.0]), 0.0);
+    }
+
+    #[test]
+    fn ties_count_against_the_expert() {
+        assert!(in_top(&[0.1, 0.2, 0.3, 0.4], 1));
+        assert!(!in_top(&[0.1, 0.1, 0.3, 0.4], 1));
+        assert!(in_top(&[0.3, 0.1, 0.2, 0.4], 3));
+        assert!(!in_top(&[0.4, 0.1, 0.2, 0.3], 3));
+    }
+
+    /// Golden values on a hand-made set: two states of four candidates.
+    #[test]
+    fn diagnosis_of_a_known_set() {
+        let deg = |d: f32| d.to_radians();
+        let set = CandidateSet {
+            k: 4,
+            size: 1,
+            expert_first: true,
+            states: vec![(0, 0), (0, 1)],
+            expert: vec![[0.2, 0.0, deg(0.0)], [0.2, 0.0, deg(10.0)]],
+            aim: vec![deg(1.0), deg(-20.0)],
+            actions: [0.0, 10.0, -10.0, 20.0, 10.0, 0.0, 20.0, -20.0]
+                .iter()
+                .flat_map(|&d| [0.2, 0.0, deg(d)])
+                .collect(),
+            images: vec![],
+            to_next: vec![0.0, 0.1, 0.1, 0.2, 0.0, 0.1, 0.1, 0.3],
+            to_expert: vec![f32::NAN; 8],
+        };
+        // The model prefers the expert in state 0 and the last candidate in state 1.
+        let scores = [0.1, 0.2, 0.3, 0.4, 0.5, 0.4, 0.3, 0.0];
+        let r = diagnose(&set, Split::Test, CandidateMode::Uniform, 30.0, &scores);
+        assert_eq!((r.model.successes, r.model.trials), (1, 2));
+        assert_eq!(r.oracle.as_ref().unwrap().successes, 2);
+        // Aim 1 deg: the expert (0) is nearest; aim -20: the expert (10) is third of four.
+        assert_eq!(r.ceiling.as_ref().unwrap().successes, 2);
+        let h = &r.heading_error_deg;
+        assert!((h.model.mean - 15.0).abs() < 1e-4, "{:?}", h.model); // 0 and 30 degrees
+        assert!((h.ceiling.as_ref().unwrap().mean - 15.0).abs() < 1e-4); // 0 and 30
+        assert!((h.random.mean - 11.25).abs() < 1e-4); // (0+10+10+20)/4 and (0+10+10+30)/4
+                                                       // Per state +0.949 and -0.981.
+        let c = r.within_state_correlation.unwrap();
+        assert!((c.mean + 0.0162).abs() < 1e-3 && c.n == 2, "{c:?}");
+        // Scores that cannot tell the candidates apart choose at random, not the expert.
+        let flat = diagnose(&set, Split::Test, CandidateMode::Uniform, 30.0, &[0.5; 8]);
+        assert_eq!(flat.model.successes, 0);
+        assert!((flat.heading_error_deg.model.mean - h.random.mean).abs() < 1e-4);
     }
 }

@@ -8,6 +8,7 @@
 
 use crate::models::{CandidateConfig, Policy};
 use crate::sim::geom::wrap_angle;
+use crate::sim::Env;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
@@ -76,9 +77,16 @@ pub struct PrivilegedHeading {
     bearing: f32,
 }
 
-impl Policy for PrivilegedHeading {
-    fn observe_state(&mut self, pose: [f32; 3], target: [f32; 2]) {
+impl PrivilegedHeading {
+    fn set_bearing(&mut self, pose: [f32; 3], target: [f32; 2]) {
         self.bearing = wrap_angle((target[1] - pose[1]).atan2(target[0] - pose[0]) - pose[2]);
+    }
+}
+
+impl Policy for PrivilegedHeading {
+    fn observe_state(&mut self, env: &Env) {
+        let (p, t) = (env.pose(), env.scenario.target_footprint.center());
+        self.set_bearing([p.x, p.y, p.theta], [t.0, t.1]);
     }
 
     fn act(&mut self, _frame: &[u8], _goal: Option<&[u8]>) -> [f32; 3] {
@@ -101,13 +109,13 @@ mod tests {
     #[test]
     fn the_privileged_policy_turns_towards_the_target_within_the_candidates() {
         let c = CandidateConfig::default();
-        let mut p = ReferencePolicy::PrivilegedHeading.build(c, 0);
+        let mut p = PrivilegedHeading { actions: c.actions(), bearing: 0.0 };
         // Target 45 degrees to the left: the widest left candidate (+30 degrees).
-        p.observe_state([0.0, 0.0, 0.0], [1.0, 1.0]);
+        p.set_bearing([0.0, 0.0, 0.0], [1.0, 1.0]);
         let a = p.act(&[], None);
         assert!((a[2] - 30f32.to_radians()).abs() < 1e-6, "{a:?}");
         // Straight ahead: the candidate nearest 0 (60 candidates over +-30 have none at 0).
-        p.observe_state([0.0, 0.0, 0.5], [0.5f32.cos(), 0.5f32.sin()]);
+        p.set_bearing([0.0, 0.0, 0.5], [0.5f32.cos(), 0.5f32.sin()]);
         let a = p.act(&[], None);
         assert!(a[2].abs() < 1.1f32.to_radians(), "{a:?}");
     }

@@ -2,8 +2,11 @@
 //! drives by it.
 
 use super::Trained;
+use crate::eval::ranking::action_heading_error;
+use crate::eval::ranking::diagnose;
 use crate::models::policy::BcPolicy;
 use crate::models::trunk::TrunkHead;
+use crate::nn::layers::Mode;
 use crate::nn::params::ParamStore;
 use crate::rundir::config::TrunkRun;
 use crate::rundir::{Measured, RunConfig, RunDir};
@@ -19,7 +22,21 @@ pub fn execute(run: &RunDir, cfg: &RunConfig, c: &TrunkRun) -> Result<Ended> {
     let Some(train_s) = super::train(run, &c.train, cfg.seed, &mut ps, &ds, &mut obj)? else {
         return Ok(Ended::Stopped);
     };
-    let trained = Trained { model: cfg.model.clone(), params: ps.trainable_count(), train_s, ranking: None };
+    // The diagnostic ranks candidates by closeness to BC's heading; its heading error is BC's own.
+    let (set, split) = super::diagnostic_set(&ds, &c.train, &c.eval, None)?;
+    let dev = ps.device().clone();
+    let mut predicted = Vec::with_capacity(set.len());
+    for chunk in set.states.chunks(64) {
+        let a = obj.net.forward(&mut ps, super::state_frames(&ds, split, chunk, &dev), Mode::Eval).as_vec();
+        let n = chunk.len();
+        predicted.extend((0..n).map(|b| [a[b], a[n + b], a[2 * n + b]]));
+    }
+    let k = set.k;
+    let v: Vec<f32> = (0..set.len() * k).map(|i| (set.actions[i * 3 + 2] - predicted[i / k][2]).abs()).collect();
+    let mut r = diagnose(&set, split, c.train.candidate_mode, c.train.candidate_max_deg, &v);
+    r.heading_error_deg.model = action_heading_error(&set.expert, &predicted);
+    super::log_ranking(run, &r);
+    let trained = Trained { model: cfg.model.clone(), params: ps.trainable_count(), train_s, ranking: Some(r) };
     let mut policy = BcPolicy { net: obj.net, ps };
     super::drive_and_report(run, cfg, &mut policy, preset, &c.eval, trained, Measured::Bc)
 }

@@ -15,14 +15,16 @@ mod handcrafted;
 mod predictor;
 mod reference;
 
-use crate::data::Dataset;
+use crate::data::{Dataset, Split};
 use crate::eval::ranking::Ranking;
 use crate::eval::{evaluate_closed_loop, ClosedLoopResult, EvalConfig};
+use crate::models::futures::{sample_states, CandidateDraw, CandidateSet, Futures};
 use crate::models::Policy;
 use crate::nn::params::ParamStore;
 use crate::rundir::results::PolicyResults;
 use crate::rundir::{self, Inputs, Kind, KindConfig, Measured, Results, RunConfig, RunDir, RunState, Status};
 use crate::sim::{Outcome, Preset};
+use crate::train::objectives::candidate_draw;
 use crate::train::objectives::Batches;
 use crate::train::{train_loop, Ended, Objective, Sink, TrainConfig};
 use anyhow::{bail, Context, Result};
@@ -179,6 +181,66 @@ fn load_dataset(run: &RunDir, rel: &Path) -> Result<(Dataset, Preset)> {
     let preset = Preset::parse(&ds.manifest.preset)
         .with_context(|| format!("dataset preset `{}` is neither lab nor sim", ds.manifest.preset))?;
     Ok((ds, preset))
+}
+
+/// The ranking diagnostic's held-out states and candidates for a model trained with `tc` and
+/// driven with `ec`: the same states for every model of a dataset, candidates drawn as in
+/// training (see [`crate::eval::ranking`]); with `futures`, each candidate's future.
+fn diagnostic_set(
+    ds: &Dataset,
+    tc: &TrainConfig,
+    ec: &EvalConfig,
+    futures: Option<&mut Futures>,
+) -> Result<(CandidateSet, Split)> {
+    use crate::eval::ranking as rk;
+    let split = if ds.test.is_empty() { Split::Train } else { Split::Test };
+    let states = sample_states(ds, split, tc.skip, rk::STATES, rk::SEED);
+    if states.is_empty() {
+        bail!("{}: no {split:?} state has a next frame {} frames later", ds.root.display(), tc.skip);
+    }
+    let draw = CandidateDraw {
+        k: rk::CANDIDATES,
+        exclude_deg: rk::EXCLUDE_DEG,
+        ..candidate_draw(tc, ec.candidates.geometry, ec.candidates.step_m, true)
+    };
+    let set = CandidateSet::build(futures, ds, split, states, tc.skip, &draw, rk::SEED ^ 1, &mut |_, _| {})?;
+    Ok((set, split))
+}
+
+/// The diagnostic's line in the run's log.
+fn log_ranking(run: &RunDir, r: &Ranking) {
+    let pct = |x: &Option<crate::eval::Rate>| x.as_ref().map_or("n/a".into(), |x| format!("{:.0}%", 100.0 * x.rate));
+    let h = &r.heading_error_deg;
+    run.log(&format!(
+        "expert action in the top {} of {} on {} {} states: model {:.0}%, oracle {}, ceiling {}, chance {:.0}%; \
+         heading error {:.1} deg (random candidate {:.1})",
+        r.top,
+        r.candidates,
+        r.states,
+        r.split,
+        100.0 * r.model.rate,
+        pct(&r.oracle),
+        pct(&r.ceiling),
+        100.0 * r.chance,
+        h.model.mean,
+        h.random.mean
+    ));
+}
+
+/// The current frames of `states` of `split` as one (3, n, size, size) tensor.
+fn state_frames(
+    ds: &Dataset,
+    split: Split,
+    states: &[(usize, usize)],
+    dev: &crate::nn::tensor::Dev,
+) -> crate::nn::tensor::T4 {
+    let (size, n) = (ds.image_size(), states.len());
+    let px = size * size;
+    let mut x = vec![0f32; 3 * n * px];
+    for (b, &(ti, s)) in states.iter().enumerate() {
+        crate::data::loader::hwc_into_cnhw(ds.split(split)[ti].frame(s, size), &mut x, n, b, px);
+    }
+    crate::nn::tensor::tensor(dev, x, [3, n, size, size])
 }
 
 /// Batches of (I_t, a_t, I_t+1) pairs, what every model but the predictor learns from.

@@ -2,6 +2,7 @@
 //! V_hat, the baselines (behavioral cloning, handcrafted critic, forward consistency), and
 //! the policies that drive the robot with them.
 
+pub mod futures;
 pub mod policy;
 pub mod predictor;
 pub mod trunk;

@@ -2,11 +2,12 @@
 //! consistency, the goal image) return an action (dx forward, dy left, dtheta) in the robot
 //! frame.
 
-use super::predictor::Predictor;
+use super::futures::Futures;
 use super::trunk::{GoalPolicy, HandcraftedCritic, TrunkHead};
 use crate::nn::layers::Mode;
 use crate::nn::params::ParamStore;
 use crate::nn::tensor::*;
+use crate::sim::{Env, Renderer};
 use rand::rngs::StdRng;
 use serde::{Deserialize, Serialize};
 
@@ -14,10 +15,31 @@ pub trait Policy {
     /// `frame` and `goal` are 64x64 RGB, HWC bytes as the simulator renders them.
     fn act(&mut self, frame: &[u8], goal: Option<&[u8]>) -> [f32; 3];
 
-    /// The simulator's state before each decision: the robot's pose (x, y, theta) and the
-    /// target's centre. Only reference policies (the privileged ceiling) use it; every learned
-    /// policy sees images only.
-    fn observe_state(&mut self, _pose: [f32; 3], _target: [f32; 2]) {}
+    /// The simulator's state before each decision. Only the controls use it (the privileged
+    /// ceiling reads the target's bearing, a critic on true futures renders them); every
+    /// learned policy sees images only.
+    fn observe_state(&mut self, _env: &Env) {}
+}
+
+/// How a candidate's translation relates to its heading change phi.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Geometry {
+    /// The official code: the step goes along the final heading, (R cos phi, R sin phi, phi).
+    #[default]
+    Heading,
+    /// An extension: along the chord of an arc that turns by phi, (R cos phi/2, R sin phi/2,
+    /// phi), as the expert's own steps do.
+    Chord,
+}
+
+/// The action of step length `r` and heading change `phi` in `geometry`.
+pub fn action_at(r: f32, phi: f32, geometry: Geometry) -> [f32; 3] {
+    let along = match geometry {
+        Geometry::Heading => phi,
+        Geometry::Chord => 0.5 * phi,
+    };
+    [r * along.cos(), r * along.sin(), phi]
 }
 
 /// Candidate actions for one decision.
@@ -29,23 +51,25 @@ pub struct CandidateConfig {
     pub max_deg: f32,
     /// Step length R in metres.
     pub step_m: f32,
+    /// Where a candidate's step goes; training candidates follow the same rule.
+    pub geometry: Geometry,
 }
 
 impl Default for CandidateConfig {
     fn default() -> Self {
-        CandidateConfig { count: 60, max_deg: 30.0, step_m: 0.2 }
+        CandidateConfig { count: 60, max_deg: 30.0, step_m: 0.2, geometry: Geometry::Heading }
     }
 }
 
 impl CandidateConfig {
-    /// (R cos phi, R sin phi, phi) for phi evenly over the range, as rows of 3.
+    /// The actions for phi evenly over the range (see [`action_at`]), as rows of 3.
     pub fn actions(&self) -> Vec<f32> {
         let n = self.count.max(1);
         (0..n)
             .flat_map(|j| {
                 let f = if n == 1 { 0.5 } else { j as f32 / (n - 1) as f32 };
                 let phi = (-self.max_deg + 2.0 * self.max_deg * f).to_radians();
-                [self.step_m * phi.cos(), self.step_m * phi.sin(), phi]
+                action_at(self.step_m, phi, self.geometry)
             })
             .collect()
     }
@@ -70,29 +94,61 @@ fn argbest(scores: &[f32], lowest: bool) -> usize {
 }
 
 /// Future image similarity: predict the image under each candidate, score each with V_hat,
-/// take the most expert-like (smallest V_hat).
+/// take the most expert-like (smallest V_hat). With simulated futures the candidates' true
+/// views are rendered in [`Policy::observe_state`].
 pub struct CriticPolicy {
-    pub predictor: Predictor,
-    pub predictor_ps: ParamStore,
+    pub futures: Futures,
     pub critic: TrunkHead,
     pub critic_ps: ParamStore,
     pub candidates: CandidateConfig,
     pub rng: StdRng,
+    rendered: Option<T4>,
+    renderer: Renderer,
 }
 
 impl CriticPolicy {
-    /// V_hat of every candidate's predicted future for one frame.
+    pub fn new(
+        futures: Futures,
+        critic: TrunkHead,
+        critic_ps: ParamStore,
+        candidates: CandidateConfig,
+        rng: StdRng,
+    ) -> Self {
+        CriticPolicy { futures, critic, critic_ps, candidates, rng, rendered: None, renderer: Renderer::new() }
+    }
+
+    /// V_hat of every candidate's future for one frame.
     pub fn scores(&mut self, frame: &[u8]) -> Vec<f32> {
-        let dev = self.predictor_ps.device().clone();
+        let dev = self.critic_ps.device().clone();
         let acts = self.candidates.actions();
         let k = acts.len() / 3;
-        let x = frame_tensor(&dev, frame, 64);
-        let pred = self.predictor.predict_candidates(&mut self.predictor_ps, x, &acts, k, &mut self.rng, Mode::Eval);
-        self.critic.forward(&mut self.critic_ps, pred, Mode::Eval).as_vec()
+        let futures = match &mut self.futures {
+            Futures::Predicted { predictor, ps } => {
+                let x = frame_tensor(&dev, frame, 64);
+                predictor.predict_candidates(ps, x, &acts, k, &mut self.rng, Mode::Eval)
+            }
+            Futures::Simulated => self.rendered.take().expect("true futures are rendered in observe_state"),
+        };
+        self.critic.forward(&mut self.critic_ps, futures, Mode::Eval).as_vec()
     }
 }
 
 impl Policy for CriticPolicy {
+    fn observe_state(&mut self, env: &Env) {
+        if let Futures::Simulated = self.futures {
+            let acts = self.candidates.actions();
+            let k = acts.len() / 3;
+            let px = 64 * 64;
+            let mut v = vec![0f32; 3 * k * px];
+            for (j, a) in acts.chunks(3).enumerate() {
+                let pose = env.pose().apply([a[0], a[1], a[2]]);
+                let f = self.renderer.render(&env.scenario.world, pose, env.steps() as u32 + 1);
+                crate::data::loader::hwc_into_cnhw(&f.rgb, &mut v, k, j, px);
+            }
+            self.rendered = Some(tensor(self.critic_ps.device(), v, [3, k, 64, 64]));
+        }
+    }
+
     fn act(&mut self, frame: &[u8], _goal: Option<&[u8]>) -> [f32; 3] {
         let s = self.scores(frame);
         let acts = self.candidates.actions();

@@ -8,7 +8,7 @@
 
 use super::act::Act;
 use super::conv::{self, conv2d, conv_transpose2d, ConvGeom};
-use super::loss::{distance, kl_normal, Distance};
+use super::loss::{candidate_loss, distance, kl_normal, CandidateLoss, Distance};
 use super::norm::{batch_norm, BnStats};
 use super::ops;
 use super::tensor::*;
@@ -423,6 +423,12 @@ fn loss_gradients_and_values() {
             Out::Loss(distance(v.into_iter().next().unwrap(), &target, dist))
         });
     }
+    let scores_target: Vec<f32> = (0..12).map(|_| rng.gen_range(0.0..1.0)).collect();
+    for kind in [CandidateLoss::L1, CandidateLoss::CentredL1, CandidateLoss::Listwise] {
+        check(&format!("candidate loss {kind:?}"), vec![randn(&dev, [1, 12, 1, 1], 1.0, &mut rng)], &|v| {
+            Out::Loss(candidate_loss(v.into_iter().next().unwrap(), &scores_target, 4, kind))
+        });
+    }
     let kl_inputs: Vec<T4> = (0..4).map(|_| randn(&dev, [2, 3, 2, 1], 0.7, &mut rng)).collect();
     check("kl_normal", kl_inputs.clone(), &|v| {
         let mut it = v.into_iter();
@@ -437,6 +443,14 @@ fn loss_gradients_and_values() {
     assert!(kl_normal(z.clone(), z.clone(), z.clone(), z.clone()).array().abs() < 1e-7);
     // KL(N(1,1) || N(0,1)) = 1/2 per element: 8 elements over a batch of 2 gives 2.
     assert!((kl_normal(a, z.clone(), z.clone(), z).array() - 2.0).abs() < 1e-5);
+    // Candidate losses: centring ignores a state's offset; listwise is log k at a tie.
+    let v = tensor(&dev, vec![1.0, 2.0, 3.0, 5.0, 6.0, 7.0], [1, 6, 1, 1]);
+    let t = [0.0, 1.0, 2.0, 0.0, 1.0, 2.0];
+    assert!((candidate_loss(v.clone(), &t, 3, CandidateLoss::L1).array() - 3.0).abs() < 1e-6);
+    assert!(candidate_loss(v, &t, 3, CandidateLoss::CentredL1).array().abs() < 1e-6);
+    let tie = tensor(&dev, vec![0.5; 4], [1, 4, 1, 1]);
+    let l = candidate_loss(tie, &[0.3, 0.1, 0.2, 0.4], 4, CandidateLoss::Listwise).array();
+    assert!((l - 4f32.ln()).abs() < 1e-5, "{l}");
 }
 
 /// Output and every gradient of `f` for fixed inputs and probe weights.

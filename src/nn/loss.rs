@@ -69,6 +69,95 @@ pub fn distance<T: Tape<f32, Cpu>>(pred: T4<T>, target: &T4, dist: Distance) -> 
     out.put_tape(tape)
 }
 
+/// How a critic's scores of one state's candidates are fitted to their targets (lower is
+/// better for both).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CandidateLoss {
+    /// mean |v - t| (the paper).
+    #[default]
+    L1,
+    /// An extension: mean |(v - mean_s v) - (t - mean_s t)| over each state s's candidates.
+    /// How much a state's futures differ overall no longer counts, only their order; the
+    /// argmin is unchanged.
+    CentredL1,
+    /// An extension: per state, the cross-entropy of softmax(-v) with the candidate of the
+    /// lowest target, averaged over states.
+    Listwise,
+}
+
+/// The loss of `v`, (1, states * k, 1, 1) with each state's `k` candidates adjacent, against
+/// `target` (no gradient). Returns the loss and each element's gradient factor.
+fn candidate_loss_and_grad(v: &[f32], target: &[f32], k: usize, kind: CandidateLoss) -> (f64, Vec<f32>) {
+    let n = v.len();
+    let mut g = vec![0f32; n];
+    let mut sum = 0f64;
+    match kind {
+        CandidateLoss::L1 => {
+            for i in 0..n {
+                let e = v[i] - target[i];
+                sum += e.abs() as f64;
+                g[i] = e.signum() * (e != 0.0) as i32 as f32 / n as f32;
+            }
+        }
+        CandidateLoss::CentredL1 => {
+            for s in 0..n / k {
+                let r = s * k..(s + 1) * k;
+                let mv = v[r.clone()].iter().sum::<f32>() / k as f32;
+                let mt = target[r.clone()].iter().sum::<f32>() / k as f32;
+                let signs: Vec<f32> = r
+                    .clone()
+                    .map(|i| {
+                        let e = (v[i] - mv) - (target[i] - mt);
+                        sum += e.abs() as f64;
+                        e.signum() * (e != 0.0) as i32 as f32
+                    })
+                    .collect();
+                let ms = signs.iter().sum::<f32>() / k as f32;
+                for (j, i) in r.enumerate() {
+                    g[i] = (signs[j] - ms) / n as f32;
+                }
+            }
+        }
+        CandidateLoss::Listwise => {
+            let states = n / k;
+            for s in 0..states {
+                let r = s * k..(s + 1) * k;
+                let best = r.clone().min_by(|&a, &b| target[a].total_cmp(&target[b])).unwrap();
+                let m = r.clone().map(|i| -v[i]).fold(f32::NEG_INFINITY, f32::max);
+                let z: f64 = r.clone().map(|i| ((-v[i] - m) as f64).exp()).sum();
+                sum += v[best] as f64 + m as f64 + z.ln();
+                for i in r {
+                    let p = ((-v[i] - m) as f64).exp() / z;
+                    g[i] = ((i == best) as i32 as f32 - p as f32) / states as f32;
+                }
+            }
+            return (sum / states as f64, g);
+        }
+    }
+    (sum / n as f64, g)
+}
+
+/// The critic's loss over states of `k` candidates: see [`CandidateLoss`].
+pub fn candidate_loss<T: Tape<f32, Cpu>>(v: T4<T>, target: &[f32], k: usize, kind: CandidateLoss) -> Scalar<T> {
+    let (v, mut tape) = split(v);
+    assert_eq!(data(&v).len(), target.len(), "scores and targets differ in length");
+    assert!(k > 0 && target.len() % k == 0, "{} scores are not whole states of {k}", target.len());
+    let (loss, g) = candidate_loss_and_grad(data(&v), target, k, kind);
+    let out = scalar(v.device(), loss as f32);
+    if T::OWNS_TAPE {
+        let out2 = out.clone();
+        tape.add_backward_op(move |grads| {
+            let up = scalar_grad(grads, &out2);
+            for (d, gi) in grad_mut(grads, &v).iter_mut().zip(&g) {
+                *d += up * gi;
+            }
+            Ok(())
+        });
+    }
+    out.put_tape(tape)
+}
+
 /// KL(q || p) of diagonal Gaussians given means and log-variances, summed over latent
 /// elements and divided by the batch size (dim 1 in CNHW).
 pub fn kl_normal<T: Tape<f32, Cpu>>(mu_q: T4<T>, lv_q: T4<T>, mu_p: T4<T>, lv_p: T4<T>) -> Scalar<T> {

@@ -5,9 +5,10 @@ use crate::rundir::Results;
 use crate::rundir::{scan, Kind, KindConfig, RunConfig, RunState, Status};
 use std::path::{Path, PathBuf};
 
-/// The seven models of the paper's tables, in their order, then fisx's reference policies (the
-/// floors a learned policy must beat, and the privileged ceiling of the action interface).
-pub const MODELS: [(&str, &str); 10] = [
+/// The seven models of the paper's tables, in their order, then fisx's controls: the critic on
+/// the simulator's true futures, the floors a learned policy must beat, and the privileged
+/// ceiling of the action interface.
+pub const MODELS: [(&str, &str); 11] = [
     ("bc", "Behavioral Cloning"),
     ("forward-consistency", "Forward Consistency"),
     ("handcrafted", "Critic Learning-Hand"),
@@ -15,6 +16,7 @@ pub const MODELS: [(&str, &str); 10] = [
     ("det-conv", "Det. Conv State"),
     ("stoch-linear", "Stoch. Linear State"),
     ("stoch-conv", "Stoch. Conv State"),
+    ("simulator", "Critic on true futures (control)"),
     ("straight-ahead", "Straight ahead (floor)"),
     ("random-candidate", "Random candidate (floor)"),
     ("privileged-heading", "Privileged heading (ceiling)"),

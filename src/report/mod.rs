@@ -131,11 +131,20 @@ fn rate_cell(runs: &[&Record], get: impl Fn(&Record) -> Option<Rate>) -> String 
 
 /// The rows of the closed-loop tables: the paper's seven models always (a model without runs
 /// says "no data"), the reference policies only where the sweep ran them.
+/// The paper's models, then the controls a sweep ran.
 fn models_of(recs: &[Record]) -> Vec<(&'static str, &'static str)> {
     MODELS
         .into_iter()
-        .filter(|(key, _)| !is_reference(key) || recs.iter().any(|r| r.kind == Kind::Reference && r.model == *key))
+        .filter(|(key, _)| {
+            let control = is_reference(key) || *key == crate::rundir::config::SIMULATOR;
+            !control || recs.iter().any(|r| r.model == *key && r.kind.drives())
+        })
         .collect()
+}
+
+/// An enum value as the TOML spells it.
+fn kebab<T: serde::Serialize>(v: &T) -> String {
+    serde_json::to_value(v).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default()
 }
 
 fn is_reference(model: &str) -> bool {
@@ -301,34 +310,103 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
     }
     let _ = writeln!(md, "{}", t1.markdown());
     tables.push(t1);
-    // The critics' preference for the expert action.
+    // Does each model prefer the expert's action? Read against chance, the oracle and the ceiling.
     let _ = writeln!(md, "## Does the critic prefer the expert's action?\n");
     let _ = writeln!(
         md,
-        "On 64 training states, the expert action and 15 others at its step length (headings spread evenly around the \
-         expert's over the critic's candidate range) go through the predictor and V_hat. Cells: how often the expert's \
-         action is among the 3 lowest scores (ties count against it; chance 3/16 = 19%) [Wilson 95%]. The oracle ranks by \
-         the true distance of each prediction to the next frame, the quantity V_hat regresses: an oracle near chance means \
-         the predictor does not tell the actions apart; a critic below its oracle has not learned the ordering within a \
-         state. Correlation: corr(V_hat, true distance) within a state, mean ± std over states.\n"
+        "On {} held-out expert states (the same for every model of a dataset), the expert's action and {} others drawn as \
+         in the model's training (none within {} degree of the expert's heading change) are scored. Rate: how often the \
+         expert's action is among the {} best (ties count against it; chance {:.0}%) [Wilson 95%]. Oracle: the same \
+         ranking by each future's true distance to the next frame, what V_hat regresses (near chance: the futures do not \
+         tell the actions apart). Ceiling: ranking by closeness to the expert's noise-free command, the heading that faces \
+         where it steers (the expert is noisy on purpose, so no image-only critic reaches 100%). Heading error: \
+         |heading change of the model's choice - the expert's| in degrees, mean ± std over states (BC: its own predicted \
+         heading; a random candidate in brackets). Correlation: corr(score, true distance) within a state, mean ± std. \
+         BC ranks candidates by closeness to its predicted heading; the handcrafted critic by -Q_hat.\n",
+        crate::eval::ranking::STATES,
+        crate::eval::ranking::CANDIDATES - 1,
+        crate::eval::ranking::EXCLUDE_DEG,
+        crate::eval::ranking::TOP,
+        100.0 * crate::eval::ranking::TOP as f64 / crate::eval::ranking::CANDIDATES as f64,
     );
     let mut tr = Table { name: "critic_ranking".into(), header: vec!["Model".into()], rows: vec![] };
     for d in lab_ds.iter().chain(&sim_ds) {
-        tr.header.extend([format!("critic {d}"), format!("oracle {d}"), format!("correlation {d}")]);
+        tr.header.extend([
+            format!("rate {d}"),
+            format!("oracle {d}"),
+            format!("ceiling {d}"),
+            format!("heading error {d}"),
+            format!("correlation {d}"),
+        ]);
     }
-    for (key, label) in PREDICTORS {
+    let ranking = |r: &Record| policy_of(r).and_then(|p| p.ranking.clone());
+    for (key, label) in models_of(&recs) {
+        let all: Vec<&Record> =
+            lab_ds.iter().chain(&sim_ds).flat_map(|d| runs_of(&recs, key, d, &closed_loop_kinds())).collect();
+        if !all.iter().any(|r| ranking(r).is_some()) {
+            continue;
+        }
         let mut row = vec![label.to_string()];
         for d in lab_ds.iter().chain(&sim_ds) {
-            let runs = runs_of(&recs, key, d, &[Kind::Critic]);
-            let ranking = |r: &Record| policy_of(r).and_then(|p| p.ranking.clone());
-            row.push(rate_cell(&runs, |r| ranking(r).map(|k| k.critic)));
-            row.push(rate_cell(&runs, |r| ranking(r).map(|k| k.oracle)));
-            row.push(cell_mean(&runs, |r| ranking(r).map(|k| pair(&k.within_state_correlation)), 2));
+            let runs = runs_of(&recs, key, d, &closed_loop_kinds());
+            row.push(rate_cell(&runs, |r| ranking(r).map(|k| k.model)));
+            row.push(rate_cell(&runs, |r| ranking(r).and_then(|k| k.oracle)));
+            row.push(rate_cell(&runs, |r| ranking(r).and_then(|k| k.ceiling)));
+            let h = cell_mean(&runs, |r| ranking(r).map(|k| pair(&k.heading_error_deg.model)), 1);
+            let random = cell_mean(&runs, |r| ranking(r).map(|k| (k.heading_error_deg.random.mean, 0.0)), 1);
+            row.push(if h == NO_DATA { h } else { format!("{h} [{}]", random.split(' ').next().unwrap_or("")) });
+            row.push(cell_mean(&runs, |r| ranking(r).and_then(|k| k.within_state_correlation).map(|c| pair(&c)), 2));
         }
         tr.rows.push(row);
     }
     let _ = writeln!(md, "{}", tr.markdown());
     tables.push(tr);
+    // Which settings each critic row trained with.
+    let _ = writeln!(md, "### Critic training settings\n");
+    let _ = writeln!(
+        md,
+        "As resolved in each run's config (the first dataset's run where datasets differ). Paper text: target true-next, \
+         uniform candidates over +-30 degrees, L1; the official code: target predicted-expert, the expert plus 15 within \
+         +-10 degrees, lr 2e-3, the best held-out checkpoint. Centred L1 and listwise losses, the run-time step length and \
+         chord geometry are fisx extensions.\n"
+    );
+    let mut ts = Table { name: "critic_settings".into(), header: vec![], rows: vec![] };
+    ts.header = [
+        "Model",
+        "target",
+        "candidates",
+        "loss",
+        "step",
+        "geometry",
+        "steps x batch",
+        "lr",
+        "cached states",
+        "drives with",
+    ]
+    .map(String::from)
+    .to_vec();
+    for (key, label) in models_of(&recs) {
+        let Some(r) = recs.iter().find(|r| r.model == key && matches!(r.kind, Kind::Critic | Kind::Handcrafted)) else {
+            continue;
+        };
+        let (Some(t), Some(e)) = (r.config.train(), r.config.eval()) else { continue };
+        ts.rows.push(vec![
+            label.to_string(),
+            if r.kind == Kind::Handcrafted { "-|dtheta - dtheta_expert|".into() } else { kebab(&t.critic_target) },
+            format!("{} {} ±{}°", t.candidates, kebab(&t.candidate_mode), t.candidate_max_deg),
+            if r.kind == Kind::Handcrafted { "l1".into() } else { kebab(&t.critic_loss) },
+            kebab(&t.candidate_step),
+            kebab(&e.candidates.geometry),
+            format!("{} x {}", t.steps, t.batch),
+            format!("{:e}", t.lr),
+            if r.kind == Kind::Handcrafted { "-".into() } else { t.cache_states.to_string() },
+            if r.kind == Kind::Handcrafted { "last".into() } else { kebab(&t.keep) },
+        ]);
+    }
+    if !ts.rows.is_empty() {
+        let _ = writeln!(md, "{}", ts.markdown());
+        tables.push(ts);
+    }
     // Tables 2 and 3: success.
     let mut comparisons: Vec<paper::SuccessComparison> = Vec::new();
     for (preset, title, dsets) in [

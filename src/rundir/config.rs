@@ -101,13 +101,20 @@ pub struct PredictorRun {
     pub eval: EvalConfig,
 }
 
-/// V_hat trained on the frozen predictor of `predictor_run`.
+/// The model name, and the sweep's `predictor = { arch = "simulator" }`, of a critic on the
+/// simulator's true futures.
+pub const SIMULATOR: &str = "simulator";
+
+/// V_hat trained on the futures of the frozen predictor of `predictor_run`, or, without one,
+/// on the true futures the simulator renders (`predictor = { arch = "simulator" }`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CriticRun {
     pub dataset: PathBuf,
-    /// The predictor run this critic builds on, relative to this run's folder.
-    pub predictor_run: PathBuf,
+    /// The predictor run this critic builds on, relative to this run's folder; absent for
+    /// true futures.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub predictor_run: Option<PathBuf>,
     pub trunk: TrunkConfig,
     pub train: TrainConfig,
     pub eval: EvalConfig,

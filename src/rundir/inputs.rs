@@ -34,9 +34,10 @@ impl Inputs {
             .and_then(|d| crate::data::format::Manifest::read(&RunConfig::resolve(dir, d)).ok())
             .map(|m| m.checksum);
         let predictor = match &cfg.spec {
-            KindConfig::Critic(c) => {
-                sha256_file(&super::final_checkpoint(&RunConfig::resolve(dir, &c.predictor_run))).ok()
-            }
+            KindConfig::Critic(c) => c
+                .predictor_run
+                .as_ref()
+                .and_then(|p| sha256_file(&super::final_checkpoint(&RunConfig::resolve(dir, p))).ok()),
             _ => None,
         };
         Inputs { config: format!("sha256:{:x}", Sha256::digest(cfg.to_toml().as_bytes())), dataset, predictor }

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
 /// Bumped when a field changes meaning or disappears.
-pub const RESULTS_FORMAT_VERSION: u32 = 1;
+pub const RESULTS_FORMAT_VERSION: u32 = 2;
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Results {
@@ -57,7 +57,7 @@ pub struct PolicyResults {
     pub preset: Preset,
     pub params: usize,
     pub closed_loop: ClosedLoopResult,
-    /// Critics only: does V_hat prefer the expert's action?
+    /// Learned policies: does the model prefer the expert's action (eval::ranking)?
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ranking: Option<Ranking>,
     pub train_s: f64,
@@ -162,13 +162,21 @@ impl Results {
                     v.push(format!("with a distractor: success {}", pct(d)));
                 }
                 if let Some(r) = &p.ranking {
+                    let opt = |x: &Option<crate::eval::Rate>| x.as_ref().map_or("n/a".to_string(), pct);
                     v.push(format!(
-                        "expert action in the top {} of {}: critic {}, oracle {}, chance {:.0}%",
+                        "expert action in the top {} of {} ({} {} states): model {}, oracle {}, ceiling {}, chance {:.0}%",
                         r.top,
                         r.candidates,
-                        pct(&r.critic),
-                        pct(&r.oracle),
+                        r.states,
+                        r.split,
+                        pct(&r.model),
+                        opt(&r.oracle),
+                        opt(&r.ceiling),
                         100.0 * r.chance
+                    ));
+                    v.push(format!(
+                        "heading error {:.1} ± {:.1} deg (random candidate {:.1})",
+                        r.heading_error_deg.model.mean, r.heading_error_deg.model.std, r.heading_error_deg.random.mean
                     ));
                 }
                 v

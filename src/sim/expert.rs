@@ -69,6 +69,9 @@ impl ExpertConfig {
 #[derive(Clone, Debug)]
 pub struct Demonstration {
     pub poses: Vec<Pose>,
+    /// Per pose, the point the expert steers toward from it (the obstacle's pass point, then
+    /// the target): its noise-free command is to face it.
+    pub aims: Vec<(f32, f32)>,
     pub frames: Vec<Frame>,
     pub outcome: Outcome,
 }
@@ -105,6 +108,7 @@ pub fn demonstrate(scn: &Scenario, seed: u64, render: bool) -> Demonstration {
     }
     let mut pose = scn.start;
     let mut poses = vec![pose];
+    let mut aims = Vec::new();
     let mut frames = Vec::new();
     if render {
         frames.push(renderer.render(&scn.world, pose, 0));
@@ -128,6 +132,7 @@ pub fn demonstrate(scn: &Scenario, seed: u64, render: bool) -> Demonstration {
             waypoints.clear();
         }
         let (gx, gy) = waypoints.first().copied().unwrap_or((tx, ty));
+        aims.push((gx, gy));
         let gap = target_gap(scn, pose);
         let to_target = wrap_angle((ty - pose.y).atan2(tx - pose.x) - pose.theta);
         let (v, w);
@@ -169,7 +174,9 @@ pub fn demonstrate(scn: &Scenario, seed: u64, render: bool) -> Demonstration {
             break;
         }
     }
-    Demonstration { poses, frames, outcome }
+    let last = aims.last().copied().unwrap_or((tx, ty));
+    aims.resize(poses.len(), last);
+    Demonstration { poses, aims, frames, outcome }
 }
 
 impl Scenario {

@@ -7,7 +7,9 @@ use super::spec::{DatasetSource, SweepSpec};
 use crate::data::generate::GenerateSpec;
 use crate::eval::EvalConfig;
 use crate::models::{PredictorConfig, StateKind, TrunkConfig};
-use crate::rundir::config::{CriticRun, DatasetRun, ForwardConsistencyRun, PredictorRun, ReferenceRun, TrunkRun};
+use crate::rundir::config::{
+    CriticRun, DatasetRun, ForwardConsistencyRun, PredictorRun, ReferenceRun, TrunkRun, SIMULATOR,
+};
 use crate::rundir::{Kind, KindConfig, Plan, PlannedRun, RunConfig};
 use crate::sim::Preset;
 use std::collections::HashMap;
@@ -104,6 +106,35 @@ pub fn resolve_all(spec: &SweepSpec, p: &Parser) -> Result<Vec<PlannedRun>, Spec
                 let dataset = dataset_ref.clone();
                 let mut deps = ds_deps.clone();
                 let (model, body) = match v.kind {
+                    Kind::Critic if v.predictor.get("arch").and_then(|a| a.as_str()) == Some(SIMULATOR) => {
+                        // True futures: the simulator renders them, nothing to train.
+                        if let Some(k) = v.predictor.keys().find(|k| *k != "arch") {
+                            return Err(p.err(
+                                &["variants", &v.name, "predictor", k],
+                                "the simulator predictor takes no other keys (it renders true futures)",
+                            ));
+                        }
+                        if let Some(k) = v.predictor_train.keys().next() {
+                            return Err(p.err(
+                                &["variants", &v.name, "predictor_train", k],
+                                "the simulator predictor is not trained; remove predictor_train",
+                            ));
+                        }
+                        let critic = CriticRun {
+                            dataset,
+                            predictor_run: None,
+                            trunk: trunk()?,
+                            train: train()?,
+                            eval: eval.clone(),
+                        };
+                        (SIMULATOR.to_string(), KindConfig::Critic(critic))
+                    }
+                    Kind::Predictor if v.predictor.get("arch").and_then(|a| a.as_str()) == Some(SIMULATOR) => {
+                        return Err(p.err(
+                            &["variants", &v.name, "predictor", "arch"],
+                            "the simulator renders true futures and is not trained: use it in a critic variant",
+                        ));
+                    }
                     Kind::Critic | Kind::Predictor => {
                         let pc: PredictorConfig = p.resolve(
                             &PredictorConfig::default(),
@@ -141,7 +172,7 @@ pub fn resolve_all(spec: &SweepSpec, p: &Parser) -> Result<Vec<PlannedRun>, Spec
                         deps.push(pid.clone());
                         let critic = CriticRun {
                             dataset,
-                            predictor_run: PathBuf::from(format!("../{pid}")),
+                            predictor_run: Some(PathBuf::from(format!("../{pid}"))),
                             trunk: trunk()?,
                             train: train()?,
                             eval: eval.clone(),

@@ -61,15 +61,8 @@ pub trait Sink {
     fn rewind_metrics(&self, step: u64) -> Result<f64>;
 }
 
-/// How the critic's training candidates are drawn around each expert state.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum CandidateMode {
-    /// The paper's text: headings uniform in [-max_deg, +max_deg].
-    Uniform,
-    /// The official code: the expert action plus candidates within +-max_deg of its heading.
-    ExpertNeighbourhood,
-}
+pub use crate::models::futures::{CandidateMode, CandidateStep};
+pub use crate::nn::loss::CandidateLoss;
 
 /// What V_hat regresses onto.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -79,6 +72,17 @@ pub enum CriticTarget {
     TrueNext,
     /// The official code: distance to the image predicted for the expert action.
     PredictedExpert,
+}
+
+/// Which parameters a critic drives with.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Keep {
+    /// The official code: the checkpoint with the best held-out loss.
+    #[default]
+    BestTest,
+    /// The parameters after the last step.
+    Last,
 }
 
 /// Training hyperparameters. Every field is explicit in a resolved run config; the defaults
@@ -105,6 +109,16 @@ pub struct TrainConfig {
     pub candidate_mode: CandidateMode,
     pub candidate_max_deg: f32,
     pub critic_target: CriticTarget,
+    /// How V_hat's scores of a state's candidates are fitted (critic only).
+    pub critic_loss: CandidateLoss,
+    /// The training candidates' step length (critic and handcrafted critic).
+    pub candidate_step: CandidateStep,
+    /// Training states whose candidate futures the critic is trained on, predicted once (the
+    /// predictor is frozen); more states cost memory (16 candidates of 12 KiB each) and the
+    /// time to predict them.
+    pub cache_states: usize,
+    /// Which parameters the critic drives with.
+    pub keep: Keep,
     /// Weight of the forward model's own loss in forward consistency.
     pub fc_lambda: f32,
 }
@@ -135,6 +149,10 @@ impl TrainConfig {
             candidate_mode: CandidateMode::Uniform,
             candidate_max_deg: 30.0,
             critic_target: CriticTarget::TrueNext,
+            critic_loss: CandidateLoss::L1,
+            candidate_step: CandidateStep::Expert,
+            cache_states: 4096,
+            keep: Keep::BestTest,
             fc_lambda: 1.0,
         }
     }

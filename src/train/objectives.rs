@@ -1,11 +1,13 @@
 //! The objective of every model (architecture.md, "Training").
 
-use super::{CandidateMode, CriticTarget, Objective, TrainConfig};
+use super::{CandidateStep, CriticTarget, Objective, TrainConfig};
 use crate::data::{Dataset, SequenceBatch, SequenceSampler, Split};
+use crate::models::futures::{CandidateDraw, CandidateSet};
+use crate::models::policy::Geometry;
 use crate::models::predictor::{actions_tensor, sequence_frames, Predictor};
 use crate::models::trunk::{GoalPolicy, HandcraftedCritic, TrunkHead};
 use crate::nn::layers::Mode;
-use crate::nn::loss::{distance, per_sample_l1};
+use crate::nn::loss::{candidate_loss, distance};
 use crate::nn::params::ParamStore;
 use crate::nn::tensor::*;
 use anyhow::Result;
@@ -85,84 +87,70 @@ impl Objective for PredictorObjective {
     }
 }
 
-/// Candidate actions around each expert action: `n` per state, rows of 3, states adjacent.
-/// The step length is the expert's translation, so candidates differ from it only in heading.
-pub fn training_candidates(expert: &[f32], n: usize, mode: CandidateMode, max_deg: f32, rng: &mut StdRng) -> Vec<f32> {
-    let states = expert.len() / 3;
-    let mut out = Vec::with_capacity(states * n * 3);
-    for s in 0..states {
-        let e = &expert[3 * s..3 * s + 3];
-        let r = (e[0] * e[0] + e[1] * e[1]).sqrt();
-        for j in 0..n {
-            let phi = match mode {
-                CandidateMode::Uniform => rng.gen_range(-max_deg..=max_deg).to_radians(),
-                CandidateMode::ExpertNeighbourhood if j == 0 => {
-                    out.extend_from_slice(e);
-                    continue;
-                }
-                CandidateMode::ExpertNeighbourhood => e[2] + rng.gen_range(-max_deg..=max_deg).to_radians(),
-            };
-            out.extend_from_slice(&[r * phi.cos(), r * phi.sin(), phi]);
-        }
+/// How a critic's training (and held-out) candidates are drawn: `cfg`'s mode, range and step
+/// length, run time's geometry and step `run_step_m`.
+pub fn candidate_draw(cfg: &TrainConfig, geometry: Geometry, run_step_m: f32, expert_first: bool) -> CandidateDraw {
+    CandidateDraw {
+        k: cfg.candidates,
+        mode: cfg.candidate_mode,
+        max_deg: cfg.candidate_max_deg,
+        step_m: match cfg.candidate_step {
+            CandidateStep::Expert => None,
+            CandidateStep::RunTime => Some(run_step_m),
+        },
+        geometry,
+        expert_first,
+        exclude_deg: 0.0,
     }
-    out
 }
 
-/// V_hat on a frozen predictor.
+/// V_hat on the cached futures of a frozen predictor (or of the simulator): training batches
+/// from `train_set`, held-out batches from `held_out` (the ranking diagnostic's states, so
+/// test rows carry the ranking rate over steps).
 pub struct CriticObjective {
-    pub predictor: Predictor,
-    pub predictor_ps: ParamStore,
     pub critic: TrunkHead,
-    pub batches: Batches,
+    pub train_set: CandidateSet,
+    pub held_out: CandidateSet,
     pub cfg: TrainConfig,
+}
+
+impl CriticObjective {
+    fn targets(&self, set: &CandidateSet, picks: &[usize]) -> Vec<f32> {
+        let per = match self.cfg.critic_target {
+            CriticTarget::TrueNext => &set.to_next,
+            CriticTarget::PredictedExpert => &set.to_expert,
+        };
+        let k = set.k;
+        picks.iter().flat_map(|&s| per[s * k..(s + 1) * k].iter().copied()).collect()
+    }
 }
 
 impl Objective for CriticObjective {
     fn loss(
         &mut self,
         ps: &mut ParamStore,
-        ds: &Dataset,
+        _ds: &Dataset,
         split: Split,
         seed: u64,
         train: bool,
     ) -> (Scalar<Taped>, Vec<(&'static str, f32)>) {
-        let (b, mut rng) = self.batches.draw(ds, split, seed);
+        let set = if split == Split::Test { &self.held_out } else { &self.train_set };
+        let mut rng = StdRng::seed_from_u64(seed);
+        let picks: Vec<usize> = (0..self.cfg.batch).map(|_| rng.gen_range(0..set.len())).collect();
         let dev = ps.device().clone();
-        let k = self.cfg.candidates;
-        let px = b.size * b.size;
-        let mut mode_c = self.cfg.candidate_mode;
-        if self.cfg.critic_target == CriticTarget::PredictedExpert {
-            mode_c = CandidateMode::ExpertNeighbourhood; // candidate 0 is the expert action
+        let target = self.targets(set, &picks);
+        let v = self.critic.forward(ps, set.tensor(&dev, &picks).leaky_traced(), mode(train));
+        let held_out_terms = (!train).then(|| crate::eval::ranking::batch_terms(set, &picks, data(&v)));
+        let loss = candidate_loss(v, &target, set.k, self.cfg.critic_loss);
+        let mut terms = vec![("critic_loss", loss.array())];
+        if let Some((top, corr)) = held_out_terms {
+            terms.push(("expert_top3", top));
+            terms.push(("correlation", corr));
         }
-        let cands = training_candidates(b.actions_at(0), k, mode_c, self.cfg.candidate_max_deg, &mut rng);
-        let pred = self.predictor.predict_candidates(
-            &mut self.predictor_ps,
-            frames(&dev, &b, 0),
-            &cands,
-            k,
-            &mut rng,
-            Mode::Eval,
-        );
-        let target: Vec<f32> = match self.cfg.critic_target {
-            CriticTarget::TrueNext => per_sample_l1(data(&pred), b.frames_at(1), b.batch * k, k, px),
-            CriticTarget::PredictedExpert => {
-                // The expert's prediction is candidate 0 of each state.
-                let (p, n) = (data(&pred), b.batch * k);
-                let expert: Vec<f32> = (0..3)
-                    .flat_map(|c| {
-                        (0..b.batch)
-                            .flat_map(move |s| p[(c * n + s * k) * px..(c * n + s * k + 1) * px].iter().copied())
-                    })
-                    .collect();
-                per_sample_l1(p, &expert, n, k, px)
-            }
-        };
-        let n = b.batch * k;
-        let v = self.critic.forward(ps, pred.leaky_traced(), mode(train));
-        l1_term(v, &tensor(&dev, target, [1, n, 1, 1]), "critic_l1")
+        (loss, terms)
     }
     fn samples(&self) -> usize {
-        self.batches.batch * self.cfg.candidates
+        self.cfg.batch * self.cfg.candidates
     }
 }
 
@@ -196,6 +184,8 @@ pub struct HandcraftedObjective {
     pub net: HandcraftedCritic,
     pub batches: Batches,
     pub cfg: TrainConfig,
+    /// Candidates as the critic's (see [`candidate_draw`]).
+    pub draw: CandidateDraw,
 }
 
 impl Objective for HandcraftedObjective {
@@ -211,7 +201,7 @@ impl Objective for HandcraftedObjective {
         let dev = ps.device().clone();
         let k = self.cfg.candidates;
         let expert = b.actions_at(0);
-        let cands = training_candidates(expert, k, CandidateMode::Uniform, self.cfg.candidate_max_deg, &mut rng);
+        let cands: Vec<f32> = expert.chunks(3).flat_map(|e| self.draw.draw([e[0], e[1], e[2]], &mut rng)).collect();
         let target: Vec<f32> = (0..b.batch * k).map(|i| -(expert[(i / k) * 3 + 2] - cands[i * 3 + 2]).abs()).collect();
         let q = self.net.forward(
             ps,

@@ -1,0 +1,350 @@
+//! Candidate futures: for expert states of a dataset, candidate actions and the image each
+//! one leads to, from a frozen predictor or from the simulator (the true future). The critic
+//! trains on them and the ranking diagnostic scores them; both are computed once, kept as
+//! bytes, because the predictor does not change while the critic learns.
+
+use super::policy::{action_at, Geometry};
+use super::predictor::Predictor;
+use crate::data::truth::Replay;
+use crate::data::{Dataset, Split};
+use crate::nn::layers::Mode;
+use crate::nn::params::ParamStore;
+use crate::nn::tensor::*;
+use crate::sim::Renderer;
+use anyhow::Result;
+use rand::rngs::StdRng;
+use rand::seq::SliceRandom;
+use rand::{Rng, SeedableRng};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// How the candidates' headings are drawn around each expert state.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CandidateMode {
+    /// The paper's text: headings uniform in [-max_deg, +max_deg].
+    Uniform,
+    /// The official code: the expert action plus candidates within +-max_deg of its heading.
+    ExpertNeighbourhood,
+}
+
+/// The step length of training candidates.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CandidateStep {
+    /// The official code: the expert's translation over the pair (near 0 where it stops).
+    #[default]
+    Expert,
+    /// The run-time step R of the closed loop (an extension: training sees what driving does).
+    RunTime,
+}
+
+/// Where candidate futures come from. One per run, never in a collection, so the size of
+/// the learned variant does not matter.
+#[allow(clippy::large_enum_variant)]
+pub enum Futures {
+    /// A trained predictor, frozen.
+    Predicted { predictor: Predictor, ps: ParamStore },
+    /// The simulator renders each candidate's true future (generated datasets only).
+    Simulated,
+}
+
+/// How to draw one state's candidates.
+#[derive(Clone, Copy, Debug)]
+pub struct CandidateDraw {
+    pub k: usize,
+    pub mode: CandidateMode,
+    pub max_deg: f32,
+    /// The step length: None for the expert's.
+    pub step_m: Option<f32>,
+    pub geometry: Geometry,
+    /// Candidate 0 is the expert's own action.
+    pub expert_first: bool,
+    /// Other candidates are at least this far (degrees) from the expert's heading change, so
+    /// that no near-twin of the expert's action competes with it (0: no exclusion).
+    pub exclude_deg: f32,
+}
+
+impl CandidateDraw {
+    /// `k` rows of 3 for the state whose expert action is `e`.
+    pub fn draw(&self, e: [f32; 3], rng: &mut StdRng) -> Vec<f32> {
+        let r = self.step_m.unwrap_or((e[0] * e[0] + e[1] * e[1]).sqrt());
+        let mut out = Vec::with_capacity(self.k * 3);
+        let first = self.expert_first || self.mode == CandidateMode::ExpertNeighbourhood;
+        if first {
+            out.extend_from_slice(&e);
+        }
+        let centre = match self.mode {
+            CandidateMode::Uniform => 0.0,
+            CandidateMode::ExpertNeighbourhood => e[2],
+        };
+        let max = self.max_deg.to_radians();
+        let exclude = self.exclude_deg.to_radians();
+        while out.len() < self.k * 3 {
+            let phi = centre + rng.gen_range(-max..=max);
+            // Rejection keeps the rest uniform; give up on exclusion if the range is all twin.
+            if first && (phi - e[2]).abs() < exclude && exclude < max {
+                continue;
+            }
+            out.extend_from_slice(&action_at(r, phi, self.geometry));
+        }
+        out
+    }
+}
+
+/// One split's sampled states, their candidates and every candidate's future.
+pub struct CandidateSet {
+    pub k: usize,
+    pub size: usize,
+    pub expert_first: bool,
+    /// (trajectory, frame) of each state; its next frame is `skip` later.
+    pub states: Vec<(usize, usize)>,
+    /// Per state, the expert's action over the pair.
+    pub expert: Vec<[f32; 3]>,
+    /// Per state, the heading change that faces the expert's aim (NaN without a replay).
+    pub aim: Vec<f32>,
+    /// `states * k` rows of 3.
+    pub actions: Vec<f32>,
+    /// `states * k` images, each 3 planes of `size * size` bytes.
+    pub images: Vec<u8>,
+    /// Per candidate, the mean absolute difference of its future to the true next frame.
+    pub to_next: Vec<f32>,
+    /// Per candidate, the same to the future of the expert's action (candidate 0); NaN
+    /// when candidate 0 is not the expert's.
+    pub to_expert: Vec<f32>,
+}
+
+/// At most `count` distinct states of `split` (all of them when it has fewer), seeded.
+pub fn sample_states(ds: &Dataset, split: Split, skip: usize, count: usize, seed: u64) -> Vec<(usize, usize)> {
+    let mut all: Vec<(usize, usize)> = ds
+        .split(split)
+        .iter()
+        .enumerate()
+        .flat_map(|(ti, t)| (0..t.len().saturating_sub(skip)).map(move |s| (ti, s)))
+        .collect();
+    all.shuffle(&mut StdRng::seed_from_u64(seed));
+    all.truncate(count);
+    all
+}
+
+impl CandidateSet {
+    /// Draws the candidates of `states` and predicts (or renders) their futures; without
+    /// `futures` only the candidates (for policies that score actions, not images).
+    #[allow(clippy::too_many_arguments)]
+    pub fn build(
+        futures: Option<&mut Futures>,
+        ds: &Dataset,
+        split: Split,
+        states: Vec<(usize, usize)>,
+        skip: usize,
+        draw: &CandidateDraw,
+        seed: u64,
+        progress: &mut dyn FnMut(usize, usize),
+    ) -> Result<CandidateSet> {
+        let size = ds.image_size();
+        let (k, px) = (draw.k, size * size);
+        let trajs = ds.split(split);
+        let mut rng = StdRng::seed_from_u64(seed);
+        let expert: Vec<[f32; 3]> =
+            states.iter().map(|&(ti, s)| trajs[ti].poses[s].action_to(trajs[ti].poses[s + skip])).collect();
+        let actions: Vec<f32> = expert.iter().flat_map(|&e| draw.draw(e, &mut rng)).collect();
+        // Replays exist for generated data; the simulator needs them, the aim uses them if present.
+        let mut used: Vec<usize> = states.iter().map(|s| s.0).collect();
+        used.sort_unstable();
+        used.dedup();
+        let replays: Vec<(usize, Result<Replay>)> =
+            used.par_iter().map(|&ti| (ti, Replay::of(ds, split, ti))).collect();
+        let replay_of = |ti: usize| &replays[replays.binary_search_by_key(&ti, |r| r.0).unwrap()].1;
+        let aim: Vec<f32> = states
+            .iter()
+            .map(|&(ti, s)| replay_of(ti).as_ref().map(|r| r.aim_heading(trajs[ti].poses[s], s)).unwrap_or(f32::NAN))
+            .collect();
+        let expert_first = draw.expert_first || draw.mode == CandidateMode::ExpertNeighbourhood;
+        let Some(futures) = futures else {
+            let none = vec![f32::NAN; states.len() * k];
+            return Ok(CandidateSet {
+                k,
+                size,
+                expert_first,
+                states,
+                expert,
+                aim,
+                actions,
+                images: vec![],
+                to_next: none.clone(),
+                to_expert: none,
+            });
+        };
+        let mut images = vec![0u8; states.len() * k * 3 * px];
+        let chunk = 8;
+        match futures {
+            Futures::Simulated => {
+                for (_, r) in &replays {
+                    if let Err(e) = r {
+                        anyhow::bail!("true futures: {e:#}");
+                    }
+                }
+                images.par_chunks_mut(k * 3 * px).zip(states.par_iter()).enumerate().for_each_init(
+                    Renderer::new,
+                    |renderer, (i, (out, &(ti, s)))| {
+                        let r = replay_of(ti).as_ref().unwrap();
+                        for j in 0..k {
+                            let a = &actions[(i * k + j) * 3..(i * k + j) * 3 + 3];
+                            let f = r.render(renderer, trajs[ti].poses[s], [a[0], a[1], a[2]], s + skip);
+                            hwc_into_planes(&f.rgb, &mut out[j * 3 * px..(j + 1) * 3 * px], px);
+                        }
+                    },
+                );
+                progress(states.len(), states.len());
+            }
+            Futures::Predicted { predictor, ps } => {
+                let dev = ps.device().clone();
+                for (c, idx) in states.chunks(chunk).enumerate() {
+                    let n = idx.len();
+                    let mut x = vec![0f32; 3 * n * px];
+                    for (b, &(ti, s)) in idx.iter().enumerate() {
+                        crate::data::loader::hwc_into_cnhw(trajs[ti].frame(s, size), &mut x, n, b, px);
+                    }
+                    let x = tensor(&dev, x, [3, n, size, size]);
+                    let from = c * chunk;
+                    let a = &actions[from * k * 3..(from + n) * k * 3];
+                    let pred = predictor.predict_candidates(ps, x, a, k, &mut rng, Mode::Eval);
+                    let p = data(&pred);
+                    let m = n * k;
+                    for i in 0..m {
+                        let out = &mut images[(from * k + i) * 3 * px..(from * k + i + 1) * 3 * px];
+                        for ch in 0..3 {
+                            let src = &p[(ch * m + i) * px..(ch * m + i + 1) * px];
+                            for (o, &v) in out[ch * px..(ch + 1) * px].iter_mut().zip(src) {
+                                *o = (v.clamp(0.0, 1.0) * 255.0).round() as u8;
+                            }
+                        }
+                    }
+                    progress(from + n, states.len());
+                }
+            }
+        }
+        let n_img = states.len() * k;
+        let to_next: Vec<f32> = (0..n_img)
+            .into_par_iter()
+            .map(|i| {
+                let (ti, s) = states[i / k];
+                mean_abs_planes_hwc(&images[i * 3 * px..(i + 1) * 3 * px], trajs[ti].frame(s + skip, size), px)
+            })
+            .collect();
+        let to_expert: Vec<f32> = (0..n_img)
+            .into_par_iter()
+            .map(|i| {
+                if !expert_first {
+                    return f32::NAN;
+                }
+                let e = (i / k) * k;
+                mean_abs(&images[i * 3 * px..(i + 1) * 3 * px], &images[e * 3 * px..(e + 1) * 3 * px])
+            })
+            .collect();
+        Ok(CandidateSet { k, size, expert_first, states, expert, aim, actions, images, to_next, to_expert })
+    }
+
+    pub fn len(&self) -> usize {
+        self.states.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.states.is_empty()
+    }
+
+    /// The futures of states `picks` as one (3, picks * k, size, size) tensor in [0, 1].
+    pub fn tensor(&self, dev: &Dev, picks: &[usize]) -> T4 {
+        let (k, px) = (self.k, self.size * self.size);
+        let n = picks.len() * k;
+        let mut v = vec![0f32; 3 * n * px];
+        for (b, &s) in picks.iter().enumerate() {
+            for j in 0..k {
+                let i = b * k + j;
+                let img = &self.images[(s * k + j) * 3 * px..(s * k + j + 1) * 3 * px];
+                for c in 0..3 {
+                    let dst = &mut v[(c * n + i) * px..(c * n + i + 1) * px];
+                    for (d, &x) in dst.iter_mut().zip(&img[c * px..(c + 1) * px]) {
+                        *d = x as f32 * (1.0 / 255.0);
+                    }
+                }
+            }
+        }
+        tensor(dev, v, [3, n, self.size, self.size])
+    }
+
+    /// Bytes held by the images.
+    pub fn image_bytes(&self) -> usize {
+        self.images.len()
+    }
+}
+
+fn hwc_into_planes(rgb: &[u8], out: &mut [u8], px: usize) {
+    for i in 0..px {
+        for c in 0..3 {
+            out[c * px + i] = rgb[i * 3 + c];
+        }
+    }
+}
+
+fn mean_abs(a: &[u8], b: &[u8]) -> f32 {
+    let s: u32 = a.iter().zip(b).map(|(x, y)| x.abs_diff(*y) as u32).sum();
+    s as f32 / (a.len() as f32 * 255.0)
+}
+
+/// `planes` (3 planes) against an HWC frame.
+fn mean_abs_planes_hwc(planes: &[u8], hwc: &[u8], px: usize) -> f32 {
+    let mut s = 0u32;
+    for i in 0..px {
+        for c in 0..3 {
+            s += planes[c * px + i].abs_diff(hwc[i * 3 + c]) as u32;
+        }
+    }
+    s as f32 / (3.0 * px as f32 * 255.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn draw(mode: CandidateMode, expert_first: bool, exclude_deg: f32) -> CandidateDraw {
+        CandidateDraw {
+            k: 16,
+            mode,
+            max_deg: 30.0,
+            step_m: None,
+            geometry: Geometry::Heading,
+            expert_first,
+            exclude_deg,
+        }
+    }
+
+    #[test]
+    fn candidates_keep_the_expert_first_and_its_twins_out() {
+        let e = [0.2, 0.01, 0.1];
+        let mut rng = StdRng::seed_from_u64(3);
+        for _ in 0..50 {
+            let c = draw(CandidateMode::Uniform, true, 2.0).draw(e, &mut rng);
+            assert_eq!(c.len(), 48);
+            assert_eq!(&c[..3], &e);
+            for j in 1..16 {
+                let phi = c[3 * j + 2];
+                assert!((phi - e[2]).abs() >= 2f32.to_radians() && phi.abs() <= 30f32.to_radians() + 1e-6);
+                let r = (c[3 * j].powi(2) + c[3 * j + 1].powi(2)).sqrt();
+                assert!((r - (0.2f32.powi(2) + 0.01f32.powi(2)).sqrt()).abs() < 1e-5);
+            }
+            let n = draw(CandidateMode::ExpertNeighbourhood, false, 0.0).draw(e, &mut rng);
+            assert_eq!(&n[..3], &e);
+            assert!((1..16).all(|j| (n[3 * j + 2] - e[2]).abs() <= 30f32.to_radians() + 1e-6));
+            let u = draw(CandidateMode::Uniform, false, 0.0).draw(e, &mut rng);
+            assert_ne!(&u[..3], &e);
+        }
+    }
+
+    #[test]
+    fn byte_distances() {
+        assert_eq!(mean_abs(&[0, 255], &[255, 255]), 0.5);
+        let planes = [10u8, 20, 30, 40, 50, 60]; // 2 pixels, 3 planes
+        let hwc = [10u8, 30, 50, 20, 40, 60];
+        assert_eq!(mean_abs_planes_hwc(&planes, &hwc, 2), 0.0);
+    }
+}
