@@ -58,23 +58,34 @@ fn closed_loop(k: u64, n: u64, dtw: f64) -> serde_json::Value {
     })
 }
 
+fn ranking() -> serde_json::Value {
+    json!({
+        "split": "test", "states": 256, "candidates": 16, "candidate_mode": "uniform", "max_deg": 30.0,
+        "exclude_deg": 1.0, "top": 3, "chance": 0.1875,
+        "model": rate(64, 256), "oracle": rate(200, 256), "command": rate(110, 256),
+        "heading_error_deg": {"model": {"mean": 12.5, "std": 3.0, "n": 256}, "oracle": null, "command": null,
+            "random": {"mean": 15.9, "std": 1.0, "n": 256}},
+        "within_state_correlation": {"mean": 0.25, "std": 0.5, "n": 256}
+    })
+}
+
 fn fixture(root: &Path) {
     let pc = PredictorConfig::variant(StateKind::Conv, true);
     let runs = [
         (
             "p1",
             config(Kind::Predictor, "lab/predictor-stoch-conv/seed1", Some(pc.clone())),
-            json!({"format_version": 1, "name": "lab/predictor-stoch-conv/seed1", "kind": "predictor", "model": "stoch-conv", "preset": "lab", "params": 1000, "ssim": {"convention": "wang", "ssim": {"mean": 0.6123, "std": 0.0456, "n": 500}, "psnr": {"mean": 21.0, "std": 1.0, "n": 500}, "action_sensitivity": {"mean": 0.02, "std": 0.01, "n": 500}}, "train_s": 100.0, "eval_s": 5.0}),
+            json!({"format_version": 2, "name": "lab/predictor-stoch-conv/seed1", "kind": "predictor", "model": "stoch-conv", "preset": "lab", "params": 1000, "ssim": {"convention": "wang", "ssim": {"mean": 0.6123, "std": 0.0456, "n": 500}, "psnr": {"mean": 21.0, "std": 1.0, "n": 500}, "action_sensitivity": {"mean": 0.02, "std": 0.01, "n": 500}}, "train_s": 100.0, "eval_s": 5.0}),
         ),
         (
             "c1",
             config(Kind::Critic, "lab/stoch-conv/seed1", Some(pc.clone())),
-            json!({"format_version": 1, "name": "lab/stoch-conv/seed1", "kind": "critic", "model": "stoch-conv", "preset": "lab", "params": 100, "closed_loop": closed_loop(7, 10, 12.5), "train_s": 50.0, "eval_s": 20.0}),
+            json!({"format_version": 2, "name": "lab/stoch-conv/seed1", "kind": "critic", "model": "stoch-conv", "preset": "lab", "params": 100, "closed_loop": closed_loop(7, 10, 12.5), "ranking": ranking(), "train_s": 50.0, "eval_s": 20.0}),
         ),
         (
             "b1",
             config(Kind::Bc, "lab/bc/seed1", None),
-            json!({"format_version": 1, "name": "lab/bc/seed1", "kind": "bc", "model": "bc", "preset": "lab", "params": 100, "closed_loop": closed_loop(4, 10, 30.75), "train_s": 10.0, "eval_s": 2.0}),
+            json!({"format_version": 2, "name": "lab/bc/seed1", "kind": "bc", "model": "bc", "preset": "lab", "params": 100, "closed_loop": closed_loop(4, 10, 30.75), "train_s": 10.0, "eval_s": 2.0}),
         ),
     ];
     for (id, cfg, res) in runs {
@@ -115,12 +126,18 @@ fn report_cells_hold_the_fixture_numbers_and_figures_are_real() {
     assert!(ssim.contains("| 0.6123 ± 0.0456 |") && ssim.contains("0.7436 ± 0.0153"), "{ssim}");
     assert!(row("Det Conv State").contains("no data"));
     // Table 2: per-target cells, the mean with its Wilson interval and count, the paper beside.
-    let sc = md.lines().find(|l| l.starts_with("| Stoch. Conv State |")).unwrap();
+    let sc = md.lines().find(|l| l.starts_with("| Stoch. Conv State |") && l.contains("(3/3)")).unwrap();
     assert!(sc.contains("| 100% [44–100] (3/3) | 0% [0–56] (0/3) | 25% [5–70] (1/4) | 70% [40–89] (7/10) |"), "{sc}");
     assert!(sc.ends_with("| 100% | 89% | 94% | 94% |"), "{sc}");
     let bc = md.lines().find(|l| l.starts_with("| Behavioral Cloning |") && l.contains("(4/10)")).unwrap();
     assert!(bc.contains("40% [17–69] (4/10)"), "{bc}");
     assert!(row("Det. Linear State").contains("no data"));
+    // The ranking diagnostic: rate, oracle, noise-free command, heading error [random], correlation.
+    let rk = md.lines().find(|l| l.starts_with("| Stoch. Conv State |") && l.contains("(64/256)")).unwrap();
+    assert!(
+        rk.contains("| 25% [20–31] (64/256) | 78% [73–83] (200/256) | 43% [37–49] (110/256) | 12.5 ± 3.0 [15.9] | 0.25 ± 0.50 |"),
+        "{rk}"
+    );
     // DTW, distractor and latency.
     let dtw_row = md.lines().find(|l| l.starts_with("| Stoch. Conv State |") && l.contains("12.50 ± 1.25")).unwrap();
     assert!(dtw_row.contains("9.50 ± 0.50") && dtw_row.contains("5.98 (FutureSim-Stoch)"), "{dtw_row}");

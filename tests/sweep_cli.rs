@@ -190,7 +190,7 @@ fn the_smoke_sweep_runs_every_model_and_writes_its_report() {
     let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/smoke.toml");
     let o = fisx().current_dir(d.path()).arg("sweep").arg(&spec).arg("--no-tui").output().unwrap();
     assert!(o.status.success(), "{}\n{}", stdout(&o), stderr(&o));
-    assert!(stdout(&o).contains("24 run(s) done now, 0 done before, 0 stopped, 0 failed"), "{}", stdout(&o));
+    assert!(stdout(&o).contains("26 run(s) done now, 0 done before, 0 stopped, 0 failed"), "{}", stdout(&o));
     let md = fs::read_to_string(d.path().join("reports/smoke/report.md")).unwrap();
     for label in [
         "Behavioral Cloning",
@@ -200,6 +200,7 @@ fn the_smoke_sweep_runs_every_model_and_writes_its_report() {
         "Det. Conv State",
         "Stoch. Linear State",
         "Stoch. Conv State",
+        "Critic on true futures (control)",
     ] {
         let rows: Vec<&str> = md.lines().filter(|l| l.starts_with(&format!("| {label} |"))).collect();
         assert!(rows.len() >= 3, "{label}: {rows:?}");

@@ -6,9 +6,11 @@
 //! - chance, `top / k`;
 //! - the oracle, which ranks each candidate's future by its true distance to the next frame
 //!   (what V_hat regresses): at chance, the futures do not tell the actions apart;
-//! - the ceiling, which ranks candidates by closeness to the expert's noise-free command (the
-//!   heading that faces where it steers, known to the simulator): the expert is noisy on
-//!   purpose, so even a perfect image-only critic rarely puts its exact action first.
+//! - the noise-free command, which ranks candidates by closeness to the heading that faces
+//!   where the expert steers (known to the simulator): the expert is noisy on purpose, so a
+//!   critic that knows only the task's ideal direction reaches this rate and no more. It is not
+//!   a bound for a policy that sees the image: the expert's noise is correlated over time and
+//!   shows in the view (a robot already turned aside keeps turning), which BC can learn.
 //!
 //! Beside the rates, the heading error of each ranking's choice against the expert's heading
 //! change, and per state the correlation of the scores with the true distance.
@@ -45,7 +47,8 @@ pub struct Ranking {
     /// The true distance of each future to the next frame does (policies with futures).
     pub oracle: Option<Rate>,
     /// Closeness to the expert's noise-free command does (generated data).
-    pub ceiling: Option<Rate>,
+    #[serde(alias = "ceiling")]
+    pub command: Option<Rate>,
     /// |heading change of the choice - the expert's|, degrees.
     pub heading_error_deg: HeadingErrors,
     /// Per state, the correlation of the scores with the true distance, over states.
@@ -56,7 +59,8 @@ pub struct Ranking {
 pub struct HeadingErrors {
     pub model: MeanStd,
     pub oracle: Option<MeanStd>,
-    pub ceiling: Option<MeanStd>,
+    #[serde(alias = "ceiling")]
+    pub command: Option<MeanStd>,
     /// A candidate picked at random (the mean over a state's candidates).
     pub random: MeanStd,
 }
@@ -136,11 +140,11 @@ pub fn diagnose(set: &CandidateSet, split: Split, mode: CandidateMode, max_deg: 
         chance: TOP as f64 / k as f64,
         model: rate_of(set, scores),
         oracle: has_futures.then(|| rate_of(set, &set.to_next)),
-        ceiling: aim.as_ref().map(|a| rate_of(set, a)),
+        command: aim.as_ref().map(|a| rate_of(set, a)),
         heading_error_deg: HeadingErrors {
             model: heading_error(set, scores),
             oracle: has_futures.then(|| heading_error(set, &set.to_next)),
-            ceiling: aim.as_ref().map(|a| heading_error(set, a)),
+            command: aim.as_ref().map(|a| heading_error(set, a)),
             random: MeanStd::of(&random),
         },
         within_state_correlation: corr,
@@ -230,10 +234,10 @@ mod tests {
         assert_eq!((r.model.successes, r.model.trials), (1, 2));
         assert_eq!(r.oracle.as_ref().unwrap().successes, 2);
         // Aim 1 deg: the expert (0) is nearest; aim -20: the expert (10) is third of four.
-        assert_eq!(r.ceiling.as_ref().unwrap().successes, 2);
+        assert_eq!(r.command.as_ref().unwrap().successes, 2);
         let h = &r.heading_error_deg;
         assert!((h.model.mean - 15.0).abs() < 1e-4, "{:?}", h.model); // 0 and 30 degrees
-        assert!((h.ceiling.as_ref().unwrap().mean - 15.0).abs() < 1e-4); // 0 and 30
+        assert!((h.command.as_ref().unwrap().mean - 15.0).abs() < 1e-4); // 0 and 30
         assert!((h.random.mean - 11.25).abs() < 1e-4); // (0+10+10+20)/4 and (0+10+10+30)/4
                                                        // Per state +0.949 and -0.981.
         let c = r.within_state_correlation.unwrap();

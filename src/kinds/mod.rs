@@ -212,7 +212,7 @@ fn log_ranking(run: &RunDir, r: &Ranking) {
     let pct = |x: &Option<crate::eval::Rate>| x.as_ref().map_or("n/a".into(), |x| format!("{:.0}%", 100.0 * x.rate));
     let h = &r.heading_error_deg;
     run.log(&format!(
-        "expert action in the top {} of {} on {} {} states: model {:.0}%, oracle {}, ceiling {}, chance {:.0}%; \
+        "expert action in the top {} of {} on {} {} states: model {:.0}%, oracle {}, noise-free command {}, chance {:.0}%; \
          heading error {:.1} deg (random candidate {:.1})",
         r.top,
         r.candidates,
@@ -220,7 +220,7 @@ fn log_ranking(run: &RunDir, r: &Ranking) {
         r.split,
         100.0 * r.model.rate,
         pct(&r.oracle),
-        pct(&r.ceiling),
+        pct(&r.command),
         100.0 * r.chance,
         h.model.mean,
         h.random.mean

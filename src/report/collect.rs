@@ -29,6 +29,51 @@ pub const PREDICTORS: [(&str, &str); 4] = [
     ("stoch-conv", "Stoch Conv State"),
 ];
 
+/// A row of the report's model tables: a model and, when a sweep ran several variants of it
+/// (settings side by side), which one.
+#[derive(Clone, Debug)]
+pub struct Row {
+    pub model: &'static str,
+    pub variant: Option<String>,
+    pub label: String,
+}
+
+impl Row {
+    pub fn holds(&self, r: &Record) -> bool {
+        r.model == self.model && self.variant.as_ref().is_none_or(|v| *v == r.variant)
+    }
+}
+
+/// The rows of the closed-loop tables: the paper's seven models always (a model without runs
+/// says "no data"), the controls only where the sweep ran them; a model driven by several
+/// variants gets a row per variant, labelled with the variant's name.
+pub fn rows(recs: &[&Record]) -> Vec<Row> {
+    let mut out = Vec::new();
+    for (model, label) in MODELS {
+        let control = is_control(model);
+        let mut variants: Vec<&str> =
+            recs.iter().filter(|r| r.model == model && r.kind.drives()).map(|r| r.variant.as_str()).collect();
+        variants.sort_unstable();
+        variants.dedup();
+        match variants.len() {
+            0 if control => {}
+            0 | 1 => out.push(Row { model, variant: None, label: label.to_string() }),
+            _ => out.extend(variants.iter().map(|v| Row {
+                model,
+                variant: Some(v.to_string()),
+                label: format!("{label}: {v}"),
+            })),
+        }
+    }
+    out
+}
+
+/// fisx's controls, shown only where a sweep ran them.
+fn is_control(model: &str) -> bool {
+    model == crate::rundir::config::SIMULATOR
+        || crate::eval::reference::ReferencePolicy::ALL.iter().any(|r| r.name() == model)
+}
+
 #[derive(Clone, Debug)]
 pub struct Record {
     pub id: String,
@@ -37,6 +82,8 @@ pub struct Record {
     /// Canonical model key (see [`MODELS`]).
     pub model: String,
     pub dataset: String,
+    /// The sweep variant it belongs to (the middle part of `<dataset>/<variant>/seed<n>`).
+    pub variant: String,
     /// `lab` or `sim` once known (a dataset run's config, a finished run's results).
     pub preset: String,
     pub seed: u64,
@@ -66,7 +113,9 @@ pub fn collect(root: &Path) -> Vec<Record> {
         }
         .unwrap_or_default();
         let state = v.state();
+        let variant = v.config.name.split('/').nth(1).unwrap_or_default().to_string();
         out.push(Record {
+            variant,
             id: v.id,
             dir: v.dir,
             kind: v.kind,

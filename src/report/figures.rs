@@ -15,7 +15,7 @@ use rand::rngs::StdRng;
 use rand::SeedableRng;
 use std::path::Path;
 
-const COLORS: [RGBColor; 7] = [
+const COLORS: [RGBColor; 10] = [
     RGBColor(228, 26, 28),
     RGBColor(55, 126, 184),
     RGBColor(77, 175, 74),
@@ -23,6 +23,9 @@ const COLORS: [RGBColor; 7] = [
     RGBColor(255, 127, 0),
     RGBColor(166, 86, 40),
     RGBColor(247, 129, 191),
+    RGBColor(110, 110, 110),
+    RGBColor(140, 140, 20),
+    RGBColor(23, 190, 207),
 ];
 
 fn label(model: &str) -> &'static str {
@@ -46,6 +49,16 @@ pub fn write_all(recs: &[Record], out: &Path) -> Result<Vec<(String, String)>> {
         let name = format!("curves_{d}.png");
         if curves(&here, &out.join(&name))? {
             figs.push((name, format!("Training curves on `{d}` (train line, test points; log scale)")));
+        }
+        let name = format!("critic_ranking_{d}.png");
+        if ranking_curves(&here, &out.join(&name))? {
+            figs.push((
+                name,
+                format!(
+                    "Held-out ranking over training on `{d}`: how often each critic puts the expert's action in the top 3 \
+                     of 16 (dashed: chance; dotted: ranking by the expert's noise-free command)"
+                ),
+            ));
         }
         let name = format!("success_{d}.png");
         if success_bars(&here, &out.join(&name))? {
@@ -124,11 +137,53 @@ fn curves(recs: &[&Record], path: &Path) -> Result<bool> {
     Ok(true)
 }
 
+/// Each critic's held-out `expert_top3` over steps, with the diagnostic's chance and noise-free command.
+fn ranking_curves(recs: &[&Record], path: &Path) -> Result<bool> {
+    let runs: Vec<(&Record, Vec<(f64, f64)>)> = recs
+        .iter()
+        .filter(|r| r.kind == Kind::Critic)
+        .map(|r| (*r, rundir::test_term(&r.dir, "expert_top3")))
+        .filter(|(_, c)| !c.is_empty())
+        .collect();
+    if runs.is_empty() {
+        return Ok(false);
+    }
+    let ranking = |r: &Record| r.results.as_ref().and_then(|x| x.policy()).and_then(|p| p.ranking.clone());
+    let xmax = runs.iter().flat_map(|(_, c)| c.iter().map(|p| p.0)).fold(1.0, f64::max);
+    let root = BitMapBackend::new(path, (900, 420)).into_drawing_area();
+    root.fill(&WHITE).map_err(e)?;
+    let mut chart = ChartBuilder::on(&root)
+        .margin(10)
+        .x_label_area_size(30)
+        .y_label_area_size(44)
+        .build_cartesian_2d(0f64..xmax, 0f64..1f64)
+        .map_err(e)?;
+    chart.configure_mesh().x_desc("step").y_desc("expert in top 3").label_style((FONT, 11)).draw().map_err(e)?;
+    if let Some(k) = runs.iter().find_map(|(r, _)| ranking(r)) {
+        chart.draw_series(DashedLineSeries::new([(0.0, k.chance), (xmax, k.chance)], 6, 4, BLACK.into())).map_err(e)?;
+        if let Some(c) = &k.command {
+            chart.draw_series(DashedLineSeries::new([(0.0, c.rate), (xmax, c.rate)], 2, 3, BLACK.into())).map_err(e)?;
+        }
+    }
+    for (i, (r, c)) in runs.iter().enumerate() {
+        let color = COLORS[i % COLORS.len()];
+        let name = r.config.name.split('/').nth(1).unwrap_or(&r.config.name).to_string();
+        chart
+            .draw_series(LineSeries::new(c.iter().cloned(), color.stroke_width(2)))
+            .map_err(e)?
+            .label(name)
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 14, y)], color.stroke_width(2)));
+    }
+    chart.configure_series_labels().label_font((FONT, 11)).background_style(WHITE.mix(0.85)).draw().map_err(e)?;
+    root.present().map_err(e)?;
+    Ok(true)
+}
+
 fn success_bars(recs: &[&Record], path: &Path) -> Result<bool> {
-    let mut bars: Vec<(&str, f64, f64, f64)> = Vec::new();
-    for (key, lab) in MODELS {
+    let mut bars: Vec<(String, f64, f64, f64)> = Vec::new();
+    for row in super::collect::rows(recs) {
         let rs: Vec<&&Record> =
-            recs.iter().filter(|r| r.model == key && r.state == RunState::Done && r.kind != Kind::Predictor).collect();
+            recs.iter().filter(|r| row.holds(r) && r.state == RunState::Done && r.kind != Kind::Predictor).collect();
         let (mut k, mut n) = (0u64, 0u64);
         for r in &rs {
             if let Some(s) = r.results.as_ref().and_then(|v| v.policy()).map(|p| &p.closed_loop.success) {
@@ -138,15 +193,15 @@ fn success_bars(recs: &[&Record], path: &Path) -> Result<bool> {
         }
         if n > 0 {
             let (lo, hi) = crate::eval::metrics::wilson(k as usize, n as usize);
-            bars.push((lab, k as f64 / n as f64, lo, hi));
+            bars.push((row.label.clone(), k as f64 / n as f64, lo, hi));
         }
     }
     if bars.is_empty() {
         return Ok(false);
     }
-    let root = BitMapBackend::new(path, (900, 420)).into_drawing_area();
-    root.fill(&WHITE).map_err(e)?;
     let n = bars.len();
+    let root = BitMapBackend::new(path, (900.max(110 * n as u32), 420)).into_drawing_area();
+    root.fill(&WHITE).map_err(e)?;
     let mut chart = ChartBuilder::on(&root)
         .caption("closed-loop success rate", (FONT, 18))
         .margin(12)

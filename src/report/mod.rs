@@ -10,7 +10,7 @@ use crate::eval::{MeanStd, Rate};
 use crate::rundir::results::{PolicyResults, PredictorResults};
 use crate::rundir::{Kind, RunState};
 use anyhow::{bail, Result};
-use collect::{collect, Record, MODELS, PREDICTORS};
+use collect::{collect, Record, Row, PREDICTORS};
 use serde_json::{json, Value};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -129,26 +129,19 @@ fn rate_cell(runs: &[&Record], get: impl Fn(&Record) -> Option<Rate>) -> String 
     format!("{:.0}% [{:.0}–{:.0}] ({k}/{n}{seeds})", 100.0 * k as f64 / n as f64, 100.0 * lo, 100.0 * hi)
 }
 
-/// The rows of the closed-loop tables: the paper's seven models always (a model without runs
-/// says "no data"), the reference policies only where the sweep ran them.
-/// The paper's models, then the controls a sweep ran.
-fn models_of(recs: &[Record]) -> Vec<(&'static str, &'static str)> {
-    MODELS
-        .into_iter()
-        .filter(|(key, _)| {
-            let control = is_reference(key) || *key == crate::rundir::config::SIMULATOR;
-            !control || recs.iter().any(|r| r.model == *key && r.kind.drives())
-        })
-        .collect()
+/// See [`collect::rows`].
+fn models_of(recs: &[Record]) -> Vec<Row> {
+    collect::rows(&recs.iter().collect::<Vec<_>>())
+}
+
+/// The finished runs of `row` on `dataset`.
+fn row_runs<'a>(recs: &'a [Record], row: &Row, dataset: &str) -> Vec<&'a Record> {
+    runs_of(recs, row.model, dataset, &closed_loop_kinds()).into_iter().filter(|r| row.holds(r)).collect()
 }
 
 /// An enum value as the TOML spells it.
 fn kebab<T: serde::Serialize>(v: &T) -> String {
     serde_json::to_value(v).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default()
-}
-
-fn is_reference(model: &str) -> bool {
-    crate::eval::reference::ReferencePolicy::ALL.iter().any(|r| r.name() == model)
 }
 
 fn closed_loop_kinds() -> [Kind; 5] {
@@ -310,7 +303,7 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
     }
     let _ = writeln!(md, "{}", t1.markdown());
     tables.push(t1);
-    // Does each model prefer the expert's action? Read against chance, the oracle and the ceiling.
+    // Does each model prefer the expert's action? Read against chance, the oracle and the noise-free command.
     let _ = writeln!(md, "## Does the critic prefer the expert's action?\n");
     let _ = writeln!(
         md,
@@ -318,8 +311,9 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
          in the model's training (none within {} degree of the expert's heading change) are scored. Rate: how often the \
          expert's action is among the {} best (ties count against it; chance {:.0}%) [Wilson 95%]. Oracle: the same \
          ranking by each future's true distance to the next frame, what V_hat regresses (near chance: the futures do not \
-         tell the actions apart). Ceiling: ranking by closeness to the expert's noise-free command, the heading that faces \
-         where it steers (the expert is noisy on purpose, so no image-only critic reaches 100%). Heading error: \
+         tell the actions apart). Command: ranking by closeness to the expert's noise-free command, the heading that faces \
+         where it steers (the expert is noisy on purpose; a model that knows only where to go reaches this rate, \
+         one that reads the expert's correlated noise from the view can exceed it). Heading error: \
          |heading change of the model's choice - the expert's| in degrees, mean ± std over states (BC: its own predicted \
          heading; a random candidate in brackets). Correlation: corr(score, true distance) within a state, mean ± std. \
          BC ranks candidates by closeness to its predicted heading; the handcrafted critic by -Q_hat.\n",
@@ -334,28 +328,35 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
         tr.header.extend([
             format!("rate {d}"),
             format!("oracle {d}"),
-            format!("ceiling {d}"),
+            format!("command {d}"),
             format!("heading error {d}"),
             format!("correlation {d}"),
         ]);
     }
     let ranking = |r: &Record| policy_of(r).and_then(|p| p.ranking.clone());
-    for (key, label) in models_of(&recs) {
-        let all: Vec<&Record> =
-            lab_ds.iter().chain(&sim_ds).flat_map(|d| runs_of(&recs, key, d, &closed_loop_kinds())).collect();
+    for m in models_of(&recs) {
+        let label = m.label.as_str();
+        let all: Vec<&Record> = lab_ds.iter().chain(&sim_ds).flat_map(|d| row_runs(&recs, &m, d)).collect();
         if !all.iter().any(|r| ranking(r).is_some()) {
             continue;
         }
         let mut row = vec![label.to_string()];
         for d in lab_ds.iter().chain(&sim_ds) {
-            let runs = runs_of(&recs, key, d, &closed_loop_kinds());
+            let runs = row_runs(&recs, &m, d);
             row.push(rate_cell(&runs, |r| ranking(r).map(|k| k.model)));
-            row.push(rate_cell(&runs, |r| ranking(r).and_then(|k| k.oracle)));
-            row.push(rate_cell(&runs, |r| ranking(r).and_then(|k| k.ceiling)));
+            // Oracle and correlation need futures: not applicable to BC and the handcrafted critic.
+            let futures = runs.iter().all(|r| r.kind == Kind::Critic);
+            let na = |cell: String| if futures || runs.is_empty() { cell } else { "n/a (no futures)".to_string() };
+            row.push(na(rate_cell(&runs, |r| ranking(r).and_then(|k| k.oracle))));
+            row.push(rate_cell(&runs, |r| ranking(r).and_then(|k| k.command)));
             let h = cell_mean(&runs, |r| ranking(r).map(|k| pair(&k.heading_error_deg.model)), 1);
             let random = cell_mean(&runs, |r| ranking(r).map(|k| (k.heading_error_deg.random.mean, 0.0)), 1);
             row.push(if h == NO_DATA { h } else { format!("{h} [{}]", random.split(' ').next().unwrap_or("")) });
-            row.push(cell_mean(&runs, |r| ranking(r).and_then(|k| k.within_state_correlation).map(|c| pair(&c)), 2));
+            row.push(na(cell_mean(
+                &runs,
+                |r| ranking(r).and_then(|k| k.within_state_correlation).map(|c| pair(&c)),
+                2,
+            )));
         }
         tr.rows.push(row);
     }
@@ -385,8 +386,9 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
     ]
     .map(String::from)
     .to_vec();
-    for (key, label) in models_of(&recs) {
-        let Some(r) = recs.iter().find(|r| r.model == key && matches!(r.kind, Kind::Critic | Kind::Handcrafted)) else {
+    for m in models_of(&recs) {
+        let label = m.label.as_str();
+        let Some(r) = recs.iter().find(|r| m.holds(r) && matches!(r.kind, Kind::Critic | Kind::Handcrafted)) else {
             continue;
         };
         let (Some(t), Some(e)) = (r.config.train(), r.config.eval()) else { continue };
@@ -394,7 +396,7 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
             label.to_string(),
             if r.kind == Kind::Handcrafted { "-|dtheta - dtheta_expert|".into() } else { kebab(&t.critic_target) },
             format!("{} {} ±{}°", t.candidates, kebab(&t.candidate_mode), t.candidate_max_deg),
-            if r.kind == Kind::Handcrafted { "l1".into() } else { kebab(&t.critic_loss) },
+            kebab(&t.critic_loss),
             kebab(&t.candidate_step),
             kebab(&e.candidates.geometry),
             format!("{} x {}", t.steps, t.batch),
@@ -437,8 +439,9 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
                 vec!["paper Obst.1", "paper Obst.2", "paper Mean"]
             };
             t.header.extend(pcols.iter().map(|s| s.to_string()));
-            for (key, label) in models_of(&recs) {
-                let runs = runs_of(&recs, key, d, &closed_loop_kinds());
+            for m in models_of(&recs) {
+                let (key, label) = (m.model, m.label.as_str());
+                let runs = row_runs(&recs, &m, d);
                 let mut row = vec![label.to_string()];
                 for c in &classes {
                     row.push(rate_cell(&runs, |r| {
@@ -487,11 +490,12 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
         lat.header.push(format!("{d}: median ms"));
         lat.header.push(format!("{d}: p90 ms"));
     }
-    for (key, label) in models_of(&recs) {
+    for m in models_of(&recs) {
+        let (key, label) = (m.model, m.label.as_str());
         let mut row = vec![label.to_string()];
         let mut lrow = vec![label.to_string()];
         for d in &all_ds {
-            let runs = runs_of(&recs, key, d, &closed_loop_kinds());
+            let runs = row_runs(&recs, &m, d);
             row.push(cell_mean(&runs, |r| policy_of(r).map(|p| pair(&p.closed_loop.dtw)), 2));
             lrow.push(
                 cell_mean(&runs, |r| policy_of(r).map(|p| (p.closed_loop.decision_ms_median, 0.0)), 1)
@@ -503,7 +507,7 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
             );
         }
         for d in &lab_ds {
-            let runs = runs_of(&recs, key, d, &closed_loop_kinds());
+            let runs = row_runs(&recs, &m, d);
             row.push(cell_mean(&runs, |r| policy_of(r)?.closed_loop.distractor_dtw.as_ref().map(pair), 2));
             row.push(rate_cell(&runs, |r| policy_of(r)?.closed_loop.distractor_success.clone()));
         }

@@ -30,7 +30,7 @@ pub use config::{Kind, KindConfig, RunConfig};
 pub use inputs::Inputs;
 pub use plan::{Plan, PlannedRun};
 pub use results::{Measured, Results};
-pub use scan::{curves, log_tail, scan, state_of, Curves, RunView};
+pub use scan::{curves, log_tail, scan, state_of, test_term, Curves, RunView};
 pub use status::{format_duration, RunState, Status};
 
 use crate::train::{MetricRow, Sink};

@@ -164,14 +164,14 @@ impl Results {
                 if let Some(r) = &p.ranking {
                     let opt = |x: &Option<crate::eval::Rate>| x.as_ref().map_or("n/a".to_string(), pct);
                     v.push(format!(
-                        "expert action in the top {} of {} ({} {} states): model {}, oracle {}, ceiling {}, chance {:.0}%",
+                        "expert action in the top {} of {} ({} {} states): model {}, oracle {}, noise-free command {}, chance {:.0}%",
                         r.top,
                         r.candidates,
                         r.states,
                         r.split,
                         pct(&r.model),
                         opt(&r.oracle),
-                        opt(&r.ceiling),
+                        opt(&r.command),
                         100.0 * r.chance
                     ));
                     v.push(format!(
@@ -260,9 +260,9 @@ mod tests {
         assert!(Results::read(d.path()).unwrap().is_none());
         let text = Results::new("x", Measured::Bc(policy()))
             .to_json()
-            .replace("\"format_version\": 1", "\"format_version\": 9");
+            .replace(&format!("\"format_version\": {RESULTS_FORMAT_VERSION}"), "\"format_version\": 9");
         std::fs::write(d.path().join(super::super::RESULTS), text).unwrap();
         let e = Results::read(d.path()).unwrap_err().to_string();
-        assert!(e.contains("results format_version 9 is not 1"), "{e}");
+        assert!(e.contains(&format!("results format_version 9 is not {RESULTS_FORMAT_VERSION}")), "{e}");
     }
 }

@@ -94,6 +94,15 @@ pub fn curves(dir: &Path) -> Curves {
     c
 }
 
+/// One named term of the held-out rows over steps (e.g. a critic's `expert_top3`).
+pub fn test_term(dir: &Path, term: &str) -> Vec<(f64, f64)> {
+    super::read_metrics(dir)
+        .into_iter()
+        .filter(|m| m.split == MetricSplit::Test)
+        .filter_map(|m| m.terms.get(term).map(|v| (m.step as f64, *v)))
+        .collect()
+}
+
 /// The last `n` lines of a run's log.
 pub fn log_tail(dir: &Path, n: usize) -> Vec<String> {
     let text = std::fs::read_to_string(dir.join(super::LOG)).unwrap_or_default();

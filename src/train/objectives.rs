@@ -179,7 +179,8 @@ impl Objective for BcObjective {
     }
 }
 
-/// The handcrafted critic: Q_hat(I, a) regresses -|dtheta_expert - dtheta_a|.
+/// The handcrafted critic: Q_hat(I, a) regresses -|dtheta_expert - dtheta_a| (with the
+/// critic's `critic_loss`).
 pub struct HandcraftedObjective {
     pub net: HandcraftedCritic,
     pub batches: Batches,
@@ -202,7 +203,9 @@ impl Objective for HandcraftedObjective {
         let k = self.cfg.candidates;
         let expert = b.actions_at(0);
         let cands: Vec<f32> = expert.chunks(3).flat_map(|e| self.draw.draw([e[0], e[1], e[2]], &mut rng)).collect();
-        let target: Vec<f32> = (0..b.batch * k).map(|i| -(expert[(i / k) * 3 + 2] - cands[i * 3 + 2]).abs()).collect();
+        // Fitted as -Q_hat onto |dtheta_expert - dtheta_a| (lower is better), so that the
+        // critic's losses apply: with `l1` this is the paper's |Q_hat + |dtheta_e - dtheta_a||.
+        let target: Vec<f32> = (0..b.batch * k).map(|i| (expert[(i / k) * 3 + 2] - cands[i * 3 + 2]).abs()).collect();
         let q = self.net.forward(
             ps,
             frames(&dev, &b, 0).leaky_traced(),
@@ -210,7 +213,9 @@ impl Objective for HandcraftedObjective {
             k,
             mode(train),
         );
-        l1_term(q, &tensor(&dev, target, [1, b.batch * k, 1, 1]), "q_l1")
+        let loss = candidate_loss(-q, &target, k, self.cfg.critic_loss);
+        let value = loss.array();
+        (loss, vec![("q_loss", value)])
     }
     fn samples(&self) -> usize {
         self.batches.batch * self.cfg.candidates
