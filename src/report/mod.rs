@@ -139,6 +139,47 @@ fn row_runs<'a>(recs: &'a [Record], row: &Row, dataset: &str) -> Vec<&'a Record>
     runs_of(recs, row.model, dataset, &closed_loop_kinds()).into_iter().filter(|r| row.holds(r)).collect()
 }
 
+/// Each distinct training schedule of the runs against the paper's default for the kind.
+fn budget_table(recs: &[Record]) -> Table {
+    let mut t = Table {
+        name: "budgets".into(),
+        header: ["run kind", "preset", "steps x batch", "paper", "share of the paper's examples"]
+            .map(String::from)
+            .to_vec(),
+        rows: vec![],
+    };
+    let mut seen = std::collections::BTreeSet::new();
+    for r in recs {
+        let (Some(tc), Some(preset)) = (r.config.train(), crate::sim::Preset::parse(&r.preset)) else { continue };
+        let paper = crate::kinds::train_defaults(r.kind, preset);
+        let key = (r.kind.name(), r.preset.clone(), tc.steps, tc.batch, tc.seq_len);
+        if !seen.insert(key) {
+            continue;
+        }
+        // A predictor's examples are sequences; a critic's, states of `candidates` candidates.
+        let per = |c: &crate::train::TrainConfig| match r.kind {
+            Kind::Critic | Kind::Handcrafted => c.candidates as u64,
+            _ => 1,
+        };
+        let frames = |c: &crate::train::TrainConfig| match r.kind {
+            Kind::Predictor => format!(" ({} frames)", c.seq_len),
+            Kind::Critic | Kind::Handcrafted => format!(" ({} candidates)", c.candidates),
+            _ => String::new(),
+        };
+        let examples = |c: &crate::train::TrainConfig| c.steps * c.batch as u64 * per(c);
+        let share = examples(tc) as f64 / examples(&paper).max(1) as f64;
+        t.rows.push(vec![
+            r.kind.name().into(),
+            r.preset.clone(),
+            format!("{} x {}{}", tc.steps, tc.batch, frames(tc)),
+            format!("{} x {}{}", paper.steps, paper.batch, frames(&paper)),
+            format!("{:.2}%", 100.0 * share),
+        ]);
+    }
+    t.rows.sort();
+    t
+}
+
 /// An enum value as the TOML spells it.
 fn kebab<T: serde::Serialize>(v: &T) -> String {
     serde_json::to_value(v).ok().and_then(|v| v.as_str().map(String::from)).unwrap_or_default()
@@ -263,6 +304,17 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
     }
     let _ = writeln!(md, "\nWall time per stage (summed over runs):\n\n{}", stage.markdown());
     tables.push(stage);
+    let budgets = budget_table(&recs);
+    if !budgets.rows.is_empty() {
+        let _ = writeln!(
+            md,
+            "What the budget leaves out: each training schedule of this sweep against the paper's default for its kind \
+             (examples seen: steps x batch, times the candidates per state for the critics; frames per predictor \
+             sequence).\n\n{}",
+            budgets.markdown()
+        );
+        tables.push(budgets);
+    }
     // Table 1: SSIM.
     let _ = writeln!(md, "## Predicted image quality (paper Table 1)\n");
     let _ = writeln!(
