@@ -174,7 +174,13 @@ fn ranking_curves(recs: &[&Record], path: &Path) -> Result<bool> {
             .label(name)
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 14, y)], color.stroke_width(2)));
     }
-    chart.configure_series_labels().label_font((FONT, 11)).background_style(WHITE.mix(0.85)).draw().map_err(e)?;
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .label_font((FONT, 11))
+        .background_style(WHITE.mix(0.85))
+        .draw()
+        .map_err(e)?;
     root.present().map_err(e)?;
     Ok(true)
 }
