@@ -40,6 +40,18 @@ fn spec_errors_name_file_line_column_and_suggest() {
             format!("{BASE}[variants.bc]\nkind = \"bc\"\n[variants.bc.eval]\ntrials = 3\n"),
             "s.toml:10:1: unknown key `trials` in [variants.bc.eval]; did you mean `trials_per_class`?",
         ),
+        (
+            format!("{BASE}[variants.t]\nkind = \"critic\"\npredictor = {{ arch = \"simulator\", nf = 8 }}\n"),
+            "s.toml:9:35: the simulator predictor takes no other keys",
+        ),
+        (
+            format!("{BASE}[variants.t]\nkind = \"predictor\"\npredictor = {{ arch = \"simulator\" }}\n"),
+            "the simulator renders true futures and is not trained: use it in a critic variant",
+        ),
+        (
+            format!("{BASE}[variants.c]\nkind = \"critic\"\ntrain = {{ critic_loss = \"centered-l1\" }}\n"),
+            "s.toml:9:11: bad value for `critic_loss`: unknown variant `centered-l1`",
+        ),
     ];
     for (text, want) in cases {
         write(d.path(), "s.toml", &text);
