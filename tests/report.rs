@@ -132,10 +132,11 @@ fn report_cells_hold_the_fixture_numbers_and_figures_are_real() {
     let bc = md.lines().find(|l| l.starts_with("| Behavioral Cloning |") && l.contains("(4/10)")).unwrap();
     assert!(bc.contains("40% [17–69] (4/10)"), "{bc}");
     assert!(row("Det. Linear State").contains("no data"));
-    // The ranking diagnostic: rate, oracle, noise-free command, heading error [random], correlation.
+    // The ranking diagnostic: rate, oracle, noise-free command, the gap closed ((25 - 18.75) / (43 - 18.75)),
+    // heading error [random], correlation.
     let rk = md.lines().find(|l| l.starts_with("| Stoch. Conv State |") && l.contains("(64/256)")).unwrap();
     assert!(
-        rk.contains("| 25% [20–31] (64/256) | 78% [73–83] (200/256) | 43% [37–49] (110/256) | 12.5 ± 3.0 [15.9] | 0.25 ± 0.50 |"),
+        rk.contains("| 25% [20–31] (64/256) | 78% [73–83] (200/256) | 43% [37–49] (110/256) | 26% | 12.5 ± 3.0 [15.9] | 0.25 ± 0.50 |"),
         "{rk}"
     );
     // DTW, distractor and latency.

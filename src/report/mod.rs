@@ -139,6 +139,27 @@ fn row_runs<'a>(recs: &'a [Record], row: &Row, dataset: &str) -> Vec<&'a Record>
     runs_of(recs, row.model, dataset, &closed_loop_kinds()).into_iter().filter(|r| row.holds(r)).collect()
 }
 
+/// How much of the way from chance to the noise-free command's rate the model's rate goes,
+/// on pooled counts: 0% is chance, 100% the command's rate (above 100% is possible, see
+/// `eval::ranking`).
+fn gap_closed(runs: &[&Record], ranking: &impl Fn(&Record) -> Option<crate::eval::ranking::Ranking>) -> String {
+    let model = pooled(runs, &|r: &Record| ranking(r).map(|k| k.model));
+    let command = pooled(runs, &|r: &Record| ranking(r).and_then(|k| k.command));
+    let chance = runs.iter().find_map(|r| ranking(r)).map(|k| k.chance);
+    match (model, command, chance) {
+        (Some((k, n, _)), Some((kc, nc, _)), Some(c)) => {
+            let (m, cmd) = (k as f64 / n as f64, kc as f64 / nc as f64);
+            if cmd - c > 0.02 {
+                format!("{:.0}%", 100.0 * (m - c) / (cmd - c))
+            } else {
+                "n/a (command at chance)".into()
+            }
+        }
+        (None, _, _) => NO_DATA.into(),
+        _ => "n/a (no command)".into(),
+    }
+}
+
 /// Each distinct training schedule of the runs against the paper's default for the kind.
 fn budget_table(recs: &[Record]) -> Table {
     let mut t = Table {
@@ -367,7 +388,8 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
          where it steers (the expert is noisy on purpose; a model that knows only where to go reaches this rate, \
          one that reads the expert's correlated noise from the view can exceed it). Heading error: \
          |heading change of the model's choice - the expert's| in degrees, mean ± std over states (BC: its own predicted \
-         heading; a random candidate in brackets). Correlation: corr(score, true distance) within a state, mean ± std. \
+         heading; a random candidate in brackets). Gap closed: (rate - chance) / (command - chance). Correlation: \
+         corr(score, true distance) within a state, mean ± std. \
          BC ranks candidates by closeness to its predicted heading; the handcrafted critic by -Q_hat.\n",
         crate::eval::ranking::STATES,
         crate::eval::ranking::CANDIDATES - 1,
@@ -381,6 +403,7 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
             format!("rate {d}"),
             format!("oracle {d}"),
             format!("command {d}"),
+            format!("gap closed {d}"),
             format!("heading error {d}"),
             format!("correlation {d}"),
         ]);
@@ -401,6 +424,7 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
             let na = |cell: String| if futures || runs.is_empty() { cell } else { "n/a (no futures)".to_string() };
             row.push(na(rate_cell(&runs, |r| ranking(r).and_then(|k| k.oracle))));
             row.push(rate_cell(&runs, |r| ranking(r).and_then(|k| k.command)));
+            row.push(gap_closed(&runs, &ranking));
             let h = cell_mean(&runs, |r| ranking(r).map(|k| pair(&k.heading_error_deg.model)), 1);
             let random = cell_mean(&runs, |r| ranking(r).map(|k| (k.heading_error_deg.random.mean, 0.0)), 1);
             row.push(if h == NO_DATA { h } else { format!("{h} [{}]", random.split(' ').next().unwrap_or("")) });
