@@ -49,6 +49,16 @@ pub enum Split {
     Test,
 }
 
+impl Split {
+    /// The split's folder name in a dataset (`train`, `test`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Split::Train => "train",
+            Split::Test => "test",
+        }
+    }
+}
+
 impl Dataset {
     /// Loads every frame of both splits (in parallel).
     pub fn load(dir: &Path) -> Result<Dataset> {

@@ -19,7 +19,7 @@ impl Replay {
     /// recorded path (so the world is the one the frames show).
     pub fn of(ds: &Dataset, split: Split, ti: usize) -> Result<Replay> {
         let traj = &ds.split(split)[ti];
-        let where_ = || format!("{}/{}/{}", ds.root.display(), split_name(split), traj.name);
+        let where_ = || format!("{}/{}/{}", ds.root.display(), split.name(), traj.name);
         let Some(rec) = traj.scenario else {
             bail!(
                 "{}: no {SCENARIO_TOML}, so the simulator cannot rebuild its world; true futures need a dataset \
@@ -66,26 +66,24 @@ impl Replay {
     }
 }
 
-fn split_name(s: Split) -> &'static str {
-    match s {
-        Split::Train => "train",
-        Split::Test => "test",
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::data::generate::{generate, GenerateOptions};
     use crate::progress::Progress;
 
+    /// One generated lab demonstration per target, all in train.
+    fn lab_dataset(dir: &std::path::Path) -> Dataset {
+        let mut o = GenerateOptions::paper_defaults(Preset::Lab);
+        (o.per_class, o.test_per_class, o.out) = (1, 0, dir.join("ds"));
+        generate(&o, Progress::quiet()).unwrap();
+        Dataset::load(&o.out).unwrap()
+    }
+
     #[test]
     fn replay_renders_the_recorded_next_frame_for_the_expert_action() {
         let d = tempfile::tempdir().unwrap();
-        let mut o = GenerateOptions::paper_defaults(Preset::Lab);
-        (o.per_class, o.test_per_class, o.out) = (1, 0, d.path().join("ds"));
-        generate(&o, Progress::quiet()).unwrap();
-        let ds = Dataset::load(&o.out).unwrap();
+        let ds = lab_dataset(d.path());
         let r = Replay::of(&ds, Split::Train, 0).unwrap();
         let t = &ds.train[0];
         let (i, skip) = (10, 8);
@@ -104,10 +102,7 @@ mod tests {
     #[test]
     fn imported_data_without_a_scenario_is_refused_by_name() {
         let d = tempfile::tempdir().unwrap();
-        let mut o = GenerateOptions::paper_defaults(Preset::Lab);
-        (o.per_class, o.test_per_class, o.out) = (1, 0, d.path().join("ds"));
-        generate(&o, Progress::quiet()).unwrap();
-        let mut ds = Dataset::load(&o.out).unwrap();
+        let mut ds = lab_dataset(d.path());
         ds.train[0].scenario = None;
         let e = Replay::of(&ds, Split::Train, 0).err().unwrap().to_string();
         assert!(e.contains("no scenario.toml") && e.contains("fisx dataset generate"), "{e}");

@@ -65,13 +65,6 @@ pub struct HeadingErrors {
     pub random: MeanStd,
 }
 
-fn split_name(s: Split) -> String {
-    match s {
-        Split::Train => "train".into(),
-        Split::Test => "test".into(),
-    }
-}
-
 /// The share of states whose expert is in the top by `scores` (lower is better).
 fn rate_of(set: &CandidateSet, scores: &[f32]) -> Rate {
     let k = set.k;
@@ -130,7 +123,7 @@ pub fn diagnose(set: &CandidateSet, split: Split, mode: CandidateMode, max_deg: 
         MeanStd::of(&c)
     });
     Ranking {
-        split: split_name(split),
+        split: split.name().to_string(),
         states: set.len(),
         candidates: k,
         candidate_mode: mode,

@@ -4,6 +4,7 @@
 use super::Trained;
 use crate::eval::ranking::action_heading_error;
 use crate::eval::ranking::diagnose;
+use crate::models::futures::state_frames;
 use crate::models::policy::BcPolicy;
 use crate::models::trunk::TrunkHead;
 use crate::nn::layers::Mode;
@@ -27,7 +28,7 @@ pub fn execute(run: &RunDir, cfg: &RunConfig, c: &TrunkRun) -> Result<Ended> {
     let dev = ps.device().clone();
     let mut predicted = Vec::with_capacity(set.len());
     for chunk in set.states.chunks(64) {
-        let a = obj.net.forward(&mut ps, super::state_frames(&ds, split, chunk, &dev), Mode::Eval).as_vec();
+        let a = obj.net.forward(&mut ps, state_frames(&ds, split, chunk, &dev), Mode::Eval).as_vec();
         let n = chunk.len();
         predicted.extend((0..n).map(|b| [a[b], a[n + b], a[2 * n + b]]));
     }

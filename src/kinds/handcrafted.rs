@@ -3,6 +3,7 @@
 
 use super::Trained;
 use crate::eval::ranking::diagnose;
+use crate::models::futures::state_frames;
 use crate::models::policy::HandcraftedPolicy;
 use crate::models::predictor::actions_tensor;
 use crate::models::trunk::HandcraftedCritic;
@@ -29,7 +30,7 @@ pub fn execute(run: &RunDir, cfg: &RunConfig, c: &TrunkRun) -> Result<Ended> {
     let dev = ps.device().clone();
     let mut v = Vec::with_capacity(set.len() * set.k);
     for (c, chunk) in set.states.chunks(16).enumerate() {
-        let x = super::state_frames(&ds, split, chunk, &dev);
+        let x = state_frames(&ds, split, chunk, &dev);
         let from = c * 16 * set.k;
         let acts = &set.actions[from * 3..(from + chunk.len() * set.k) * 3];
         let a = actions_tensor(&dev, acts, chunk.len() * set.k);

@@ -227,22 +227,6 @@ fn log_ranking(run: &RunDir, r: &Ranking) {
     ));
 }
 
-/// The current frames of `states` of `split` as one (3, n, size, size) tensor.
-fn state_frames(
-    ds: &Dataset,
-    split: Split,
-    states: &[(usize, usize)],
-    dev: &crate::nn::tensor::Dev,
-) -> crate::nn::tensor::T4 {
-    let (size, n) = (ds.image_size(), states.len());
-    let px = size * size;
-    let mut x = vec![0f32; 3 * n * px];
-    for (b, &(ti, s)) in states.iter().enumerate() {
-        crate::data::loader::hwc_into_cnhw(ds.split(split)[ti].frame(s, size), &mut x, n, b, px);
-    }
-    crate::nn::tensor::tensor(dev, x, [3, n, size, size])
-}
-
 /// Batches of (I_t, a_t, I_t+1) pairs, what every model but the predictor learns from.
 fn pairs(ds: &Dataset, tc: &TrainConfig) -> Result<Batches> {
     Batches::new(ds, 2, tc.skip, tc.batch)

@@ -66,11 +66,16 @@ pub struct CandidateDraw {
 }
 
 impl CandidateDraw {
+    /// Candidate 0 is the expert's action: asked for, or implied by the expert's neighbourhood.
+    pub fn has_expert_first(&self) -> bool {
+        self.expert_first || self.mode == CandidateMode::ExpertNeighbourhood
+    }
+
     /// `k` rows of 3 for the state whose expert action is `e`.
     pub fn draw(&self, e: [f32; 3], rng: &mut StdRng) -> Vec<f32> {
         let r = self.step_m.unwrap_or((e[0] * e[0] + e[1] * e[1]).sqrt());
         let mut out = Vec::with_capacity(self.k * 3);
-        let first = self.expert_first || self.mode == CandidateMode::ExpertNeighbourhood;
+        let first = self.has_expert_first();
         if first {
             out.extend_from_slice(&e);
         }
@@ -127,6 +132,17 @@ pub fn sample_states(ds: &Dataset, split: Split, skip: usize, count: usize, seed
     all
 }
 
+/// The current frames of `states` of `split` as one (3, n, size, size) tensor.
+pub fn state_frames(ds: &Dataset, split: Split, states: &[(usize, usize)], dev: &Dev) -> T4 {
+    let (size, n) = (ds.image_size(), states.len());
+    let px = size * size;
+    let mut x = vec![0f32; 3 * n * px];
+    for (b, &(ti, s)) in states.iter().enumerate() {
+        crate::data::loader::hwc_into_cnhw(ds.split(split)[ti].frame(s, size), &mut x, n, b, px);
+    }
+    tensor(dev, x, [3, n, size, size])
+}
+
 impl CandidateSet {
     /// Draws the candidates of `states` and predicts (or renders) their futures; without
     /// `futures` only the candidates (for policies that score actions, not images).
@@ -159,7 +175,7 @@ impl CandidateSet {
             .iter()
             .map(|&(ti, s)| replay_of(ti).as_ref().map(|r| r.aim_heading(trajs[ti].poses[s], s)).unwrap_or(f32::NAN))
             .collect();
-        let expert_first = draw.expert_first || draw.mode == CandidateMode::ExpertNeighbourhood;
+        let expert_first = draw.has_expert_first();
         let Some(futures) = futures else {
             let none = vec![f32::NAN; states.len() * k];
             return Ok(CandidateSet {
@@ -201,11 +217,7 @@ impl CandidateSet {
                 let dev = ps.device().clone();
                 for (c, idx) in states.chunks(chunk).enumerate() {
                     let n = idx.len();
-                    let mut x = vec![0f32; 3 * n * px];
-                    for (b, &(ti, s)) in idx.iter().enumerate() {
-                        crate::data::loader::hwc_into_cnhw(trajs[ti].frame(s, size), &mut x, n, b, px);
-                    }
-                    let x = tensor(&dev, x, [3, n, size, size]);
+                    let x = state_frames(ds, split, idx, &dev);
                     let from = c * chunk;
                     let a = &actions[from * k * 3..(from + n) * k * 3];
                     let pred = predictor.predict_candidates(ps, x, a, k, &mut rng, Mode::Eval);
