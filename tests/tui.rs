@@ -7,8 +7,9 @@ use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use fisx::eval::EvalConfig;
 use fisx::models::TrunkConfig;
 use fisx::rundir::config::TrunkRun;
-use fisx::rundir::{KindConfig, RunConfig, RunState, Status};
+use fisx::rundir::{JobEnd, JobRecord, KindConfig, RunConfig, RunState, Status};
 use fisx::sim::Preset;
+use fisx::sweep::slurm::QueueEntry;
 use fisx::train::TrainConfig;
 use fisx::tui::{view, App};
 use ratatui::backend::TestBackend;
@@ -81,6 +82,44 @@ fn render(app: &App, w: u16, h: u16) -> String {
 
 fn key(app: &mut App, code: KeyCode) {
     app.on_key(KeyEvent::new(code, KeyModifiers::NONE));
+}
+
+/// The fixture as a Slurm sweep left it: the done run's job completed, the failed one's failed,
+/// the running one's and the pending one's still in the queue.
+fn cluster_fixture(root: &Path) -> Vec<(&'static str, QueueEntry)> {
+    fixture(root);
+    let end = |state: &str, reason: &str| JobEnd { state: state.into(), reason: reason.into(), seen_s: 0.0 };
+    for (id, job, ended) in [
+        ("aaaaaaaaaaaa", "101", Some(end("COMPLETED", "None"))),
+        ("bbbbbbbbbbbb", "102", None),
+        ("cccccccccccc", "103", Some(end("FAILED", "NonZeroExitCode"))),
+        ("dddddddddddd", "104", None),
+    ] {
+        let mut r = JobRecord::new("slurm", job, vec![]);
+        r.ended = ended;
+        r.write(&root.join(id)).unwrap();
+    }
+    let q = |state: &str, reason: &str| QueueEntry { state: state.into(), reason: reason.into() };
+    vec![("102", q("RUNNING", "None")), ("104", q("PENDING", "Dependency"))]
+}
+
+#[test]
+fn snapshots_of_a_sweep_on_slurm() {
+    let d = tempfile::tempdir().unwrap();
+    let live = cluster_fixture(d.path());
+    for (w, h) in [(80u16, 24u16), (120, 40)] {
+        let mut app = App::new(d.path().to_path_buf(), "fisx sweep fixture".into(), true);
+        app.cluster = true;
+        // What squeue would say (the test has no cluster; tests/slurm.rs has real ones).
+        app.jobs = live.iter().map(|(id, q)| (id.to_string(), q.clone())).collect();
+        key(&mut app, KeyCode::Down);
+        insta::assert_snapshot!(format!("slurm_main_{w}x{h}"), render(&app, w, h));
+        key(&mut app, KeyCode::Enter);
+        insta::assert_snapshot!(format!("slurm_details_{w}x{h}"), render(&app, w, h));
+        key(&mut app, KeyCode::Esc);
+        key(&mut app, KeyCode::Char('q'));
+        insta::assert_snapshot!(format!("slurm_quit_{w}x{h}"), render(&app, w, h));
+    }
 }
 
 #[test]

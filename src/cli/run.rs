@@ -1,7 +1,8 @@
 //! `fisx run RUN_DIR` and `fisx metrics ...`.
 
 use crate::eval::metrics::{self, SsimConvention};
-use crate::rundir::exit;
+use crate::rundir::{exit, RunDir, RunState};
+use crate::train::Sink;
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use std::path::{Path, PathBuf};
@@ -16,6 +17,11 @@ pub struct RunArgs {
     /// Worker threads [default: all cores]
     #[arg(long)]
     pub threads: Option<usize>,
+    /// In a Slurm job: at SIGUSR2 (the warning Slurm sends before the time limit, see
+    /// `signal_s`), checkpoint and ask Slurm to requeue this job ($SLURM_JOB_ID), which then
+    /// resumes from the checkpoint. Without it SIGUSR2 only checkpoints and stops.
+    #[arg(long)]
+    pub requeue: bool,
 }
 
 pub fn run(a: RunArgs) -> Result<i32> {
@@ -35,9 +41,48 @@ pub fn run(a: RunArgs) -> Result<i32> {
     // for the checkpoint, never for the immediate exit a second Ctrl-C means.
     signal_hook::flag::register(signal_hook::consts::SIGUSR1, stop.clone())
         .context("cannot install the parent-death handler")?;
+    // Slurm's time-limit warning: checkpoint and stop (and, with --requeue, come back).
+    let warned = Arc::new(AtomicBool::new(false));
+    signal_hook::flag::register(signal_hook::consts::SIGUSR2, warned.clone())
+        .context("cannot install the time-limit handler")?;
+    signal_hook::flag::register(signal_hook::consts::SIGUSR2, stop.clone())
+        .context("cannot install the time-limit handler")?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads.unwrap_or(0)).build()?;
     let state = pool.install(|| crate::kinds::execute(&a.dir, stop))?;
+    if state == RunState::Stopped && warned.load(Ordering::SeqCst) {
+        at_time_limit(&a.dir, a.requeue);
+    }
     Ok(exit::code(state))
+}
+
+/// After the checkpoint at Slurm's time-limit warning: say so in the run's log and status,
+/// and with `requeue` ask Slurm to put the job back in the queue. The words come first:
+/// Slurm kills the job as it requeues it.
+fn at_time_limit(dir: &Path, requeue: bool) {
+    let run = RunDir::new(dir, Arc::new(AtomicBool::new(true)));
+    let say = |message: String| {
+        run.log(&message);
+        let _ = run.update_status(|st| st.message = message.clone());
+    };
+    let job = std::env::var("SLURM_JOB_ID").ok().filter(|j| !j.is_empty());
+    match (requeue, job) {
+        (true, Some(job)) => {
+            say(format!("checkpointed at the time-limit warning; Slurm requeues job {job}, which resumes from here"));
+            let failed = match std::process::Command::new("scontrol").args(["requeue", &job]).output() {
+                Ok(o) if o.status.success() => None,
+                Ok(o) => Some(String::from_utf8_lossy(&o.stderr).trim().to_string()),
+                Err(e) => Some(e.to_string()),
+            };
+            if let Some(why) = failed {
+                say(format!(
+                    "checkpointed at the time-limit warning; `scontrol requeue {job}` failed ({why}): run the sweep \
+                     again to resume"
+                ));
+            }
+        }
+        (true, None) => say("checkpointed at SIGUSR2; no SLURM_JOB_ID to requeue: run it again to resume".into()),
+        (false, _) => say("checkpointed at the time-limit warning (SIGUSR2): run it again to resume".into()),
+    }
 }
 
 #[derive(Subcommand, Debug)]

@@ -1,8 +1,10 @@
 //! `fisx sweep FILE` and `fisx watch DIR`.
 
 use crate::rundir::{format_duration as fmt_secs, state_of, Plan, RunState, Status};
+use crate::sweep::launcher::LauncherKind;
 use crate::sweep::plan::{estimate_s, plan};
 use crate::sweep::runner::{self, Changed, Event, RunnerOptions, Summary};
+use crate::sweep::slurm;
 use crate::sweep::SweepSpec;
 use anyhow::{Context, Result};
 use clap::Args;
@@ -20,10 +22,22 @@ pub struct SweepArgs {
     /// Print the plan (runs, ids, what is done, estimated cost) and exit.
     #[arg(long)]
     pub dry_run: bool,
-    /// Runs at once; the cores are split between them.
-    #[arg(long, default_value_t = 1)]
-    pub jobs: usize,
-    /// Cores to use in all [default: all]
+    /// Where the runs execute [default: the spec's `[launcher] kind`, else local]. With
+    /// `slurm`, each run is one `sbatch` job (see the README's "Sweeps on a cluster").
+    #[arg(long, value_enum)]
+    pub launcher: Option<LauncherKind>,
+    /// Slurm: submit the jobs and return instead of following them to the end (then
+    /// `fisx watch` follows them, and the sweep run again writes the report).
+    #[arg(long)]
+    pub no_wait: bool,
+    /// Slurm: cancel this sweep's queued and running jobs (the runs checkpoint) and wait for
+    /// them to end.
+    #[arg(long)]
+    pub cancel: bool,
+    /// Local: runs at once; the cores are split between them [default: 1].
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Local: cores to use in all [default: all]
     #[arg(long)]
     pub threads: Option<usize>,
     /// Run failed runs again (otherwise they are reported and left alone).
@@ -76,6 +90,17 @@ pub fn sweep(a: SweepArgs) -> Result<i32> {
     let spec = SweepSpec::read(&a.file)?;
     let plan = plan(&spec)?;
     let root = a.runs.join(&plan.name);
+    let launcher = a.launcher.unwrap_or(spec.launcher.kind);
+    match launcher {
+        LauncherKind::Slurm if a.jobs.is_some() || a.threads.is_some() => anyhow::bail!(
+            "--jobs and --threads are for the local launcher: on Slurm every run is a job of its own, with \
+             `cpus_per_task` threads (set it in the spec's [launcher] table)"
+        ),
+        LauncherKind::Local if a.no_wait || a.cancel => {
+            anyhow::bail!("--no-wait and --cancel are for the slurm launcher (pass --launcher slurm)")
+        }
+        _ => {}
+    }
     if a.dry_run {
         let changed = runner::changed_runs(&plan, &root);
         print_plan(&plan, &root, &changed);
@@ -105,36 +130,73 @@ pub fn sweep(a: SweepArgs) -> Result<i32> {
     }
     runner::prepare(&plan, &root)?;
     let stop = Arc::new(AtomicBool::new(false));
-    let threads = a.threads.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(2));
-    let opts = RunnerOptions { jobs: a.jobs, threads, retry_failed: a.retry_failed, exe: std::env::current_exe()? };
+    let detach = Arc::new(AtomicBool::new(false));
     let (tx, rx) = mpsc::channel();
-    let tui = !a.no_tui && std::io::stdout().is_terminal();
+    let tui = !a.no_tui && !a.no_wait && !a.cancel && std::io::stdout().is_terminal();
     if !tui {
         let flag = stop.clone();
         ctrlc::set_handler(move || {
-            eprintln!("stop requested: runs checkpoint and stop; run the sweep again to resume");
+            match launcher {
+                LauncherKind::Local => {
+                    eprintln!("stop requested: runs checkpoint and stop; run the sweep again to resume")
+                }
+                LauncherKind::Slurm => eprintln!(
+                    "stop requested: cancelling the sweep's Slurm jobs (runs checkpoint); run the sweep again to resume"
+                ),
+            }
             flag.store(true, Ordering::SeqCst);
         })
         .context("cannot install the signal handler")?;
     }
     let worker = {
-        let (plan, root, stop) = (plan.clone(), root.clone(), stop.clone());
-        std::thread::spawn(move || runner::run(&plan, &root, &opts, &tx, &stop))
+        let (plan, root, stop, detach) = (plan.clone(), root.clone(), stop.clone(), detach.clone());
+        let exe = std::env::current_exe()?;
+        let retry_failed = a.retry_failed;
+        match launcher {
+            LauncherKind::Local => {
+                let threads =
+                    a.threads.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(2));
+                let opts = RunnerOptions { jobs: a.jobs.unwrap_or(1), threads, retry_failed, exe };
+                std::thread::spawn(move || runner::run(&plan, &root, &opts, &tx, &stop))
+            }
+            LauncherKind::Slurm => {
+                let (spec_launcher, wait, cancel) = (spec.launcher.clone(), !a.no_wait, a.cancel);
+                std::thread::spawn(move || {
+                    let opts =
+                        slurm::SlurmOptions { launcher: &spec_launcher, exe, retry_failed, wait, cancel, poll_s: 2.0 };
+                    slurm::run(&plan, &root, &opts, &tx, &stop, &detach)
+                })
+            }
+        }
     };
     let exit = if tui {
-        crate::tui::run_sweep(&plan, &root, rx, stop.clone())?
+        let cluster = (launcher == LauncherKind::Slurm).then(|| detach.clone());
+        crate::tui::run_sweep(&plan, &root, rx, stop.clone(), cluster)?
     } else {
         plain(&plan, &root, &rx, &worker);
         crate::tui::Exit::Quit
     };
     let summary = worker.join().map_err(|_| anyhow::anyhow!("the scheduler panicked"))??;
-    if exit == crate::tui::Exit::Background {
+    if launcher == LauncherKind::Slurm && summary.queued > 0 {
+        print_summary(&summary);
+        println!(
+            "{} Slurm job(s) stay on the cluster: follow them with `fisx watch {}`; run the sweep again once they \
+             ended to write the report (it submits nothing twice)",
+            summary.queued,
+            root.display()
+        );
+        return Ok(if summary.failed.is_empty() && summary.blocked == 0 { 0 } else { 1 });
+    }
+    if exit == crate::tui::Exit::Background && launcher == LauncherKind::Local {
         // The runs have checkpointed; a detached sweep without a dashboard picks them up.
         drop(_lock);
         let log = root.join("sweep.log");
         let out = std::fs::OpenOptions::new().create(true).append(true).open(&log)?;
         let mut cmd = std::process::Command::new(std::env::current_exe()?);
-        cmd.arg("sweep").arg(&a.file).arg("--no-tui").arg("--jobs").arg(a.jobs.to_string()).arg("--runs").arg(&a.runs);
+        cmd.arg("sweep").arg(&a.file).arg("--no-tui").arg("--runs").arg(&a.runs);
+        if let Some(j) = a.jobs {
+            cmd.arg("--jobs").arg(j.to_string());
+        }
         if let Some(t) = a.threads {
             cmd.arg("--threads").arg(t.to_string());
         }
@@ -159,7 +221,7 @@ pub fn sweep(a: SweepArgs) -> Result<i32> {
         return Ok(0);
     }
     print_summary(&summary);
-    if !a.no_report && !stop.load(Ordering::Relaxed) {
+    if !a.no_report && !stop.load(Ordering::Relaxed) && !a.cancel {
         match crate::report::write(&root, &crate::report::default_out(&root), false) {
             Ok(p) => println!("report: {}", p.display()),
             Err(e) => eprintln!("report not written: {e:#}"),
@@ -246,10 +308,25 @@ pub fn watch(a: WatchArgs) -> Result<i32> {
     if !a.no_tui && std::io::stdout().is_terminal() {
         crate::tui::watch(&a.dir)?;
     } else {
-        for run in crate::rundir::scan(&a.dir) {
+        let runs = crate::rundir::scan(&a.dir);
+        let open: Vec<String> = runs
+            .iter()
+            .filter_map(|r| r.job.as_ref())
+            .filter(|j| j.ended.is_none())
+            .map(|j| j.job_id.clone())
+            .collect();
+        let queue = if open.is_empty() { Default::default() } else { slurm::query(&open)? };
+        for run in runs {
             match &run.status {
                 Some(st) => println!("{:<13} {}", run.id, st.progress_line(&run.name)),
                 None => println!("{:<13} {}: pending", run.id, run.name),
+            }
+            if let Some(job) = &run.job {
+                let live = if job.ended.is_none() { queue.get(&job.job_id) } else { None };
+                match live {
+                    Some(q) => println!("{:<13}   Slurm job {}: {}", "", job.job_id, q.describe()),
+                    None => println!("{:<13}   Slurm {}", "", job.describe()),
+                }
             }
             match crate::rundir::Results::read(&run.dir) {
                 Ok(Some(res)) => res.summary().iter().for_each(|l| println!("{:<13}   {l}", "")),

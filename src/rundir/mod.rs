@@ -8,7 +8,8 @@
 //! RUN/status.json       state, stage, progress, last loss, ETA, pid; rewritten atomically (Status)
 //! RUN/metrics.jsonl     append-only: one MetricRow per logged step or test evaluation
 //! RUN/log.txt           what happened, for people
-//! RUN/console.txt       the process's stdout and stderr when a sweep started it
+//! RUN/console.txt       the process's stdout and stderr when a sweep or a cluster job started it
+//! RUN/job.json          the cluster job executing it, when a launcher submitted one (JobRecord)
 //! RUN/.lock             pid of the process executing the run
 //! RUN/checkpoints/      last.safetensors (and best.safetensors by test loss)
 //! RUN/results.json      what the run measured (Results); RUN/trials.jsonl one Trial per line
@@ -21,6 +22,7 @@
 
 pub mod config;
 pub mod inputs;
+pub mod job;
 pub mod plan;
 pub mod results;
 pub mod scan;
@@ -28,6 +30,7 @@ pub mod status;
 
 pub use config::{Kind, KindConfig, RunConfig};
 pub use inputs::Inputs;
+pub use job::{JobEnd, JobRecord};
 pub use plan::{Plan, PlannedRun};
 pub use results::{Measured, Results};
 pub use scan::{curves, log_tail, scan, state_of, test_term, Curves, RunView};
@@ -47,6 +50,7 @@ pub const STATUS: &str = "status.json";
 pub const METRICS: &str = "metrics.jsonl";
 pub const LOG: &str = "log.txt";
 pub const CONSOLE: &str = "console.txt";
+pub const JOB: &str = "job.json";
 pub const LOCK: &str = ".lock";
 pub const RESULTS: &str = "results.json";
 pub const TRIALS: &str = "trials.jsonl";

@@ -3,6 +3,7 @@
 //! fills it.
 
 use super::config::{Kind, RunConfig};
+use super::job::JobRecord;
 use super::plan::Plan;
 use super::status::{RunState, Status};
 use crate::train::MetricSplit;
@@ -20,13 +21,15 @@ pub struct RunView {
     pub seed: u64,
     pub config: RunConfig,
     pub status: Option<Status>,
+    /// The cluster job that executes it, when a launcher submitted one.
+    pub job: Option<JobRecord>,
 }
 
 impl RunView {
     /// What status.json says (a run whose process died is interrupted), or pending when the
     /// run has not started.
     pub fn state(&self) -> RunState {
-        self.status.as_ref().map(|s| s.state_now()).unwrap_or(RunState::Pending)
+        self.status.as_ref().map(|s| s.state_with_job(self.job.as_ref())).unwrap_or(RunState::Pending)
     }
 }
 
@@ -58,6 +61,7 @@ pub fn scan(root: &Path) -> Vec<RunView> {
                 dataset: config.dataset_name.clone(),
                 seed: config.seed,
                 status: Status::read(&dir),
+                job: JobRecord::read(&dir),
                 config,
                 dir,
             })
@@ -72,7 +76,8 @@ pub fn scan(root: &Path) -> Vec<RunView> {
 /// What a run folder says about a run: its state (a run whose process died is interrupted),
 /// or pending when it has not started.
 pub fn state_of(root: &Path, id: &str) -> RunState {
-    Status::read(&root.join(id)).map(|s| s.state_now()).unwrap_or(RunState::Pending)
+    let dir = root.join(id);
+    Status::read(&dir).map(|s| s.state_with_job(JobRecord::read(&dir).as_ref())).unwrap_or(RunState::Pending)
 }
 
 /// Loss curves of one run: (step, loss) for the train and test splits.

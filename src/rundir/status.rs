@@ -101,6 +101,17 @@ impl Status {
         }
     }
 
+    /// The state, also when a cluster job runs it: a run that says it is running while its job
+    /// was seen ending after the run's last word was interrupted (its job was killed, timed out
+    /// or lost its node), wherever it ran.
+    pub fn state_with_job(&self, job: Option<&super::JobRecord>) -> RunState {
+        let now = self.state_now();
+        match job.and_then(|j| j.ended.as_ref()) {
+            Some(end) if now == RunState::Running && self.updated_s <= end.seen_s => RunState::Interrupted,
+            _ => now,
+        }
+    }
+
     /// Reads a run's status; a run without status.json is pending.
     pub fn read(run: &Path) -> Option<Status> {
         let text = std::fs::read_to_string(run.join(super::STATUS)).ok()?;

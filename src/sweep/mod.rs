@@ -2,11 +2,14 @@
 //! the scheduler that executes runs as child processes (`fisx run RUN_DIR`).
 //!
 //! Inside: `parser` (positions and strict resolution) <- `spec` (the file's shape) <- `plan`
-//! (spec to runs) <- `runner` (runs to processes).
+//! (spec to runs) <- `runner` (runs to local processes) or `slurm` (runs to cluster jobs);
+//! `launcher` parses the spec's `[launcher]` table.
 
+pub mod launcher;
 pub mod parser;
 pub mod plan;
 pub mod runner;
+pub mod slurm;
 pub mod spec;
 
 pub use crate::rundir::{Plan, PlannedRun};

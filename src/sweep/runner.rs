@@ -125,6 +125,20 @@ pub enum Event {
         name: String,
         pid: u32,
     },
+    /// Submitted to the cluster as `job`, to start after the jobs `after`.
+    Submitted {
+        id: String,
+        name: String,
+        job: String,
+        after: Vec<String>,
+    },
+    /// Already on the cluster from an earlier submission: not submitted again.
+    Queued {
+        id: String,
+        name: String,
+        job: String,
+        state: String,
+    },
     Note(String),
 }
 
@@ -142,6 +156,15 @@ impl std::fmt::Display for Event {
                 f,
                 "held     {name}: process {pid} is running it; not started (wait for it, or stop that process)"
             ),
+            Event::Submitted { name, job, after, .. } if after.is_empty() => {
+                write!(f, "queued   {name}: Slurm job {job}")
+            }
+            Event::Submitted { name, job, after, .. } => {
+                write!(f, "queued   {name}: Slurm job {job}, after job {}", after.join(", "))
+            }
+            Event::Queued { name, job, state, .. } => {
+                write!(f, "queued   {name}: already Slurm job {job}, {state}; left to it")
+            }
             Event::Note(s) => f.write_str(s),
         }
     }
@@ -159,6 +182,8 @@ pub struct Summary {
     pub blocked: usize,
     /// Runs never started because the sweep was stopped first.
     pub not_started: usize,
+    /// Jobs left on the cluster when the launcher stopped following them.
+    pub queued: usize,
     pub seconds: f64,
 }
 
@@ -274,8 +299,18 @@ pub fn run(
     let mut blocked: HashSet<String> = HashSet::new();
     // Runs a live process outside this sweep is running: never started here.
     let mut held: HashSet<String> = HashSet::new();
+    // Runs a Slurm job of an earlier sweep holds: never started here as well.
+    if plan.runs.iter().any(|r| root.join(&r.id).join(rundir::JOB).exists()) && super::slurm::available() {
+        for (id, (job, q)) in super::slurm::live_jobs(plan, root)? {
+            let name = plan.runs.iter().find(|r| r.id == id).map(|r| r.name.clone()).unwrap_or_default();
+            if held.insert(id.clone()) {
+                summary.held += 1;
+                let _ = events.send(Event::Queued { id, name, job, state: q.describe() });
+            }
+        }
+    }
     for r in &plan.runs {
-        if state[&r.id] == RunState::Running {
+        if state[&r.id] == RunState::Running && !held.contains(&r.id) {
             let pid = Status::read(&root.join(&r.id)).map(|s| s.pid).unwrap_or(0);
             held.insert(r.id.clone());
             summary.held += 1;

@@ -8,6 +8,8 @@
 //! trajectories = 12
 //! [defaults.train]          # merged into every variant (under the variant's own values)
 //! batch = 32
+//! [launcher]               # optional: where runs execute (see launcher.rs)
+//! kind = "local"
 //! [variants.stoch-conv]     # a critic on its predictor: stages dataset -> predictor -> critic
 //! kind = "critic"
 //! predictor = { state = "conv", stochastic = true }
@@ -19,6 +21,7 @@
 //! nearest valid key; nothing is written for a bad spec. Values of the model sections are
 //! checked when the plan resolves them (`plan.rs`), at their position in this text.
 
+use super::launcher::LauncherSpec;
 use super::parser::{line_col, nearest, Parser, SpecError};
 use crate::eval::reference::ReferencePolicy;
 use crate::rundir::Kind;
@@ -74,6 +77,8 @@ pub struct SweepSpec {
     pub datasets: Vec<DatasetSpec>,
     pub variants: Vec<VariantSpec>,
     pub defaults: BTreeMap<String, toml::Table>,
+    /// Where the runs execute (`[launcher]`; local when absent).
+    pub launcher: LauncherSpec,
 }
 
 fn table_at(t: &toml::Table, key: &str) -> Option<toml::Table> {
@@ -93,7 +98,7 @@ impl SweepSpec {
         };
         let p = Parser::new(file, text).map_err(syntax)?;
         let root: toml::Table = toml::from_str(text).map_err(|e| p.err(&[], e.message().to_string()))?;
-        p.check_keys(&root, &[], &["name", "description", "seeds", "datasets", "defaults", "variants"])?;
+        p.check_keys(&root, &[], &["name", "description", "seeds", "datasets", "defaults", "variants", "launcher"])?;
         let name = match root.get("name") {
             Some(toml::Value::String(s)) if valid_name(s) => s.clone(),
             Some(_) => return Err(p.err(&["name"], "`name` must be a string of letters, digits, `-` and `_`")),
@@ -258,7 +263,21 @@ impl SweepSpec {
                 policy,
             });
         }
-        Ok(SweepSpec { file: file.to_path_buf(), text: text.to_string(), name, seeds, datasets, variants, defaults })
+        let launcher = match root.get("launcher") {
+            None => LauncherSpec::default(),
+            Some(toml::Value::Table(t)) => LauncherSpec::parse(&p, Some(t))?,
+            Some(_) => return Err(p.err(&["launcher"], "[launcher] must be a table")),
+        };
+        Ok(SweepSpec {
+            file: file.to_path_buf(),
+            text: text.to_string(),
+            name,
+            seeds,
+            datasets,
+            variants,
+            defaults,
+            launcher,
+        })
     }
 
     /// A parser over the spec's text, for errors at the position of a key.

@@ -1,9 +1,14 @@
 //! The dashboard's state and its update from keys and refreshes; drawing lives in view.rs.
 
 use crate::rundir::{curves, log_tail, scan, Curves, Results, RunView};
+use crate::sweep::slurm::{self, QueueEntry};
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
-use std::collections::VecDeque;
+use std::collections::{HashMap, VecDeque};
 use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+/// How often the dashboard asks `squeue` (a cluster's controller is shared by everyone).
+const QUEUE_POLL: Duration = Duration::from_secs(3);
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Pane {
@@ -17,7 +22,7 @@ pub enum Pane {
 pub enum Exit {
     /// Leave: the sweep (if this process runs one) is stopped, its runs checkpoint.
     StopSweep,
-    /// Leave the sweep running without this dashboard.
+    /// Leave the sweep running without this dashboard (on a cluster: its jobs stay queued).
     Background,
     /// Watching only: just leave.
     Quit,
@@ -28,6 +33,11 @@ pub struct App {
     pub title: String,
     /// True when this process runs the sweep (q then asks what to do with it).
     pub controlling: bool,
+    /// The sweep's runs are Slurm jobs (the quit prompt offers to cancel them or leave them).
+    pub cluster: bool,
+    /// What `squeue` last said about the runs' jobs, by job id.
+    pub jobs: HashMap<String, QueueEntry>,
+    last_queue_poll: Option<Instant>,
     pub runs: Vec<RunView>,
     pub selected: usize,
     pub focus: Pane,
@@ -52,6 +62,9 @@ impl App {
             root,
             title,
             controlling,
+            cluster: false,
+            jobs: HashMap::new(),
+            last_queue_poll: None,
             runs: Vec::new(),
             selected: 0,
             focus: Pane::Runs,
@@ -77,6 +90,39 @@ impl App {
             self.selected = self.runs.len().saturating_sub(1);
         }
         self.refresh_selected();
+    }
+
+    /// Asks `squeue` about the runs' open jobs, at most every few seconds.
+    pub fn poll_queue(&mut self) {
+        let open: Vec<String> = self
+            .runs
+            .iter()
+            .filter_map(|r| r.job.as_ref())
+            .filter(|j| j.ended.is_none())
+            .map(|j| j.job_id.clone())
+            .collect();
+        if !open.is_empty() && self.last_queue_poll.is_none_or(|t| t.elapsed() >= QUEUE_POLL) {
+            self.last_queue_poll = Some(Instant::now());
+            match slurm::query(&open) {
+                Ok(q) => self.jobs = q,
+                Err(e) => {
+                    let line = format!("cannot read the Slurm queue: {e}");
+                    if self.events.back() != Some(&line) {
+                        self.push_event(line);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The Slurm job of a run and its state: live from the queue, else as last recorded.
+    pub fn job_of(&self, r: &RunView) -> Option<(String, Option<QueueEntry>)> {
+        let job = r.job.as_ref()?;
+        let entry =
+            self.jobs.get(&job.job_id).cloned().or_else(|| {
+                job.ended.as_ref().map(|e| QueueEntry { state: e.state.clone(), reason: e.reason.clone() })
+            });
+        Some((job.job_id.clone(), entry))
     }
 
     pub fn refresh_selected(&mut self) {

@@ -34,6 +34,7 @@ fn event_loop(app: &mut App, mut feed: impl FnMut(&mut App) -> bool) -> Result<E
             let finished = feed(app);
             if last_refresh.elapsed() >= Duration::from_millis(500) {
                 app.refresh();
+                app.poll_queue();
                 last_refresh = Instant::now();
             }
             if let Some(exit) = app.exit {
@@ -51,9 +52,18 @@ fn event_loop(app: &mut App, mut feed: impl FnMut(&mut App) -> bool) -> Result<E
     result
 }
 
-/// The dashboard of a sweep this process runs. On `StopSweep` it sets `stop`.
-pub fn run_sweep(plan: &Plan, root: &Path, rx: Receiver<Event>, stop: Arc<AtomicBool>) -> Result<Exit> {
+/// The dashboard of a sweep this process runs. On `StopSweep` it sets `stop`; on
+/// `Background` it sets `detach` when the sweep runs on a cluster (its jobs stay queued),
+/// else `stop` (the runs checkpoint and a detached sweep resumes them).
+pub fn run_sweep(
+    plan: &Plan,
+    root: &Path,
+    rx: Receiver<Event>,
+    stop: Arc<AtomicBool>,
+    detach: Option<Arc<AtomicBool>>,
+) -> Result<Exit> {
     let mut app = App::new(root.to_path_buf(), format!("fisx sweep {}", plan.name), true);
+    app.cluster = detach.is_some();
     let mut done = false;
     let exit = event_loop(&mut app, |app| {
         loop {
@@ -68,8 +78,10 @@ pub fn run_sweep(plan: &Plan, root: &Path, rx: Receiver<Event>, stop: Arc<Atomic
         }
         done
     })?;
-    if matches!(exit, Exit::StopSweep | Exit::Background) {
-        stop.store(true, Ordering::SeqCst);
+    match (exit, detach) {
+        (Exit::Background, Some(detach)) => detach.store(true, Ordering::SeqCst),
+        (Exit::StopSweep | Exit::Background, _) => stop.store(true, Ordering::SeqCst),
+        _ => {}
     }
     Ok(exit)
 }

@@ -22,6 +22,25 @@ fn state_style(s: Option<RunState>) -> (String, Style) {
     }
 }
 
+/// squeue's short state codes, for the narrow table.
+fn short_state(s: &str) -> &str {
+    match s {
+        "PENDING" => "PD",
+        "RUNNING" => "R",
+        "COMPLETING" => "CG",
+        "COMPLETED" => "CD",
+        "FAILED" => "F",
+        "TIMEOUT" => "TO",
+        "CANCELLED" => "CA",
+        "REQUEUED" => "RQ",
+        "NODE_FAIL" => "NF",
+        "OUT_OF_MEMORY" => "OOM",
+        "PREEMPTED" => "PR",
+        "SUSPENDED" => "S",
+        other => other,
+    }
+}
+
 fn bar(frac: f64, width: usize) -> String {
     let filled = ((frac.clamp(0.0, 1.0)) * width as f64).round() as usize;
     format!("{}{}", "█".repeat(filled), "░".repeat(width - filled))
@@ -79,7 +98,7 @@ pub fn draw(f: &mut Frame, app: &App) {
         draw_help(f);
     }
     if app.quit_prompt {
-        draw_quit(f);
+        draw_quit(f, app.cluster);
     }
 }
 
@@ -100,16 +119,26 @@ fn draw_header(f: &mut Frame, app: &App, area: Rect) {
     if interrupted > 0 {
         line.push_span(Span::styled(format!(", {interrupted} interrupted"), Style::new().fg(Color::Magenta)));
     }
+    let queued =
+        app.runs.iter().filter_map(|r| app.job_of(r)).filter(|(_, q)| q.as_ref().is_some_and(|q| q.active())).count();
+    let jobs = format!(" · {queued} Slurm jobs queued or running");
+    if queued > 0 && line.width() + jobs.chars().count() <= area.width as usize {
+        line.push_span(Span::raw(jobs));
+    }
     f.render_widget(Paragraph::new(line), area);
 }
 
 fn draw_table(f: &mut Frame, app: &App, area: Rect) {
     let wide = area.width >= 110;
-    let header: Vec<&str> = if wide {
+    let jobs = app.runs.iter().any(|r| r.job.is_some());
+    let mut header: Vec<&str> = if wide {
         vec!["name", "model", "dataset", "seed", "stage", "status", "progress", "loss", "ETA"]
     } else {
         vec!["name", "stage", "status", "progress", "loss", "ETA"]
     };
+    if jobs {
+        header.push("slurm job");
+    }
     let rows = app.runs.iter().map(|r| {
         let st = r.status.as_ref();
         let (state, style) = state_style(st.map(|_| r.state()));
@@ -131,9 +160,19 @@ fn draw_table(f: &mut Frame, app: &App, area: Rect) {
             Cell::from(loss),
             Cell::from(eta(st.and_then(|s| s.eta_s))),
         ]);
+        if jobs {
+            let text = match app.job_of(r) {
+                None => "-".to_string(),
+                Some((id, None)) => id,
+                Some((id, Some(q))) if wide && q.state == "PENDING" => format!("{id} PENDING {}", q.reason),
+                Some((id, Some(q))) if wide => format!("{id} {}", q.state),
+                Some((id, Some(q))) => format!("{id} {}", short_state(&q.state)),
+            };
+            cells.push(Cell::from(text));
+        }
         Row::new(cells)
     });
-    let widths: Vec<Constraint> = if wide {
+    let mut widths: Vec<Constraint> = if wide {
         vec![
             Constraint::Fill(1),
             Constraint::Length(19),
@@ -155,6 +194,9 @@ fn draw_table(f: &mut Frame, app: &App, area: Rect) {
             Constraint::Length(6),
         ]
     };
+    if jobs {
+        widths.push(Constraint::Length(if wide { 22 } else { 10 }));
+    }
     let table = Table::new(rows, widths)
         .header(Row::new(header).style(Style::new().bold()))
         .block(pane_block("runs", app.focus == Pane::Runs))
@@ -253,6 +295,10 @@ fn draw_details(f: &mut Frame, app: &App) {
             s.message
         )));
     }
+    if let Some((id, q)) = app.job_of(r) {
+        let state = q.map(|q| q.describe()).unwrap_or_else(|| "not in the queue".into());
+        text.push(Line::from(format!("Slurm job {id}: {state}")));
+    }
     if let Some(res) = &app.results {
         text.push(Line::from(""));
         text.push(Line::from(Span::styled("results", Style::new().bold())));
@@ -266,7 +312,7 @@ fn draw_details(f: &mut Frame, app: &App) {
 }
 
 fn draw_help(f: &mut Frame) {
-    let area = popup(f, 52, 12);
+    let area = popup(f, 52, 13);
     let lines = [
         "↑ / ↓ or k / j   select a run",
         "Enter            details: status, results, config",
@@ -274,25 +320,25 @@ fn draw_help(f: &mut Frame) {
         "l                toggle log scale of the loss chart",
         "?                this help",
         "q                quit (a sweep asks: stop or background)",
-        "Ctrl-C           stop the sweep (runs checkpoint)",
+        "Ctrl-C           stop the sweep (runs checkpoint;",
+        "                 Slurm jobs are cancelled)",
     ];
     let p = Paragraph::new(lines.iter().map(|l| Line::from(*l)).collect::<Vec<_>>())
         .block(Block::bordered().title(" keys (Esc closes) "));
     f.render_widget(p, area);
 }
 
-fn draw_quit(f: &mut Frame) {
-    let area = popup(f, 60, 6);
+fn draw_quit(f: &mut Frame, cluster: bool) {
+    let area = popup(f, 64, 6);
+    let (stop, leave) = if cluster {
+        (" cancel the Slurm jobs (runs checkpoint, resume later)", " leave: the jobs stay queued on the cluster")
+    } else {
+        (" stop the sweep (runs checkpoint, resume later)", " leave it running in the background")
+    };
     let lines = vec![
         Line::from("Quit the dashboard:"),
-        Line::from(vec![
-            Span::styled(" s ", Style::new().reversed()),
-            Span::raw(" stop the sweep (runs checkpoint, resume later)"),
-        ]),
-        Line::from(vec![
-            Span::styled(" b ", Style::new().reversed()),
-            Span::raw(" leave it running in the background"),
-        ]),
+        Line::from(vec![Span::styled(" s ", Style::new().reversed()), Span::raw(stop)]),
+        Line::from(vec![Span::styled(" b ", Style::new().reversed()), Span::raw(leave)]),
         Line::from(vec![Span::styled(" Esc ", Style::new().reversed()), Span::raw(" stay")]),
     ];
     f.render_widget(Paragraph::new(lines).block(Block::bordered().title(" quit? ")), area);
