@@ -78,6 +78,23 @@ fn dry_run_prints_the_plan_and_shares_stages() {
     assert!(!d.path().join("runs").exists(), "--dry-run writes nothing");
 }
 
+#[test]
+fn seeds_and_name_from_the_command_line_extend_a_spec_and_share_its_runs() {
+    let d = tempfile::tempdir().unwrap();
+    write(d.path(), "s.toml", &format!("{BASE}[variants.a]\nkind = \"bc\"\n"));
+    let one = ok(d.path(), &["sweep", "s.toml", "--dry-run"]);
+    let three = ok(d.path(), &["sweep", "s.toml", "--dry-run", "--seeds", "1,2,3", "--name", "more"]);
+    assert!(three.contains("runs/more") && three.contains("4 runs"), "{three}");
+    assert!(three.contains("lab/a/seed2") && three.contains("lab/a/seed3"), "{three}");
+    // The seed-1 run is the same run (same id) whichever sweep plans it.
+    let id = |out: &str| {
+        out.lines().find(|l| l.contains("lab/a/seed1")).map(|l| l.split_whitespace().next().unwrap().to_string())
+    };
+    assert_eq!(id(&one), id(&three));
+    let e = stderr(&run(d.path(), &["sweep", "s.toml", "--dry-run", "--name", "a/b"]));
+    assert!(e.contains("--name `a/b` must be letters, digits"), "{e}");
+}
+
 const SMALL: &str = r#"name = "small"
 seeds = [1]
 [datasets.lab]

@@ -50,6 +50,13 @@ pub struct SweepArgs {
     /// Plain progress lines instead of the dashboard.
     #[arg(long)]
     pub no_tui: bool,
+    /// Run these seeds instead of the spec's `seeds` (e.g. `--seeds 1,2,3`).
+    #[arg(long, value_delimiter = ',')]
+    pub seeds: Option<Vec<u64>>,
+    /// Name the sweep this instead of the spec's `name`: its runs go to runs/NAME and its
+    /// report to reports/NAME (e.g. the ablation with more seeds beside the one-seed one).
+    #[arg(long)]
+    pub name: Option<String>,
     /// Parent folder of the sweep's runs folder.
     #[arg(long, default_value = "runs")]
     pub runs: PathBuf,
@@ -87,7 +94,18 @@ pub fn print_plan(plan: &Plan, root: &Path, changed: &[Changed]) {
 }
 
 pub fn sweep(a: SweepArgs) -> Result<i32> {
-    let spec = SweepSpec::read(&a.file)?;
+    let mut spec = SweepSpec::read(&a.file)?;
+    if let Some(seeds) = &a.seeds {
+        anyhow::ensure!(!seeds.is_empty(), "--seeds needs at least one seed");
+        spec.seeds = seeds.clone();
+    }
+    if let Some(name) = &a.name {
+        anyhow::ensure!(
+            crate::sweep::spec::valid_name(name),
+            "--name `{name}` must be letters, digits, `-` and `_` (it names runs/<name>/ and reports/<name>/)"
+        );
+        spec.name = name.clone();
+    }
     let plan = plan(&spec)?;
     let root = a.runs.join(&plan.name);
     let launcher = a.launcher.unwrap_or(spec.launcher.kind);
@@ -196,6 +214,12 @@ pub fn sweep(a: SweepArgs) -> Result<i32> {
         cmd.arg("sweep").arg(&a.file).arg("--no-tui").arg("--runs").arg(&a.runs);
         if let Some(j) = a.jobs {
             cmd.arg("--jobs").arg(j.to_string());
+        }
+        if let Some(seeds) = &a.seeds {
+            cmd.arg("--seeds").arg(seeds.iter().map(u64::to_string).collect::<Vec<_>>().join(","));
+        }
+        if let Some(name) = &a.name {
+            cmd.arg("--name").arg(name);
         }
         if let Some(t) = a.threads {
             cmd.arg("--threads").arg(t.to_string());

@@ -286,6 +286,7 @@ impl SweepSpec {
     }
 }
 
-fn valid_name(s: &str) -> bool {
+/// A sweep name: it names runs/<name>/ and reports/<name>/.
+pub fn valid_name(s: &str) -> bool {
     !s.is_empty() && s.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
 }

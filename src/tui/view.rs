@@ -195,6 +195,10 @@ fn draw_table(f: &mut Frame, app: &App, area: Rect) {
         ]
     };
     if jobs {
+        // The job column takes its room from the model's (the name matters more).
+        if wide {
+            widths[1] = Constraint::Length(12);
+        }
         widths.push(Constraint::Length(if wide { 22 } else { 10 }));
     }
     let table = Table::new(rows, widths)
