@@ -99,10 +99,19 @@ fn fixture(root: &Path) {
             .collect();
         fs::write(dir.join("metrics.jsonl"), metrics).unwrap();
         if id != "p1" {
-            let trial = json!({"preset": "lab", "class": "cone", "scenario_seed": 42, "distractor": false, "outcome": "success", "steps": 3,
-                "path": [[0.0, 0.0, 0.0], [0.2, 0.05, 0.1], [0.4, 0.1, 0.1]], "expert_path": [[0.0, 0.0], [0.2, 0.0], [0.45, 0.05]],
-                "target": [0.8, 0.1], "dtw": 0.3, "decision_ms_median": 20.0});
-            fs::write(dir.join("trials.jsonl"), format!("{trial}\n")).unwrap();
+            // The same ten scenarios for both models: the critic succeeds in the first 7, BC in
+            // the first 4 (its results.json says so too).
+            let wins = if id == "c1" { 7 } else { 4 };
+            let lines: String = (1..=10u64)
+                .map(|seed| {
+                    let outcome = if seed <= wins { "success" } else { "timeout" };
+                    let trial = json!({"preset": "lab", "class": "cone", "scenario_seed": seed, "distractor": false, "outcome": outcome, "steps": 3,
+                        "path": [[0.0, 0.0, 0.0], [0.2, 0.05, 0.1], [0.4, 0.1, 0.1]], "expert_path": [[0.0, 0.0], [0.2, 0.0], [0.45, 0.05]],
+                        "target": [0.8, 0.1], "dtw": 0.3, "decision_ms_median": 20.0});
+                    format!("{trial}\n")
+                })
+                .collect();
+            fs::write(dir.join("trials.jsonl"), lines).unwrap();
         }
     }
 }
@@ -148,6 +157,13 @@ fn report_cells_hold_the_fixture_numbers_and_figures_are_real() {
     );
     // An honest line where the paper lies outside fisx's interval (BC 37% is inside [17-69]; stoch-conv 94% is outside [40-89]).
     assert!(md.contains("Stoch. Conv State on `lab`: fisx measures 70% where the paper reports 94%"), "{md}");
+    // Paired over the same ten scenarios: 4 both, 3 only the critic, 3 neither.
+    let (diff, lo, hi) = fisx::eval::metrics::paired_difference(4, 3, 0, 3);
+    let cell = format!("| {:+.0} [{:+.0}, {:+.0}] |", 100.0 * diff, 100.0 * lo, 100.0 * hi);
+    let paired = md.lines().find(|l| l.starts_with("| Stoch. Conv State vs Behavioral Cloning |")).unwrap();
+    assert!(paired.contains("| 10 (1) | 3 / 0 |") && paired.contains(&cell), "{paired} {cell}");
+    let verdict = if lo > 0.0 { "as the paper" } else { "not separated" };
+    assert!(paired.ends_with(&format!("| {verdict} |")), "{paired}");
     // CSV and JSON.
     let csv = fs::read_to_string(d.path().join("rep/ssim.csv")).unwrap();
     assert!(csv.lines().next().unwrap().starts_with("Model,fisx lab"));

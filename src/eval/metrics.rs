@@ -154,9 +154,59 @@ pub fn wilson(k: usize, n: usize) -> (f64, f64) {
     ((centre - half).max(0.0), (centre + half).min(1.0))
 }
 
+/// The difference of two success rates measured on the same scenarios (paired), with its
+/// 95% interval: Newcombe's (1998) method 10, the square-and-add of the two rates' Wilson
+/// intervals with the pairs' correlation (continuity-corrected phi). `both`, `only_a`,
+/// `only_b`, `neither` count the pairs by who succeeded. Returns (rate_a - rate_b, lo, hi).
+pub fn paired_difference(both: usize, only_a: usize, only_b: usize, neither: usize) -> (f64, f64, f64) {
+    let n = both + only_a + only_b + neither;
+    if n == 0 {
+        return (f64::NAN, -1.0, 1.0);
+    }
+    let nf = n as f64;
+    let (ka, kb) = (both + only_a, both + only_b);
+    let (pa, pb) = (ka as f64 / nf, kb as f64 / nf);
+    let ((la, ua), (lb, ub)) = (wilson(ka, n), wilson(kb, n));
+    // The margins' correlation; zero when a margin is empty, and shrunk towards zero by N/2.
+    let margins = [ka, n - ka, kb, n - kb];
+    let phi = if margins.contains(&0) {
+        0.0
+    } else {
+        let a = both as f64 * neither as f64 - only_a as f64 * only_b as f64;
+        let c = if a > nf / 2.0 {
+            a - nf / 2.0
+        } else if a >= 0.0 {
+            0.0
+        } else {
+            a
+        };
+        c / margins.iter().map(|&m| m as f64).product::<f64>().sqrt()
+    };
+    let d = pa - pb;
+    let down = ((pa - la).powi(2) + (ub - pb).powi(2) - 2.0 * phi * (pa - la) * (ub - pb)).max(0.0).sqrt();
+    let up = ((pb - lb).powi(2) + (ua - pa).powi(2) - 2.0 * phi * (pb - lb) * (ua - pa)).max(0.0).sqrt();
+    (d, (d - down).max(-1.0), (d + up).min(1.0))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn paired_difference_matches_the_published_example() {
+        // Fagerland, Lydersen and Laake, "Statistical Analysis of Contingency Tables" (2017),
+        // chapter 8 (Cavo et al. 2012): both 59, first only 6, second only 16, neither 80 ->
+        // -0.0621 (95% CI -0.1186 to -0.0046).
+        let (d, lo, hi) = paired_difference(59, 6, 16, 80);
+        assert!((d + 0.0621).abs() < 5e-5 && (lo + 0.1186).abs() < 5e-5 && (hi + 0.0046).abs() < 5e-5, "{d} {lo} {hi}");
+        // Swapping the two models negates the interval.
+        let (d2, lo2, hi2) = paired_difference(59, 16, 6, 80);
+        assert!((d2 + d).abs() < 1e-12 && (lo2 + hi).abs() < 1e-12 && (hi2 + lo).abs() < 1e-12);
+        // Identical models: zero, with an interval that narrows as the pairs grow.
+        let (d3, lo3, hi3) = paired_difference(10, 0, 0, 10);
+        let (_, lo4, hi4) = paired_difference(100, 0, 0, 100);
+        assert!(d3 == 0.0 && lo3 < 0.0 && hi3 > 0.0 && hi4 < hi3 && lo4 > lo3);
+    }
 
     #[test]
     fn dtw_of_known_paths() {

@@ -4,6 +4,7 @@
 
 pub mod collect;
 pub mod figures;
+pub mod paired;
 pub mod paper;
 
 use crate::eval::{MeanStd, Rate};
@@ -542,6 +543,30 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
             let _ = writeln!(md, "{}", t.markdown());
             tables.push(t);
         }
+    }
+    // The paper's orderings, scenario by scenario.
+    let _ = writeln!(md, "## Paired comparisons: the paper's orderings\n");
+    let _ = writeln!(
+        md,
+        "Every model drives the same held-out scenarios (per seed), so two models are compared scenario by scenario: \
+         A only / B only count the scenarios only one of them succeeded in, and the difference of their success rates \
+         has Newcombe's paired 95% interval (method 10, Wilson-based). \"as the paper\" means the interval lies on the \
+         paper's side of zero, \"reversed\" on the other, \"not separated\" that it spans zero. Below the orderings, every \
+         model against the straight-ahead floor.\n"
+    );
+    for d in lab_ds.iter().chain(sim_ds.iter()) {
+        let rows = models_of(&recs);
+        let (t, sentences) = paired::table(d, &rows, |row| row_runs(&recs, row, d));
+        if t.rows.is_empty() {
+            let _ = writeln!(md, "`{d}`: {NO_DATA} (no two models drove its trials)\n");
+            continue;
+        }
+        let _ = writeln!(md, "`{d}`:\n\n{}", t.markdown());
+        for s in sentences {
+            let _ = writeln!(md, "- {s}.");
+        }
+        let _ = writeln!(md);
+        tables.push(t);
     }
     // Table 4: DTW, distractors, latency.
     let _ = writeln!(md, "## Trajectory similarity to the expert (paper Table 4)\n");
