@@ -50,7 +50,7 @@ fn closed_loop(k: u64, n: u64, dtw: f64) -> serde_json::Value {
     json!({
         "success": rate(k, n),
         "per_class": [["trash-can", rate(k.min(3), 3)], ["cone", rate(0, 3)], ["volleyball", rate(1, 4)]],
-        "outcomes": [["success", k]],
+        "outcomes": [["success", k], ["collision", 1], ["out-of-bounds", 0], ["timeout", n - k - 1]],
         "dtw": {"mean": dtw, "std": 1.25, "n": 10},
         "distractor_success": rate(2, 4),
         "distractor_dtw": {"mean": 9.5, "std": 0.5, "n": 4},
@@ -157,6 +157,8 @@ fn report_cells_hold_the_fixture_numbers_and_figures_are_real() {
     );
     // An honest line where the paper lies outside fisx's interval (BC 37% is inside [17-69]; stoch-conv 94% is outside [40-89]).
     assert!(md.contains("Stoch. Conv State on `lab`: fisx measures 70% where the paper reports 94%"), "{md}");
+    let ends = md.lines().find(|l| l.starts_with("| Behavioral Cloning | 10 |")).unwrap();
+    assert_eq!(ends, "| Behavioral Cloning | 10 | 4 (40%) | 1 (10%) | 0 (0%) | 5 (50%) |");
     // Paired over the same ten scenarios: 4 both, 3 only the critic, 3 neither.
     let (diff, lo, hi) = fisx::eval::metrics::paired_difference(4, 3, 0, 3);
     let cell = format!("| {:+.0} [{:+.0}, {:+.0}] |", 100.0 * diff, 100.0 * lo, 100.0 * hi);

@@ -544,6 +544,47 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
             tables.push(t);
         }
     }
+    // How the trials that failed ended.
+    let _ = writeln!(md, "## How trials end\n");
+    let _ = writeln!(
+        md,
+        "Every closed-loop trial of the success tables by how it ended: success, collision (the robot touched a wall or an object), \
+         out of bounds (left the task area), or timeout (30 steps without reaching the target). Counts pooled \
+         over seeds.\n"
+    );
+    for d in lab_ds.iter().chain(sim_ds.iter()) {
+        let mut t = Table {
+            name: format!("outcomes_{d}"),
+            header: ["Model", "trials", "success", "collision", "out of bounds", "timeout"].map(String::from).to_vec(),
+            rows: vec![],
+        };
+        for m in models_of(&recs) {
+            let runs = row_runs(&recs, &m, d);
+            let mut counts = [0usize; 4];
+            for r in &runs {
+                for (o, n) in policy_of(r).map(|p| p.closed_loop.outcomes.clone()).unwrap_or_default() {
+                    let column = match o {
+                        crate::sim::Outcome::Success => 0,
+                        crate::sim::Outcome::Collision => 1,
+                        crate::sim::Outcome::OutOfBounds => 2,
+                        crate::sim::Outcome::Timeout => 3,
+                    };
+                    counts[column] += n;
+                }
+            }
+            let total: usize = counts.iter().sum();
+            let mut row = vec![m.label.clone()];
+            if total == 0 {
+                row.extend(std::iter::repeat_n(NO_DATA.to_string(), 5));
+            } else {
+                row.push(total.to_string());
+                row.extend(counts.iter().map(|&c| format!("{c} ({:.0}%)", 100.0 * c as f64 / total as f64)));
+            }
+            t.rows.push(row);
+        }
+        let _ = writeln!(md, "`{d}`:\n\n{}", t.markdown());
+        tables.push(t);
+    }
     // The paper's orderings, scenario by scenario.
     let _ = writeln!(md, "## Paired comparisons: the paper's orderings\n");
     let _ = writeln!(
