@@ -104,6 +104,12 @@ impl Drop for TempDirGuard {
 pub struct PidLock(PathBuf);
 
 impl PidLock {
+    /// The pid of the live process holding the lock at `path`, if any.
+    pub fn holder(path: &Path) -> Option<u32> {
+        let owner = fs::read_to_string(path).ok().and_then(|s| crate::process::ProcessId::parse_line(&s))?;
+        owner.is_alive().then_some(owner.pid)
+    }
+
     pub fn take(path: &Path, busy: impl Fn(u32) -> String) -> Result<PidLock> {
         let me = crate::process::ProcessId::current();
         for _ in 0..2 {

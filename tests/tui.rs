@@ -146,6 +146,64 @@ fn snapshots_of_each_view() {
     }
 }
 
+/// Results for the fixture's done run, as a run writes them.
+fn fixture_results(root: &Path) {
+    let rate = |k: u64, n: u64| serde_json::json!({"successes": k, "trials": n, "rate": k as f64 / n as f64, "ci95": [0.5, 0.9]});
+    let res = serde_json::json!({"format_version": 2, "name": "lab/bc/seed1", "kind": "bc", "model": "bc", "preset": "lab", "params": 100,
+        "closed_loop": {"success": rate(28, 30), "per_class": [], "outcomes": [["success", 28]], "dtw": {"mean": 12.5, "std": 1.0, "n": 4},
+            "distractor_success": null, "distractor_dtw": null, "decision_ms_median": 21.5, "decision_ms_p90": 30.0},
+        "train_s": 10.0, "eval_s": 2.0});
+    std::fs::write(root.join("aaaaaaaaaaaa/results.json"), res.to_string()).unwrap();
+}
+
+#[test]
+fn snapshots_of_the_management_views() {
+    let d = tempfile::tempdir().unwrap();
+    fixture(d.path());
+    fixture_results(d.path());
+    for (w, h) in [(80u16, 24u16), (120, 40)] {
+        let mut app = App::new(d.path().to_path_buf(), "fisx sweep fixture".into(), true);
+        key(&mut app, KeyCode::Char('r'));
+        insta::assert_snapshot!(format!("results_{w}x{h}"), render(&app, w, h));
+        key(&mut app, KeyCode::Esc);
+        key(&mut app, KeyCode::Char('g'));
+        key(&mut app, KeyCode::Char(' '));
+        key(&mut app, KeyCode::Char(' '));
+        insta::assert_snapshot!(format!("grouped_marked_{w}x{h}"), render(&app, w, h));
+        key(&mut app, KeyCode::Char('c'));
+        insta::assert_snapshot!(format!("compare_{w}x{h}"), render(&app, w, h));
+        key(&mut app, KeyCode::Esc);
+        key(&mut app, KeyCode::Char('o'));
+        insta::assert_snapshot!(
+            format!("log_{w}x{h}"),
+            render(&app, w, h).replace(&d.path().display().to_string(), "RUNS")
+        );
+        key(&mut app, KeyCode::Esc);
+        key(&mut app, KeyCode::Char('f'));
+        key(&mut app, KeyCode::Char('f'));
+        insta::assert_snapshot!(format!("filtered_{w}x{h}"), render(&app, w, h));
+        key(&mut app, KeyCode::Char('X'));
+        insta::assert_snapshot!(format!("restart_confirm_{w}x{h}"), render(&app, w, h));
+        key(&mut app, KeyCode::Char('n'));
+        assert!(app.confirm.is_none());
+    }
+}
+
+#[test]
+fn the_compare_view_lists_only_the_config_keys_that_differ() {
+    let d = tempfile::tempdir().unwrap();
+    fixture(d.path());
+    let mut app = App::new(d.path().to_path_buf(), "t".into(), true);
+    // lab/bc/seed1 and sim/bc/seed1: the same kind, on another dataset.
+    app.marked.insert("aaaaaaaaaaaa".into());
+    app.marked.insert("cccccccccccc".into());
+    key(&mut app, KeyCode::Char('c'));
+    assert_eq!(app.view, fisx::tui::app::View::Compare);
+    let keys: Vec<&str> = app.config_diff.iter().map(|(k, _)| k.as_str()).collect();
+    assert_eq!(keys, ["dataset_name"], "{:?}", app.config_diff);
+    assert_eq!(app.config_diff[0].1, ["\"lab\"", "\"sim\""]);
+}
+
 #[test]
 fn keys_move_the_selection_and_quit_when_watching() {
     let d = tempfile::tempdir().unwrap();
@@ -200,5 +258,83 @@ fn tmux_drives_the_real_dashboard() {
     while tmux(&["has-session", "-t", &session]).status.success() {
         assert!(t0.elapsed().as_secs() < 10, "the dashboard did not quit on q:\n{}", screen());
         std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+}
+
+#[test]
+fn a_failed_run_retried_from_the_dashboard_finishes() {
+    let d = tempfile::tempdir().unwrap();
+    let fisx = env!("CARGO_BIN_EXE_fisx");
+    let gen = std::process::Command::new(fisx)
+        .current_dir(d.path())
+        .args(["dataset", "generate", "--preset", "lab", "--out", "data", "--trajectories", "2", "--test", "1"])
+        .output()
+        .unwrap();
+    assert!(gen.status.success());
+    // One frame changed after the checksum: the run fails until the frame is put back.
+    let frame = std::fs::read_dir(d.path().join("data/train"))
+        .unwrap()
+        .flatten()
+        .flat_map(|t| std::fs::read_dir(t.path()).unwrap().flatten())
+        .map(|e| e.path())
+        .find(|p| p.extension().is_some_and(|x| x == "png"))
+        .unwrap();
+    let original = std::fs::read(&frame).unwrap();
+    let mut img = image::open(&frame).unwrap().to_rgb8();
+    img.get_pixel_mut(3, 3).0[0] ^= 1;
+    img.save(&frame).unwrap();
+    let spec =
+        "name = \"retry\"\n[datasets.lab]\npath = \"data\"\n[defaults.train]\nsteps = 10\nbatch = 4\nlog_every = 5\n\
+                eval_every = 10\neval_batches = 1\ncheckpoint_every = 5\n[defaults.trunk]\nnf = 8\n[defaults.eval]\n\
+                trials_per_class = 1\nclasses = [\"cone\"]\ndtw_placements = 1\ndistractor_placements = 0\n\
+                candidates = { count = 4 }\n[variants.bc]\nkind = \"bc\"\n";
+    std::fs::write(d.path().join("s.toml"), spec).unwrap();
+    let session = format!("fisx-retry-{}", std::process::id());
+    let cmd = format!("cd {} && {fisx} sweep s.toml --threads 1", d.path().display());
+    assert!(tmux(&["new-session", "-d", "-s", &session, "-x", "120", "-y", "40", &cmd]).status.success());
+    let screen = || String::from_utf8_lossy(&tmux(&["capture-pane", "-p", "-t", &session]).stdout).into_owned();
+    let wait_for = |what: &str, cond: &dyn Fn(&str) -> bool| {
+        let t0 = std::time::Instant::now();
+        loop {
+            let s = screen();
+            if cond(&s) {
+                return s;
+            }
+            assert!(t0.elapsed().as_secs() < 60, "{what} never happened:\n{s}");
+            std::thread::sleep(std::time::Duration::from_millis(100));
+        }
+    };
+    // The plan first; Enter starts the sweep.
+    let plan = wait_for("the plan", &|s| s.contains("Enter start the sweep"));
+    assert!(plan.contains("lab/bc/seed1") && plan.contains("estimated time"), "{plan}");
+    tmux(&["send-keys", "-t", &session, "Enter"]);
+    let failed = wait_for("the failure", &|s| s.contains("failed") && s.contains("nothing left to run"));
+    assert!(failed.contains("no longer match its checksum"), "{failed}");
+    std::fs::write(&frame, original).unwrap();
+    tmux(&["send-keys", "-t", &session, "t"]);
+    let done = wait_for("the retried run to finish", &|s| s.contains("1 runs, 1 done"));
+    assert!(done.contains("retrying lab/bc/seed1"), "{done}");
+    // Idle again: q leaves at once, and the report was written when the sweep went idle.
+    wait_for("idle", &|s| s.matches("nothing left to run").count() >= 2);
+    tmux(&["send-keys", "-t", &session, "q"]);
+    let t0 = std::time::Instant::now();
+    while tmux(&["has-session", "-t", &session]).status.success() {
+        assert!(t0.elapsed().as_secs() < 20, "the dashboard did not quit on q:\n{}", screen());
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    let run = std::fs::read_dir(d.path().join("runs/retry"))
+        .unwrap()
+        .flatten()
+        .find(|e| e.path().join("config.toml").exists());
+    let status = std::fs::read_to_string(run.unwrap().path().join("status.json")).unwrap();
+    assert!(status.contains("\"done\""), "{status}");
+    assert!(d.path().join("reports/retry/report.md").exists());
+}
+
+#[test]
+fn the_readme_lists_every_key_of_the_dashboard() {
+    let readme = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+    for (key, what) in view::KEYS {
+        assert!(readme.contains(&format!("| {what} |")), "the README's dashboard keys lack `{key}`: {what}");
     }
 }

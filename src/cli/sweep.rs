@@ -65,9 +65,13 @@ pub struct SweepArgs {
     pub no_report: bool,
 }
 
-pub fn print_plan(plan: &Plan, root: &Path, changed: &[Changed]) {
-    println!("sweep `{}`: {} runs in {}", plan.name, plan.runs.len(), root.display());
-    println!("{:<13} {:<20} {:<40} {:<11} {:>9}  needs", "id", "kind", "name", "state", "estimate");
+/// The plan as lines: a title, a header, a line per run (id, kind, name, state, estimate,
+/// what it needs), and the time estimate of what is not done.
+pub fn plan_lines(plan: &Plan, root: &Path, changed: &[Changed]) -> Vec<String> {
+    let mut out = vec![
+        format!("sweep `{}`: {} runs in {}", plan.name, plan.runs.len(), root.display()),
+        format!("{:<13} {:<20} {:<40} {:<11} {:>9}  needs", "id", "kind", "name", "state", "estimate"),
+    ];
     let mut todo = 0.0;
     for r in &plan.runs {
         let st = state_of(root, &r.id);
@@ -77,7 +81,7 @@ pub fn print_plan(plan: &Plan, root: &Path, changed: &[Changed]) {
             todo += est;
         }
         let state = if is_changed { "changed".to_string() } else { st.to_string() };
-        println!(
+        out.push(format!(
             "{:<13} {:<20} {:<40} {:<11} {:>9}  {}",
             r.id,
             r.kind.name(),
@@ -85,12 +89,19 @@ pub fn print_plan(plan: &Plan, root: &Path, changed: &[Changed]) {
             state,
             fmt_secs(est),
             r.deps.join(" ")
-        );
+        ));
     }
-    println!(
+    out.push(format!(
         "estimated time for what is not done: {} on a 2-core machine (a rough estimate from measured rates)",
         fmt_secs(todo)
-    );
+    ));
+    out
+}
+
+pub fn print_plan(plan: &Plan, root: &Path, changed: &[Changed]) {
+    for l in plan_lines(plan, root, changed) {
+        println!("{l}");
+    }
 }
 
 pub fn sweep(a: SweepArgs) -> Result<i32> {
@@ -146,11 +157,39 @@ pub fn sweep(a: SweepArgs) -> Result<i32> {
             println!("{} ({}) is changed ({}); its folder moved to {}", c.name, c.id, c.why.join("; "), to.display());
         }
     }
+    let tui = !a.no_tui && !a.no_wait && !a.cancel && std::io::stdout().is_terminal();
+    if tui && !crate::tui::confirm_plan(&plan_lines(&plan, &root, &[]), launcher.name())? {
+        println!("nothing started (the plan is printed by `fisx sweep {} --dry-run`)", a.file.display());
+        return Ok(0);
+    }
     runner::prepare(&plan, &root)?;
     let stop = Arc::new(AtomicBool::new(false));
     let detach = Arc::new(AtomicBool::new(false));
+    // The scheduler's events reach the dashboard (or the lines) through a relay that writes
+    // the report the moment the sweep goes idle under a dashboard, and says where it is.
     let (tx, rx) = mpsc::channel();
-    let tui = !a.no_tui && !a.no_wait && !a.cancel && std::io::stdout().is_terminal();
+    let (worker_tx, worker_rx) = mpsc::channel::<Event>();
+    let report_written = Arc::new(AtomicBool::new(false));
+    let relay = {
+        let (root, written, no_report) = (root.clone(), report_written.clone(), a.no_report);
+        std::thread::spawn(move || {
+            for ev in worker_rx {
+                let idle = matches!(ev, Event::Idle);
+                let _ = tx.send(ev);
+                if idle && !no_report {
+                    let note = match crate::report::write(&root, &crate::report::default_out(&root), false) {
+                        Ok(p) => {
+                            written.store(true, Ordering::SeqCst);
+                            format!("report: {}", p.display())
+                        }
+                        Err(e) => format!("report not written: {e:#}"),
+                    };
+                    let _ = tx.send(Event::Note(note));
+                }
+            }
+        })
+    };
+    let tx = worker_tx;
     if !tui {
         let flag = stop.clone();
         ctrlc::set_handler(move || {
@@ -174,7 +213,7 @@ pub fn sweep(a: SweepArgs) -> Result<i32> {
             LauncherKind::Local => {
                 let threads =
                     a.threads.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(2));
-                let opts = RunnerOptions { jobs: a.jobs.unwrap_or(1), threads, retry_failed, exe };
+                let opts = RunnerOptions { jobs: a.jobs.unwrap_or(1), threads, retry_failed, exe, keep_alive: tui };
                 std::thread::spawn(move || runner::run(&plan, &root, &opts, &tx, &stop))
             }
             LauncherKind::Slurm => {
@@ -189,12 +228,19 @@ pub fn sweep(a: SweepArgs) -> Result<i32> {
     };
     let exit = if tui {
         let cluster = (launcher == LauncherKind::Slurm).then(|| detach.clone());
-        crate::tui::run_sweep(&plan, &root, rx, stop.clone(), cluster)?
+        let exit = crate::tui::run_sweep(&plan, &root, rx, stop.clone(), cluster);
+        if launcher == LauncherKind::Local {
+            // Leaving an idle dashboard ends its scheduler too (it stayed up for it).
+            stop.store(true, Ordering::SeqCst);
+        }
+        exit?
     } else {
         plain(&plan, &root, &rx, &worker);
         crate::tui::Exit::Quit
     };
     let summary = worker.join().map_err(|_| anyhow::anyhow!("the scheduler panicked"))??;
+    let _ = relay.join();
+    let quit_when_idle = tui && exit == crate::tui::Exit::Quit;
     if launcher == LauncherKind::Slurm && summary.queued > 0 {
         print_summary(&summary);
         println!(
@@ -245,7 +291,11 @@ pub fn sweep(a: SweepArgs) -> Result<i32> {
         return Ok(0);
     }
     print_summary(&summary);
-    if !a.no_report && !stop.load(Ordering::Relaxed) && !a.cancel {
+    if report_written.load(Ordering::SeqCst) {
+        println!("report: {}", crate::report::default_out(&root).join("report.md").display());
+    }
+    let stopped = stop.load(Ordering::Relaxed) && !quit_when_idle;
+    if !a.no_report && !stopped && !a.cancel && !report_written.load(Ordering::SeqCst) {
         match crate::report::write(&root, &crate::report::default_out(&root), false) {
             Ok(p) => println!("report: {}", p.display()),
             Err(e) => eprintln!("report not written: {e:#}"),

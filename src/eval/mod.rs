@@ -3,6 +3,7 @@
 //! per-trial records and aggregates into the run directory.
 
 pub mod metrics;
+pub mod paper;
 pub mod ranking;
 pub mod reference;
 
@@ -217,6 +218,23 @@ pub struct Rate {
 impl Rate {
     pub fn of(k: usize, n: usize) -> Rate {
         Rate { successes: k, trials: n, rate: if n > 0 { k as f64 / n as f64 } else { f64::NAN }, ci95: wilson(k, n) }
+    }
+
+    /// `93% [78–98] (28/30)`, as the report's and the dashboard's cells print a rate.
+    pub fn cell(&self) -> String {
+        self.cell_note("")
+    }
+
+    /// The cell with a note inside its parentheses: `93% [78–98] (28/30, ...)`.
+    pub fn cell_note(&self, note: &str) -> String {
+        format!(
+            "{:.0}% [{:.0}–{:.0}] ({}/{}{note})",
+            100.0 * self.rate,
+            100.0 * self.ci95.0,
+            100.0 * self.ci95.1,
+            self.successes,
+            self.trials
+        )
     }
 }
 

@@ -5,9 +5,8 @@
 pub mod collect;
 pub mod figures;
 pub mod paired;
-pub mod paper;
 
-use crate::eval::{MeanStd, Rate};
+use crate::eval::{paper, MeanStd, Rate};
 use crate::rundir::results::{PolicyResults, PredictorResults};
 use crate::rundir::{Kind, RunState};
 use anyhow::{bail, Result};
@@ -119,7 +118,6 @@ fn pooled(runs: &[&Record], get: &impl Fn(&Record) -> Option<Rate>) -> Option<(u
 
 fn rate_cell(runs: &[&Record], get: impl Fn(&Record) -> Option<Rate>) -> String {
     let Some((k, n, rates)) = pooled(runs, &get) else { return NO_DATA.into() };
-    let (lo, hi) = crate::eval::metrics::wilson(k, n);
     let seeds = if rates.len() > 1 {
         let per: Vec<f64> = rates.iter().map(|r| r.rate).collect();
         let (_, s) = mean_std(&per);
@@ -127,7 +125,7 @@ fn rate_cell(runs: &[&Record], get: impl Fn(&Record) -> Option<Rate>) -> String 
     } else {
         String::new()
     };
-    format!("{:.0}% [{:.0}–{:.0}] ({k}/{n}{seeds})", 100.0 * k as f64 / n as f64, 100.0 * lo, 100.0 * hi)
+    Rate::of(k, n).cell_note(&seeds)
 }
 
 /// See [`collect::rows`].

@@ -16,11 +16,13 @@
 //! RUN/dataset/          a dataset run's output
 //! SWEEP/sweep.json      the plan of the sweep that filled the folder (Plan), when one did
 //! SWEEP/.sweep.lock     pid of the sweep running in the folder
+//! SWEEP/control.jsonl   requests to that sweep: stop, resume, retry or restart a run (control)
 //! ```
 //!
 //! `fisx run RUN_DIR` exits with [`exit::DONE`], [`exit::FAILED`] or [`exit::STOPPED`].
 
 pub mod config;
+pub mod control;
 pub mod inputs;
 pub mod job;
 pub mod plan;
@@ -58,6 +60,7 @@ pub const CHECKPOINTS: &str = "checkpoints";
 pub const DATASET: &str = "dataset";
 pub const PLAN_FILE: &str = "sweep.json";
 pub const SWEEP_LOCK: &str = ".sweep.lock";
+pub const CONTROL: &str = "control.jsonl";
 
 /// Exit codes of `fisx run RUN_DIR`, what schedulers act on.
 pub mod exit {

@@ -2,6 +2,7 @@
 //! each with its share of the cores, in dependency order. Finished runs are skipped, stopped
 //! or interrupted ones resume, failed ones are retried only on request.
 
+use crate::rundir::control::Action;
 use crate::rundir::{self, exit, format_duration, state_of, Inputs, Plan, RunConfig, RunState, Status};
 use anyhow::{Context, Result};
 use std::collections::{HashMap, HashSet};
@@ -139,6 +140,9 @@ pub enum Event {
         job: String,
         state: String,
     },
+    /// Nothing is running and nothing can start: every run is done, failed, blocked or held
+    /// back (only with `keep_alive`).
+    Idle,
     Note(String),
 }
 
@@ -165,6 +169,7 @@ impl std::fmt::Display for Event {
             Event::Queued { name, job, state, .. } => {
                 write!(f, "queued   {name}: already Slurm job {job}, {state}; left to it")
             }
+            Event::Idle => f.write_str("idle: nothing left to run (retry, resume or restart runs, or leave)"),
             Event::Note(s) => f.write_str(s),
         }
     }
@@ -198,6 +203,9 @@ pub struct RunnerOptions {
     pub threads: usize,
     pub retry_failed: bool,
     pub exe: PathBuf,
+    /// Stay up when nothing is left to do (a dashboard is open and may retry, resume or
+    /// restart runs); report [`Event::Idle`] instead of returning. `stop` ends it.
+    pub keep_alive: bool,
 }
 
 struct Running {
@@ -272,8 +280,20 @@ fn terminate(pid: u32) {
     }
 }
 
+/// The runs built on `id`, directly or through others, in plan order.
+fn dependents(plan: &Plan, id: &str) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for r in &plan.runs {
+        if r.deps.iter().any(|d| d == id || out.contains(d)) {
+            out.push(r.id.clone());
+        }
+    }
+    out
+}
+
 /// Runs the plan until every run is done, failed or blocked, or `stop` is set (then the
-/// children are asked to checkpoint and stop, and waited for).
+/// children are asked to checkpoint and stop, and waited for). Requests in the sweep's
+/// control file (from a dashboard) stop, resume, retry or restart runs on the way.
 pub fn run(
     plan: &Plan,
     root: &Path,
@@ -286,9 +306,7 @@ pub fn run(
     let mut state: HashMap<String, RunState> = HashMap::new();
     for r in &plan.runs {
         let mut s = state_of(root, &r.id);
-        if s == RunState::Done {
-            summary.already_done += 1;
-        } else if s == RunState::Failed && opts.retry_failed {
+        if s == RunState::Failed && opts.retry_failed {
             s = RunState::Pending;
         }
         state.insert(r.id.clone(), s);
@@ -297,6 +315,12 @@ pub fn run(
     let mut running: HashMap<String, Running> = HashMap::new();
     let mut started: HashSet<String> = HashSet::new();
     let mut blocked: HashSet<String> = HashSet::new();
+    // Runs held back on request: not started until resumed.
+    let mut paused: HashSet<String> = HashSet::new();
+    // Why each run that failed in this sweep failed.
+    let mut failures: HashMap<String, String> = HashMap::new();
+    let mut inbox = rundir::control::Inbox::open(root);
+    let mut idle = false;
     // Runs a live process outside this sweep is running: never started here.
     let mut held: HashSet<String> = HashSet::new();
     // Runs a Slurm job of an earlier sweep holds: never started here as well.
@@ -304,7 +328,6 @@ pub fn run(
         for (id, (job, q)) in super::slurm::live_jobs(plan, root)? {
             let name = plan.runs.iter().find(|r| r.id == id).map(|r| r.name.clone()).unwrap_or_default();
             if held.insert(id.clone()) {
-                summary.held += 1;
                 let _ = events.send(Event::Queued { id, name, job, state: q.describe() });
             }
         }
@@ -313,7 +336,6 @@ pub fn run(
         if state[&r.id] == RunState::Running && !held.contains(&r.id) {
             let pid = Status::read(&root.join(&r.id)).map(|s| s.pid).unwrap_or(0);
             held.insert(r.id.clone());
-            summary.held += 1;
             let _ = events.send(Event::Held { id: r.id.clone(), name: r.name.clone(), pid });
         }
     }
@@ -340,10 +362,8 @@ pub fn run(
                     _ => RunState::Failed,
                 };
                 let message = ended_message(&root.join(&id), code, st.as_ref(), r.started_s);
-                match s {
-                    RunState::Done => summary.done += 1,
-                    RunState::Stopped => summary.stopped += 1,
-                    _ => summary.failed.push((r.name.clone(), message.clone())),
+                if s == RunState::Failed {
+                    failures.insert(id.clone(), message.clone());
                 }
                 state.insert(id.clone(), s);
                 let _ = events.send(Event::Finished {
@@ -362,6 +382,93 @@ pub fn run(
             std::thread::sleep(Duration::from_millis(100));
             continue;
         }
+        for req in inbox.take(root) {
+            let note = |s: String| {
+                let _ = events.send(Event::Note(s));
+            };
+            let Some(r) = plan.runs.iter().find(|r| r.id == req.run) else {
+                note(format!("ignored a request to {} run {}: not in this sweep", req.action.name(), req.run));
+                continue;
+            };
+            let (id, name, now) = (r.id.clone(), r.name.clone(), state[&r.id]);
+            // A run that can go again: its dependents blocked on it may go too.
+            let release = |id: &str, blocked: &mut HashSet<String>, started: &mut HashSet<String>| {
+                started.remove(id);
+                for d in dependents(plan, id) {
+                    blocked.remove(&d);
+                }
+            };
+            match req.action {
+                Action::Stop if running.contains_key(&id) => {
+                    terminate(running[&id].child.id());
+                    paused.insert(id);
+                    note(format!("stopping {name} on request: it checkpoints, and waits until resumed"));
+                }
+                Action::Stop if held.contains(&id) => {
+                    note(format!("{name} is run by another process: stop that process"))
+                }
+                Action::Stop if now == RunState::Done => note(format!("{name} is done: nothing to stop")),
+                Action::Stop => {
+                    paused.insert(id);
+                    note(format!("{name} is held back: it starts when resumed"));
+                }
+                Action::Resume
+                    if matches!(now, RunState::Stopped | RunState::Interrupted | RunState::Pending)
+                        && !running.contains_key(&id)
+                        && !held.contains(&id) =>
+                {
+                    paused.remove(&id);
+                    release(&id, &mut blocked, &mut started);
+                    note(format!("resuming {name}"));
+                }
+                Action::Resume => note(format!("{name} is {now}: nothing to resume")),
+                Action::Retry if now == RunState::Failed => {
+                    state.insert(id.clone(), RunState::Pending);
+                    failures.remove(&id);
+                    paused.remove(&id);
+                    release(&id, &mut blocked, &mut started);
+                    note(format!("retrying {name} from its last checkpoint"));
+                }
+                Action::Retry => note(format!("{name} is {now}, not failed: nothing to retry")),
+                Action::Restart => {
+                    let mut victims = vec![id.clone()];
+                    victims.extend(dependents(plan, &id));
+                    if let Some(v) = victims.iter().find(|v| running.contains_key(*v) || held.contains(*v)) {
+                        let busy = plan.runs.iter().find(|r| &r.id == v).map(|r| r.name.as_str()).unwrap_or(v);
+                        note(format!("cannot restart {name}: {busy} is running; stop it first"));
+                        continue;
+                    }
+                    let aside: Vec<Changed> = plan
+                        .runs
+                        .iter()
+                        .filter(|r| victims.contains(&r.id) && root.join(&r.id).join(rundir::STATUS).exists())
+                        .map(|r| Changed {
+                            id: r.id.clone(),
+                            name: r.name.clone(),
+                            why: vec!["restarted on request".into()],
+                        })
+                        .collect();
+                    set_aside(&aside, root)?;
+                    prepare(plan, root)?;
+                    for v in &victims {
+                        state.insert(v.clone(), RunState::Pending);
+                        failures.remove(v);
+                        paused.remove(v);
+                        blocked.remove(v);
+                        started.remove(v);
+                    }
+                    note(format!(
+                        "restarting {name} from scratch{}; the old folders are in {}",
+                        match victims.len() - 1 {
+                            0 => String::new(),
+                            n => format!(" with the {n} run(s) built on it"),
+                        },
+                        root.join(".replaced").display()
+                    ));
+                }
+            }
+            idle = false;
+        }
         // Block runs whose dependencies failed.
         for r in &plan.runs {
             if blocked.contains(&r.id) || held.contains(&r.id) || state[&r.id] == RunState::Done {
@@ -370,7 +477,6 @@ pub fn run(
             let unusable = |d: &String| state[d] == RunState::Failed || blocked.contains(d) || held.contains(d);
             if let Some(d) = r.deps.iter().find(|d| unusable(d)) {
                 blocked.insert(r.id.clone());
-                summary.blocked += 1;
                 let dep = plan.runs.iter().find(|x| &x.id == d).map(|x| x.name.clone()).unwrap_or_default();
                 let _ = events.send(Event::Blocked { id: r.id.clone(), name: r.name.clone(), because: dep });
             }
@@ -385,6 +491,7 @@ pub fn run(
                 && !started.contains(&r.id)
                 && !blocked.contains(&r.id)
                 && !held.contains(&r.id)
+                && !paused.contains(&r.id)
                 && r.deps.iter().all(|d| state[d] == RunState::Done);
             if !ready {
                 continue;
@@ -400,6 +507,7 @@ pub fn run(
             die_with_parent(&mut cmd);
             let child = cmd.spawn().with_context(|| format!("cannot start {}", opts.exe.display()))?;
             started.insert(r.id.clone());
+            idle = false;
             let _ = events.send(Event::Started { id: r.id.clone(), name: r.name.clone() });
             let started_s = crate::rundir::status::now_s();
             running.insert(r.id.clone(), Running { child, started: Instant::now(), started_s, name: r.name.clone() });
@@ -408,32 +516,40 @@ pub fn run(
             !started.contains(&r.id)
                 && !blocked.contains(&r.id)
                 && !held.contains(&r.id)
+                && !paused.contains(&r.id)
                 && !matches!(state[&r.id], RunState::Done | RunState::Failed)
         });
         if running.is_empty() && !pending {
-            break;
+            if !opts.keep_alive {
+                break;
+            }
+            if !idle {
+                idle = true;
+                let _ = events.send(Event::Idle);
+            }
         }
         std::thread::sleep(Duration::from_millis(100));
     }
+    // The summary, from where each run ended.
     for r in &plan.runs {
-        if state[&r.id] == RunState::Failed && !started.contains(&r.id) && !summary.failed.iter().any(|f| f.0 == r.name)
-        {
-            let why = Status::read(&root.join(&r.id)).map(|s| s.message).unwrap_or_default();
-            summary.failed.push((r.name.clone(), why));
-            let _ = events.send(Event::Note(format!("{} failed earlier; pass --retry-failed to run it again", r.name)));
+        let (s, ran) = (state[&r.id], started.contains(&r.id));
+        match s {
+            RunState::Done if ran => summary.done += 1,
+            RunState::Done => summary.already_done += 1,
+            RunState::Stopped if ran => summary.stopped += 1,
+            RunState::Failed => {
+                let why = failures.get(&r.id).cloned().unwrap_or_else(|| {
+                    let _ = events
+                        .send(Event::Note(format!("{} failed earlier; pass --retry-failed to run it again", r.name)));
+                    Status::read(&root.join(&r.id)).map(|s| s.message).unwrap_or_default()
+                });
+                summary.failed.push((r.name.clone(), why));
+            }
+            _ if held.contains(&r.id) => summary.held += 1,
+            _ if blocked.contains(&r.id) => summary.blocked += 1,
+            _ if !ran => summary.not_started += 1,
+            _ => {}
         }
-    }
-    if stopping {
-        summary.not_started = plan
-            .runs
-            .iter()
-            .filter(|r| {
-                !started.contains(&r.id)
-                    && !blocked.contains(&r.id)
-                    && !held.contains(&r.id)
-                    && !matches!(state[&r.id], RunState::Done | RunState::Failed)
-            })
-            .count();
     }
     summary.seconds = t0.elapsed().as_secs_f64();
     Ok(summary)

@@ -1,14 +1,114 @@
 //! The dashboard's state and its update from keys and refreshes; drawing lives in view.rs.
 
-use crate::rundir::{curves, log_tail, scan, Curves, Results, RunView};
+use super::results::{self, ResultRow, SortBy};
+use crate::rundir::control::{self, Action};
+use crate::rundir::{curves, log_tail, scan, Curves, Results, RunState, RunView};
 use crate::sweep::slurm::{self, QueueEntry};
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
-use std::collections::{HashMap, VecDeque};
+use std::collections::{BTreeSet, HashMap, VecDeque};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 /// How often the dashboard asks `squeue` (a cluster's controller is shared by everyone).
 const QUEUE_POLL: Duration = Duration::from_secs(3);
+
+/// What fills the dashboard between its header and footer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum View {
+    /// The runs table, the selected run's curves, events and log.
+    Runs,
+    /// The finished runs' measured numbers beside the paper's.
+    Results,
+    /// The marked runs' curves on one chart and the config keys in which they differ.
+    Compare,
+    /// The selected run's whole log, with its folder.
+    Log,
+}
+
+/// How the runs table groups its rows (each group under a one-line summary).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Group {
+    None,
+    Dataset,
+    Kind,
+    Seed,
+    State,
+}
+
+impl Group {
+    pub fn next(self) -> Group {
+        match self {
+            Group::None => Group::Dataset,
+            Group::Dataset => Group::Kind,
+            Group::Kind => Group::Seed,
+            Group::Seed => Group::State,
+            Group::State => Group::None,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Group::None => "none",
+            Group::Dataset => "dataset",
+            Group::Kind => "kind",
+            Group::Seed => "seed",
+            Group::State => "state",
+        }
+    }
+
+    /// The group a run falls in.
+    pub fn key(self, r: &RunView) -> String {
+        match self {
+            Group::None => String::new(),
+            Group::Dataset => r.dataset.clone(),
+            Group::Kind => r.kind.name().to_string(),
+            Group::Seed => format!("seed {}", r.seed),
+            Group::State => r.state().name().to_string(),
+        }
+    }
+}
+
+/// Which runs the table shows, by state.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Filter {
+    All,
+    Active,
+    Failed,
+    Done,
+    Waiting,
+}
+
+impl Filter {
+    pub fn next(self) -> Filter {
+        match self {
+            Filter::All => Filter::Active,
+            Filter::Active => Filter::Failed,
+            Filter::Failed => Filter::Done,
+            Filter::Done => Filter::Waiting,
+            Filter::Waiting => Filter::All,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Filter::All => "all",
+            Filter::Active => "running",
+            Filter::Failed => "failed",
+            Filter::Done => "done",
+            Filter::Waiting => "pending or stopped",
+        }
+    }
+
+    pub fn admits(self, s: RunState) -> bool {
+        match self {
+            Filter::All => true,
+            Filter::Active => s == RunState::Running,
+            Filter::Failed => s == RunState::Failed,
+            Filter::Done => s == RunState::Done,
+            Filter::Waiting => matches!(s, RunState::Pending | RunState::Stopped | RunState::Interrupted),
+        }
+    }
+}
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Pane {
@@ -54,6 +154,32 @@ pub struct App {
     /// The selected run's config.toml as written.
     pub config_text: String,
     pub exit: Option<Exit>,
+    pub view: View,
+    /// Indices into `runs` of the rows shown, in table order (filtered and grouped).
+    pub visible: Vec<usize>,
+    pub group: Group,
+    pub filter: Filter,
+    /// Run ids marked (space) for an action or the compare view.
+    pub marked: BTreeSet<String>,
+    /// An action waiting for y/n because it discards work, with its runs' ids.
+    pub confirm: Option<(Action, Vec<String>)>,
+    pub sort_by: SortBy,
+    pub sort_desc: bool,
+    pub result_rows: Vec<ResultRow>,
+    pub result_selected: usize,
+    /// Compare view: each marked run's name and curves.
+    pub compared: Vec<(String, Curves)>,
+    /// Compare view: the config keys in which the marked runs differ, with each run's value.
+    pub config_diff: Vec<(String, Vec<String>)>,
+    /// Compare view: test curves (else train).
+    pub compare_test: bool,
+    /// Log view: the selected run's whole log and how far it is scrolled.
+    pub full_log: Vec<String>,
+    pub log_scroll: usize,
+    /// This process runs the sweep shown (its requests need no other sweep to act on them).
+    pub owner: bool,
+    /// The owning sweep has nothing left to run.
+    pub idle: bool,
 }
 
 impl App {
@@ -78,18 +204,116 @@ impl App {
             results: None,
             config_text: String::new(),
             exit: None,
+            view: View::Runs,
+            visible: Vec::new(),
+            group: Group::None,
+            filter: Filter::All,
+            marked: BTreeSet::new(),
+            confirm: None,
+            sort_by: SortBy::Name,
+            sort_desc: false,
+            result_rows: Vec::new(),
+            result_selected: 0,
+            compared: Vec::new(),
+            config_diff: Vec::new(),
+            compare_test: true,
+            full_log: Vec::new(),
+            log_scroll: 0,
+            owner: controlling,
+            idle: false,
         };
         app.refresh();
         app
     }
 
-    /// Re-reads the runs folder.
+    /// Re-reads the runs folder (and what the open view shows).
     pub fn refresh(&mut self) {
+        let keep = self.selected_run().map(|r| r.id.clone());
         self.runs = scan(&self.root);
-        if self.selected >= self.runs.len() {
-            self.selected = self.runs.len().saturating_sub(1);
+        self.marked.retain(|id| self.runs.iter().any(|r| &r.id == id));
+        self.layout();
+        // The selection follows its run when rows move (a state group changed).
+        if let Some(i) = keep.and_then(|id| self.visible.iter().position(|&v| self.runs[v].id == id)) {
+            self.selected = i;
+        }
+        if self.selected >= self.visible.len() {
+            self.selected = self.visible.len().saturating_sub(1);
+        }
+        match self.view {
+            View::Results => self.load_results(),
+            View::Compare => self.load_compare(),
+            _ => {}
         }
         self.refresh_selected();
+    }
+
+    /// Which runs the table shows and in what order.
+    fn layout(&mut self) {
+        let mut v: Vec<usize> = (0..self.runs.len()).filter(|&i| self.filter.admits(self.runs[i].state())).collect();
+        if self.group != Group::None {
+            // Stable: plan order within a group, groups in order of first appearance.
+            let mut order: Vec<String> = Vec::new();
+            for &i in &v {
+                let k = self.group.key(&self.runs[i]);
+                if !order.contains(&k) {
+                    order.push(k);
+                }
+            }
+            v.sort_by_key(|&i| order.iter().position(|k| *k == self.group.key(&self.runs[i])));
+        }
+        self.visible = v;
+    }
+
+    /// The run under the cursor.
+    pub fn selected_run(&self) -> Option<&RunView> {
+        self.visible.get(self.selected).and_then(|&i| self.runs.get(i))
+    }
+
+    /// One line per group: `lab: 17 runs · 12 done · 1 running · 4 pending`.
+    pub fn group_summary(&self, key: &str) -> String {
+        let members: Vec<&RunView> =
+            self.visible.iter().map(|&i| &self.runs[i]).filter(|r| self.group.key(r) == key).collect();
+        let mut counts: Vec<(RunState, usize)> = Vec::new();
+        for r in &members {
+            match counts.iter_mut().find(|(s, _)| *s == r.state()) {
+                Some(c) => c.1 += 1,
+                None => counts.push((r.state(), 1)),
+            }
+        }
+        let parts: Vec<String> = counts.iter().map(|(s, n)| format!("{n} {s}")).collect();
+        format!("{key}: {} runs · {}", members.len(), parts.join(" · "))
+    }
+
+    fn load_results(&mut self) {
+        self.result_rows = results::rows(&self.runs, self.sort_by, self.sort_desc);
+        if self.result_selected >= self.result_rows.len() {
+            self.result_selected = self.result_rows.len().saturating_sub(1);
+        }
+    }
+
+    /// The runs the compare view shows: the marked ones, in table order.
+    fn compare_runs(&self) -> Vec<&RunView> {
+        self.runs.iter().filter(|r| self.marked.contains(&r.id)).collect()
+    }
+
+    fn load_compare(&mut self) {
+        let runs: Vec<RunView> = self.compare_runs().into_iter().cloned().collect();
+        self.compared = runs.iter().map(|r| (r.name.clone(), curves(&r.dir))).collect();
+        let flat: Vec<Vec<(String, String)>> = runs.iter().map(|r| flatten_config(&r.config.to_toml())).collect();
+        let mut keys: Vec<String> = flat.iter().flat_map(|f| f.iter().map(|(k, _)| k.clone())).collect();
+        keys.sort();
+        keys.dedup();
+        self.config_diff = keys
+            .into_iter()
+            .filter(|k| k != "name")
+            .filter_map(|k| {
+                let vals: Vec<String> = flat
+                    .iter()
+                    .map(|f| f.iter().find(|(fk, _)| *fk == k).map(|(_, v)| v.clone()).unwrap_or_else(|| "-".into()))
+                    .collect();
+                (vals.iter().any(|v| *v != vals[0])).then_some((k, vals))
+            })
+            .collect();
     }
 
     /// Asks `squeue` about the runs' open jobs, at most every few seconds.
@@ -126,7 +350,7 @@ impl App {
     }
 
     pub fn refresh_selected(&mut self) {
-        if let Some(r) = self.runs.get(self.selected) {
+        if let Some(r) = self.selected_run().cloned() {
             self.curves = curves(&r.dir);
             self.log = log_tail(&r.dir, 50);
             self.results = match Results::read(&r.dir) {
@@ -134,7 +358,65 @@ impl App {
                 Err(e) => Some(vec![format!("cannot read: {e}")]),
             };
             self.config_text = r.config.to_toml();
+            if self.view == View::Log {
+                self.full_log = log_tail(&r.dir, usize::MAX);
+            }
         }
+    }
+
+    /// The runs an action applies to: the marked ones, else the selected one.
+    fn targets(&self) -> Vec<&RunView> {
+        if self.marked.is_empty() {
+            self.selected_run().into_iter().collect()
+        } else {
+            self.runs.iter().filter(|r| self.marked.contains(&r.id)).collect()
+        }
+    }
+
+    /// Asks the sweep to act on the target runs, or says why it cannot.
+    fn request(&mut self, action: Action) {
+        let targets: Vec<(String, String)> = self.targets().iter().map(|r| (r.id.clone(), r.name.clone())).collect();
+        if targets.is_empty() {
+            return;
+        }
+        if let Some(r) = self.targets().iter().find(|r| r.job.is_some()) {
+            let job = r.job.as_ref().map(|j| j.job_id.clone()).unwrap_or_default();
+            self.push_event(format!(
+                "{} runs as Slurm job {job}: stop it with `scancel {job}` or the sweep's --cancel, and run the sweep \
+                 again to resume, retry or restart",
+                r.name
+            ));
+            return;
+        }
+        let sweep_lock = self.root.join(crate::rundir::SWEEP_LOCK);
+        if !self.owner && crate::atomic::PidLock::holder(&sweep_lock).is_none() {
+            self.push_event(format!(
+                "no sweep runs in {}: {} needs one (start it with `fisx sweep FILE`, which resumes and retries)",
+                self.root.display(),
+                action.name()
+            ));
+            return;
+        }
+        if action == Action::Restart && self.confirm.is_none() {
+            self.confirm = Some((action, targets.iter().map(|t| t.0.clone()).collect()));
+            return;
+        }
+        for (id, name) in targets {
+            match control::send(&self.root, &id, action) {
+                Ok(()) => self.push_event(format!("asked the sweep to {} {name}", action.name())),
+                Err(e) => self.push_event(format!("cannot ask the sweep to {} {name}: {e:#}", action.name())),
+            }
+        }
+    }
+
+    fn open_view(&mut self, v: View) {
+        if v == View::Compare && self.marked.len() < 2 {
+            self.push_event("compare: mark two or more runs with space first".into());
+            return;
+        }
+        self.view = v;
+        self.log_scroll = 0;
+        self.refresh();
     }
 
     pub fn push_event(&mut self, line: String) {
@@ -158,6 +440,19 @@ impl App {
             }
             return;
         }
+        if let Some((action, ids)) = self.confirm.clone() {
+            if k.code == KeyCode::Char('y') {
+                for id in ids {
+                    let name = self.runs.iter().find(|r| r.id == id).map(|r| r.name.clone()).unwrap_or(id.clone());
+                    match control::send(&self.root, &id, action) {
+                        Ok(()) => self.push_event(format!("asked the sweep to {} {name}", action.name())),
+                        Err(e) => self.push_event(format!("cannot ask the sweep to {} {name}: {e:#}", action.name())),
+                    }
+                }
+            }
+            self.confirm = None;
+            return;
+        }
         if self.help || self.details {
             if matches!(k.code, KeyCode::Esc | KeyCode::Enter | KeyCode::Char('?') | KeyCode::Char('q')) {
                 self.help = false;
@@ -165,16 +460,32 @@ impl App {
             }
             return;
         }
+        let rows = match self.view {
+            View::Results => self.result_rows.len(),
+            _ => self.visible.len(),
+        };
         match k.code {
+            KeyCode::Up | KeyCode::Char('k') if self.view == View::Log => self.log_scroll += 1,
+            KeyCode::Down | KeyCode::Char('j') if self.view == View::Log => {
+                self.log_scroll = self.log_scroll.saturating_sub(1)
+            }
+            KeyCode::PageUp if self.view == View::Log => self.log_scroll += 20,
+            KeyCode::PageDown if self.view == View::Log => self.log_scroll = self.log_scroll.saturating_sub(20),
+            KeyCode::Up | KeyCode::Char('k') if self.view == View::Results => {
+                self.result_selected = self.result_selected.saturating_sub(1)
+            }
+            KeyCode::Down | KeyCode::Char('j') if self.view == View::Results && self.result_selected + 1 < rows => {
+                self.result_selected += 1
+            }
             KeyCode::Up | KeyCode::Char('k') => {
                 self.selected = self.selected.saturating_sub(1);
                 self.refresh_selected();
             }
-            KeyCode::Down | KeyCode::Char('j') if self.selected + 1 < self.runs.len() => {
+            KeyCode::Down | KeyCode::Char('j') if self.selected + 1 < rows => {
                 self.selected += 1;
                 self.refresh_selected();
             }
-            KeyCode::Enter => self.details = true,
+            KeyCode::Enter if self.view == View::Runs => self.details = true,
             KeyCode::Tab => {
                 self.focus = match self.focus {
                     Pane::Runs => Pane::Chart,
@@ -182,8 +493,46 @@ impl App {
                     Pane::Events => Pane::Runs,
                 }
             }
+            KeyCode::Char(' ') => {
+                if let Some(id) = self.selected_run().map(|r| r.id.clone()) {
+                    if !self.marked.remove(&id) {
+                        self.marked.insert(id);
+                    }
+                    if self.selected + 1 < self.visible.len() {
+                        self.selected += 1;
+                        self.refresh_selected();
+                    }
+                }
+            }
             KeyCode::Char('l') => self.log_scale = !self.log_scale,
+            KeyCode::Char('r') => self.open_view(if self.view == View::Results { View::Runs } else { View::Results }),
+            KeyCode::Char('c') => self.open_view(if self.view == View::Compare { View::Runs } else { View::Compare }),
+            KeyCode::Char('o') => self.open_view(if self.view == View::Log { View::Runs } else { View::Log }),
+            KeyCode::Char('s') if self.view == View::Results => {
+                self.sort_by = self.sort_by.next();
+                self.sort_desc = self.sort_by != SortBy::Name;
+                self.load_results();
+            }
+            KeyCode::Char('S') if self.view == View::Results => {
+                self.sort_desc = !self.sort_desc;
+                self.load_results();
+            }
+            KeyCode::Char('v') if self.view == View::Compare => self.compare_test = !self.compare_test,
+            KeyCode::Char('g') => {
+                self.group = self.group.next();
+                self.refresh();
+            }
+            KeyCode::Char('f') => {
+                self.filter = self.filter.next();
+                self.selected = 0;
+                self.refresh();
+            }
+            KeyCode::Char('x') => self.request(Action::Stop),
+            KeyCode::Char('u') => self.request(Action::Resume),
+            KeyCode::Char('t') => self.request(Action::Retry),
+            KeyCode::Char('X') => self.request(Action::Restart),
             KeyCode::Char('?') => self.help = true,
+            KeyCode::Esc if self.view != View::Runs => self.open_view(View::Runs),
             KeyCode::Char('q') | KeyCode::Esc => {
                 if self.controlling {
                     self.quit_prompt = true;
@@ -194,4 +543,22 @@ impl App {
             _ => {}
         }
     }
+}
+
+/// A config.toml as `section.key = value` pairs, for the compare view's diff.
+pub fn flatten_config(text: &str) -> Vec<(String, String)> {
+    fn walk(prefix: &str, t: &toml::Table, out: &mut Vec<(String, String)>) {
+        for (k, v) in t {
+            let key = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+            match v {
+                toml::Value::Table(sub) => walk(&key, sub, out),
+                other => out.push((key, other.to_string())),
+            }
+        }
+    }
+    let mut out = Vec::new();
+    if let Ok(t) = toml::from_str::<toml::Table>(text) {
+        walk("", &t, &mut out);
+    }
+    out
 }

@@ -4,6 +4,7 @@
 //! and its panic hook).
 
 pub mod app;
+pub mod results;
 pub mod view;
 
 pub use app::{App, Exit};
@@ -18,7 +19,8 @@ use std::sync::mpsc::{Receiver, TryRecvError};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-/// Runs the dashboard loop until the user leaves; `feed` supplies scheduler events.
+/// Runs the dashboard loop until the user leaves; `feed` supplies scheduler events and says
+/// whether the sweep is idle (nothing left to run).
 fn event_loop(app: &mut App, mut feed: impl FnMut(&mut App) -> bool) -> Result<Exit> {
     let mut terminal = ratatui::init();
     let result = (|| -> Result<Exit> {
@@ -31,7 +33,7 @@ fn event_loop(app: &mut App, mut feed: impl FnMut(&mut App) -> bool) -> Result<E
                     _ => {} // a resize is picked up by the next draw
                 }
             }
-            let finished = feed(app);
+            let idle = feed(app);
             if last_refresh.elapsed() >= Duration::from_millis(500) {
                 app.refresh();
                 app.poll_queue();
@@ -40,11 +42,16 @@ fn event_loop(app: &mut App, mut feed: impl FnMut(&mut App) -> bool) -> Result<E
             if let Some(exit) = app.exit {
                 return Ok(exit);
             }
-            if finished && app.controlling {
-                // Nothing left to stop: q now just leaves.
-                app.controlling = false;
-                app.quit_prompt = false;
-                app.push_event("sweep finished; press q to leave".into());
+            if app.owner && idle != app.idle {
+                // Idle: nothing to stop, q just leaves (actions still go to the sweep).
+                app.idle = idle;
+                app.controlling = !idle;
+                if idle {
+                    app.quit_prompt = false;
+                    app.push_event(
+                        "the sweep has nothing left to run: t retries, u resumes, X restarts; q leaves".into(),
+                    );
+                }
             }
         }
     })();
@@ -64,11 +71,17 @@ pub fn run_sweep(
 ) -> Result<Exit> {
     let mut app = App::new(root.to_path_buf(), format!("fisx sweep {}", plan.name), true);
     app.cluster = detach.is_some();
-    let mut done = false;
+    let (mut idle, mut done) = (false, false);
     let exit = event_loop(&mut app, |app| {
         loop {
             match rx.try_recv() {
-                Ok(ev) => app.push_event(ev.to_string()),
+                Ok(Event::Idle) => idle = true,
+                Ok(ev) => {
+                    if matches!(ev, Event::Started { .. }) {
+                        idle = false;
+                    }
+                    app.push_event(ev.to_string());
+                }
                 Err(TryRecvError::Empty) => break,
                 Err(TryRecvError::Disconnected) => {
                     done = true;
@@ -76,7 +89,7 @@ pub fn run_sweep(
                 }
             }
         }
-        done
+        idle || done
     })?;
     match (exit, detach) {
         (Exit::Background, Some(detach)) => detach.store(true, Ordering::SeqCst),
@@ -84,6 +97,43 @@ pub fn run_sweep(
         _ => {}
     }
     Ok(exit)
+}
+
+/// Shows the plan (`lines` as `plan_lines` writes them) before anything starts: Enter starts
+/// the sweep, q or Esc leaves without starting it. The terminal is restored either way.
+pub fn confirm_plan(lines: &[String], launcher: &str) -> Result<bool> {
+    let mut terminal = ratatui::init();
+    let mut scroll = 0usize;
+    let result = (|| -> Result<bool> {
+        loop {
+            terminal.draw(|f| view::draw_plan(f, lines, scroll, launcher))?;
+            if let TermEvent::Key(k) = event::read()? {
+                if k.kind != KeyEventKind::Press {
+                    continue;
+                }
+                match k.code {
+                    crossterm::event::KeyCode::Enter => return Ok(true),
+                    crossterm::event::KeyCode::Char('q') | crossterm::event::KeyCode::Esc => return Ok(false),
+                    crossterm::event::KeyCode::Char('c')
+                        if k.modifiers.contains(crossterm::event::KeyModifiers::CONTROL) =>
+                    {
+                        return Ok(false)
+                    }
+                    crossterm::event::KeyCode::Down | crossterm::event::KeyCode::Char('j') => {
+                        scroll = (scroll + 1).min(lines.len().saturating_sub(1))
+                    }
+                    crossterm::event::KeyCode::Up | crossterm::event::KeyCode::Char('k') => {
+                        scroll = scroll.saturating_sub(1)
+                    }
+                    crossterm::event::KeyCode::PageDown => scroll = (scroll + 20).min(lines.len().saturating_sub(1)),
+                    crossterm::event::KeyCode::PageUp => scroll = scroll.saturating_sub(20),
+                    _ => {}
+                }
+            }
+        }
+    })();
+    ratatui::restore();
+    result
 }
 
 /// The dashboard of any runs folder, read-only.

@@ -1,5 +1,5 @@
 //! The paper's reported values (its Tables 1-4, appendix versions with the handcrafted critic),
-//! shown beside fisx's, and the comparison notes.
+//! shown beside fisx's by the report and the dashboard, and the comparison notes.
 
 /// (lab, sim) SSIM of a predictor.
 pub fn ssim(model: &str) -> (&'static str, &'static str) {
