@@ -186,6 +186,19 @@ fn snapshots_of_the_management_views() {
         insta::assert_snapshot!(format!("restart_confirm_{w}x{h}"), render(&app, w, h));
         key(&mut app, KeyCode::Char('n'));
         assert!(app.confirm.is_none());
+        // Back to all states, then a text: only the runs whose name or kind has it.
+        for _ in 0..3 {
+            key(&mut app, KeyCode::Char('f'));
+        }
+        for c in "/handcrafted".chars() {
+            key(&mut app, KeyCode::Char(c));
+        }
+        key(&mut app, KeyCode::Enter);
+        assert_eq!(app.visible.len(), 2);
+        insta::assert_snapshot!(format!("text_filter_{w}x{h}"), render(&app, w, h));
+        key(&mut app, KeyCode::Char('/'));
+        key(&mut app, KeyCode::Esc);
+        assert_eq!(app.visible.len(), 4);
     }
 }
 

@@ -159,6 +159,10 @@ pub struct App {
     pub visible: Vec<usize>,
     pub group: Group,
     pub filter: Filter,
+    /// Shows only runs whose name, model, kind or dataset contains this text (`/`).
+    pub text_filter: String,
+    /// `/` was pressed: keys type into `text_filter` until Enter or Esc.
+    pub typing: bool,
     /// Run ids marked (space) for an action or the compare view.
     pub marked: BTreeSet<String>,
     /// An action waiting for y/n because it discards work, with its runs' ids.
@@ -208,6 +212,8 @@ impl App {
             visible: Vec::new(),
             group: Group::None,
             filter: Filter::All,
+            text_filter: String::new(),
+            typing: false,
             marked: BTreeSet::new(),
             confirm: None,
             sort_by: SortBy::Name,
@@ -249,7 +255,16 @@ impl App {
 
     /// Which runs the table shows and in what order.
     fn layout(&mut self) {
-        let mut v: Vec<usize> = (0..self.runs.len()).filter(|&i| self.filter.admits(self.runs[i].state())).collect();
+        let text = self.text_filter.to_lowercase();
+        let matches = |r: &RunView| {
+            text.is_empty()
+                || [r.name.as_str(), r.model.as_str(), r.kind.name(), r.dataset.as_str()]
+                    .iter()
+                    .any(|f| f.to_lowercase().contains(&text))
+        };
+        let mut v: Vec<usize> = (0..self.runs.len())
+            .filter(|&i| self.filter.admits(self.runs[i].state()) && matches(&self.runs[i]))
+            .collect();
         if self.group != Group::None {
             // Stable: plan order within a group, groups in order of first appearance.
             let mut order: Vec<String> = Vec::new();
@@ -440,6 +455,23 @@ impl App {
             }
             return;
         }
+        if self.typing {
+            match k.code {
+                KeyCode::Char(c) => self.text_filter.push(c),
+                KeyCode::Backspace => {
+                    self.text_filter.pop();
+                }
+                KeyCode::Enter => self.typing = false,
+                KeyCode::Esc => {
+                    self.text_filter.clear();
+                    self.typing = false;
+                }
+                _ => {}
+            }
+            self.selected = 0;
+            self.refresh();
+            return;
+        }
         if let Some((action, ids)) = self.confirm.clone() {
             if k.code == KeyCode::Char('y') {
                 for id in ids {
@@ -527,6 +559,7 @@ impl App {
                 self.selected = 0;
                 self.refresh();
             }
+            KeyCode::Char('/') => self.typing = true,
             KeyCode::Char('x') => self.request(Action::Stop),
             KeyCode::Char('u') => self.request(Action::Resume),
             KeyCode::Char('t') => self.request(Action::Retry),

@@ -71,7 +71,14 @@ impl ResultRow {
                 "lab" => lab.into(),
                 _ => sim.into(),
             };
-            row.paper = row.paper.split(' ').next().unwrap_or("-").to_string();
+            // The paper's mean, to the digits fisx's cell shows.
+            row.paper = row
+                .paper
+                .split(' ')
+                .next()
+                .and_then(|v| v.parse::<f64>().ok())
+                .map(|v| format!("{v:.3}"))
+                .unwrap_or_else(|| "-".into());
         }
         if let Some(p) = res.policy() {
             let c = &p.closed_loop;

@@ -76,7 +76,7 @@ fn pane_block(title: &str, focused: bool) -> Block<'static> {
 fn footer_keys(app: &App, width: u16) -> &'static str {
     match app.view {
         View::Runs if width >= 118 => {
-            "↑↓ select  space mark  x stop  u resume  t retry  X restart  r results  c compare  o log  g group  f filter  ? help  q quit"
+            "space mark  x stop  u resume  t retry  X restart  r results  c compare  o log  g group  f filter  / find  ? help  q quit"
         }
         View::Runs => "space mark  x stop  u resume  t retry  X restart  r results  c compare  ? all keys  q quit",
         View::Results => "↑↓ select  s sort by next column  S reverse  Esc back  ? help  q quit",
@@ -120,6 +120,28 @@ pub fn draw(f: &mut Frame, app: &App) {
     }
 }
 
+/// The runs pane's title: what the table shows (filter, text, grouping, marks).
+fn runs_title(app: &App) -> String {
+    let mut shown = Vec::new();
+    if app.filter != super::app::Filter::All {
+        shown.push(format!("showing {}", app.filter.name()));
+    }
+    if app.typing || !app.text_filter.is_empty() {
+        shown.push(format!("matching \"{}\"{}", app.text_filter, if app.typing { "▏" } else { "" }));
+    }
+    if app.group != Group::None {
+        shown.push(format!("by {}", app.group.name()));
+    }
+    if !app.marked.is_empty() {
+        shown.push(format!("{} marked", app.marked.len()));
+    }
+    if shown.is_empty() {
+        "runs".into()
+    } else {
+        format!("runs · {}", shown.join(" · "))
+    }
+}
+
 fn draw_header(f: &mut Frame, app: &App, area: Rect) {
     let count = |s: RunState| app.runs.iter().filter(|r| r.state() == s).count();
     // Only the states some run is in (a narrow terminal has no room for zeros).
@@ -143,19 +165,6 @@ fn draw_header(f: &mut Frame, app: &App, area: Rect) {
     }
     let queued =
         app.runs.iter().filter_map(|r| app.job_of(r)).filter(|(_, q)| q.as_ref().is_some_and(|q| q.active())).count();
-    let mut shown = Vec::new();
-    if app.filter != super::app::Filter::All {
-        shown.push(format!("showing {}", app.filter.name()));
-    }
-    if app.group != Group::None {
-        shown.push(format!("by {}", app.group.name()));
-    }
-    if !app.marked.is_empty() {
-        shown.push(format!("{} marked", app.marked.len()));
-    }
-    if !shown.is_empty() {
-        line.push_span(Span::styled(format!(" · {}", shown.join(", ")), Style::new().fg(Color::Cyan)));
-    }
     let jobs = format!(" · {queued} Slurm jobs queued or running");
     if queued > 0 && line.width() + jobs.chars().count() <= area.width as usize {
         line.push_span(Span::raw(jobs));
@@ -273,7 +282,7 @@ fn draw_table(f: &mut Frame, app: &App, area: Rect) {
     }
     let table = Table::new(rows, widths)
         .header(Row::new(header).style(Style::new().bold()))
-        .block(pane_block("runs", app.focus == Pane::Runs))
+        .block(pane_block(&runs_title(app), app.focus == Pane::Runs))
         .row_highlight_style(Style::new().bg(Color::DarkGray))
         .highlight_symbol("▶ ");
     let mut state = TableState::default().with_selected(selected_row);
@@ -402,6 +411,7 @@ pub const KEYS: &[(&str, &str)] = &[
     ("o", "the selected run's whole log and folder"),
     ("g", "group by dataset, kind, seed, state"),
     ("f", "filter: all, running, failed, done, waiting"),
+    ("/", "show runs whose name, model, kind or dataset contains a text (Enter keeps it, Esc clears)"),
     ("l", "log scale of the loss charts"),
     ("Esc", "back to the runs view"),
     ("?", "this help"),
@@ -499,7 +509,7 @@ fn draw_results(f: &mut Frame, app: &App, area: Rect) {
     }
     widths.extend([
         Constraint::Length(7),
-        Constraint::Length(20),
+        Constraint::Length(21),
         Constraint::Length(7),
         Constraint::Length(7),
         Constraint::Length(7),
