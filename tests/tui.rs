@@ -74,10 +74,11 @@ fn fixture(root: &Path) {
     }
 }
 
+/// The screen as text, with the fixture's temporary folder written as RUNS (it differs per run).
 fn render(app: &App, w: u16, h: u16) -> String {
     let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
     t.draw(|f| view::draw(f, app)).unwrap();
-    format!("{}", t.backend())
+    format!("{}", t.backend()).replace(&app.root.display().to_string(), "RUNS")
 }
 
 fn key(app: &mut App, code: KeyCode) {
@@ -174,10 +175,7 @@ fn snapshots_of_the_management_views() {
         insta::assert_snapshot!(format!("compare_{w}x{h}"), render(&app, w, h));
         key(&mut app, KeyCode::Esc);
         key(&mut app, KeyCode::Char('o'));
-        insta::assert_snapshot!(
-            format!("log_{w}x{h}"),
-            render(&app, w, h).replace(&d.path().display().to_string(), "RUNS")
-        );
+        insta::assert_snapshot!(format!("log_{w}x{h}"), render(&app, w, h));
         key(&mut app, KeyCode::Esc);
         key(&mut app, KeyCode::Char('f'));
         key(&mut app, KeyCode::Char('f'));
