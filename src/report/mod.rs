@@ -590,8 +590,10 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
         "Every model drives the same held-out scenarios (per seed), so two models are compared scenario by scenario: \
          A only / B only count the scenarios only one of them succeeded in, and the difference of their success rates \
          has Newcombe's paired 95% interval (method 10, Wilson-based). \"as the paper\" means the interval lies on the \
-         paper's side of zero, \"reversed\" on the other, \"not separated\" that it spans zero. Below the orderings, every \
-         model against the straight-ahead floor.\n"
+         paper's side of zero, \"reversed\" on the other, \"not separated\" that it spans zero. The held-out scenarios \
+         are the same for every training seed, so with several seeds a pair is a scenario under one seed's models: the \
+         interval counts the seeds' variation but treats a scenario's repeats as independent, so it is narrower than one \
+         over as many new scenarios. Below the orderings, every model against the straight-ahead floor.\n"
     );
     for d in lab_ds.iter().chain(sim_ds.iter()) {
         let rows = models_of(&recs);

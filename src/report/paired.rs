@@ -114,7 +114,7 @@ fn row_for<'a>(rows: &'a [Row], model: &str) -> Option<&'a Row> {
 pub fn table<'a>(dataset: &str, rows: &[Row], runs_of: impl Fn(&Row) -> Vec<&'a Record>) -> (Table, Vec<String>) {
     let mut t = Table {
         name: format!("paired_{dataset}"),
-        header: ["comparison", "claim", "scenarios (seeds)", "A only / B only", "A - B, points [95%]", "verdict"]
+        header: ["comparison", "claim", "pairs (training seeds)", "A only / B only", "A - B, points [95%]", "verdict"]
             .map(String::from)
             .to_vec(),
         rows: vec![],
