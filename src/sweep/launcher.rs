@@ -247,24 +247,18 @@ fn options(p: &Parser, t: &toml::Table, path: &[&str]) -> Result<SlurmOptions, S
             );
         }
     }
-    let cpus_per_task = match t.get("cpus_per_task") {
-        None => None,
-        Some(v) => Some(
-            v.as_integer()
+    let positive = |k: &'static str, what: &str| -> Result<Option<u64>, SpecError> {
+        match t.get(k) {
+            None => Ok(None),
+            Some(v) => v
+                .as_integer()
                 .filter(|c| *c >= 1)
-                .ok_or_else(|| p.err(&at("cpus_per_task"), "`cpus_per_task` must be a positive integer"))?
-                as usize,
-        ),
+                .map(|c| Some(c as u64))
+                .ok_or_else(|| p.err(&at(k), format!("`{k}` must be a positive {what}"))),
+        }
     };
-    let signal_s = match t.get("signal_s") {
-        None => None,
-        Some(v) => Some(
-            v.as_integer()
-                .filter(|c| *c >= 1)
-                .ok_or_else(|| p.err(&at("signal_s"), "`signal_s` must be a positive number of seconds"))?
-                as u64,
-        ),
-    };
+    let cpus_per_task = positive("cpus_per_task", "integer")?.map(|c| c as usize);
+    let signal_s = positive("signal_s", "number of seconds")?;
     let requeue = match t.get("requeue") {
         None => None,
         Some(v) => Some(v.as_bool().ok_or_else(|| p.err(&at("requeue"), "`requeue` must be true or false"))?),

@@ -289,28 +289,19 @@ fn draw_table(f: &mut Frame, app: &App, area: Rect) {
     f.render_stateful_widget(table, area, &mut state);
 }
 
-fn draw_chart(f: &mut Frame, app: &App, area: Rect) {
-    let name = app.selected_run().map(|r| r.name.as_str()).unwrap_or("");
-    let title = format!("loss{}: {name}", if app.log_scale { " (log10)" } else { "" });
-    let tf = |pts: &[(f64, f64)]| -> Vec<(f64, f64)> {
-        pts.iter()
-            .filter(|p| p.1.is_finite() && (!app.log_scale || p.1 > 0.0))
-            .map(|&(x, y)| (x, if app.log_scale { y.log10() } else { y }))
-            .collect()
-    };
-    let (train, test) = (tf(&app.curves.train), tf(&app.curves.test));
-    if train.is_empty() && test.is_empty() {
-        let p = Paragraph::new("no metrics yet").block(pane_block(&title, app.focus == Pane::Chart));
-        f.render_widget(p, area);
-        return;
-    }
-    let all = train.iter().chain(&test);
+/// A loss curve as the charts draw it: finite points, log10 of the loss when `log`.
+fn scaled(pts: &[(f64, f64)], log: bool) -> Vec<(f64, f64)> {
+    pts.iter()
+        .filter(|p| p.1.is_finite() && (!log || p.1 > 0.0))
+        .map(|&(x, y)| (x, if log { y.log10() } else { y }))
+        .collect()
+}
+
+/// The axes' bounds (x0, x1, y0, y1) of the points, never empty.
+fn bounds<'a>(points: impl Iterator<Item = &'a (f64, f64)>) -> (f64, f64, f64, f64) {
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-    for &(x, y) in all {
-        x0 = x0.min(x);
-        x1 = x1.max(x);
-        y0 = y0.min(y);
-        y1 = y1.max(y);
+    for &(x, y) in points {
+        (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
     }
     if x1 <= x0 {
         x1 = x0 + 1.0;
@@ -318,6 +309,19 @@ fn draw_chart(f: &mut Frame, app: &App, area: Rect) {
     if y1 <= y0 {
         y1 = y0 + 1e-3;
     }
+    (x0, x1, y0, y1)
+}
+
+fn draw_chart(f: &mut Frame, app: &App, area: Rect) {
+    let name = app.selected_run().map(|r| r.name.as_str()).unwrap_or("");
+    let title = format!("loss{}: {name}", if app.log_scale { " (log10)" } else { "" });
+    let (train, test) = (scaled(&app.curves.train, app.log_scale), scaled(&app.curves.test, app.log_scale));
+    if train.is_empty() && test.is_empty() {
+        let p = Paragraph::new("no metrics yet").block(pane_block(&title, app.focus == Pane::Chart));
+        f.render_widget(p, area);
+        return;
+    }
+    let (x0, x1, y0, y1) = bounds(train.iter().chain(&test));
     let fmt = |v: f64| if app.log_scale { format!("{:.3}", 10f64.powf(v)) } else { format!("{v:.3}") };
     let datasets = vec![
         Dataset::default()
@@ -537,16 +541,10 @@ const CURVE_COLORS: [Color; 6] = [Color::Cyan, Color::Yellow, Color::Magenta, Co
 
 fn draw_compare(f: &mut Frame, app: &App, area: Rect) {
     let [chart_area, diff_area] = Layout::vertical([Constraint::Percentage(55), Constraint::Min(5)]).areas(area);
-    let tf = |pts: &[(f64, f64)]| -> Vec<(f64, f64)> {
-        pts.iter()
-            .filter(|p| p.1.is_finite() && (!app.log_scale || p.1 > 0.0))
-            .map(|&(x, y)| (x, if app.log_scale { y.log10() } else { y }))
-            .collect()
-    };
     let series: Vec<(String, Vec<(f64, f64)>)> = app
         .compared
         .iter()
-        .map(|(name, c)| (name.clone(), tf(if app.compare_test { &c.test } else { &c.train })))
+        .map(|(name, c)| (name.clone(), scaled(if app.compare_test { &c.test } else { &c.train }, app.log_scale)))
         .collect();
     let split = if app.compare_test { "test" } else { "train" };
     let title = format!("{split} loss{} of {} runs", if app.log_scale { " (log10)" } else { "" }, series.len());
@@ -554,16 +552,7 @@ fn draw_compare(f: &mut Frame, app: &App, area: Rect) {
     if all.is_empty() {
         f.render_widget(Paragraph::new(format!("no {split} metrics yet")).block(pane_block(&title, true)), chart_area);
     } else {
-        let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-        for &&(x, y) in &all {
-            (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
-        }
-        if x1 <= x0 {
-            x1 = x0 + 1.0;
-        }
-        if y1 <= y0 {
-            y1 = y0 + 1e-3;
-        }
+        let (x0, x1, y0, y1) = bounds(all.iter().copied());
         let datasets: Vec<Dataset> = series
             .iter()
             .enumerate()
