@@ -46,7 +46,10 @@ up)
       exit 1
     }
   fi
-  # munged: one per machine, run as the munge user, shared by every cluster here.
+  # munged: one per machine, run as the munge user, shared by every cluster here. Clusters
+  # brought up at the same moment (parallel tests) take turns, or two munged race for the socket.
+  exec 9>"${TMPDIR:-/tmp}/fisx-munge-$(id -u).lock"
+  flock 9
   if ! munge -n 2>/dev/null | unmunge >/dev/null 2>&1; then
     [ -s /etc/munge/munge.key ] || { dd if=/dev/urandom of=/etc/munge/munge.key bs=1024 count=1 2>/dev/null; }
     chown munge:munge /etc/munge/munge.key && chmod 0400 /etc/munge/munge.key
@@ -56,6 +59,8 @@ up)
     for _ in $(seq 50); do munge -n 2>/dev/null | unmunge >/dev/null 2>&1 && break; sleep 0.1; done
     munge -n | unmunge >/dev/null || { echo "munged did not start" >&2; exit 1; }
   fi
+  flock -u 9
+  exec 9>&-
   "$0" down "$dir" >/dev/null 2>&1 || true
   host=$(hostname -s)
   cpus=$(nproc)
