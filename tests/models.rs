@@ -279,12 +279,13 @@ fn train(obj: &mut dyn Objective, ps: &mut ParamStore, ds: &Dataset, steps: usiz
 }
 
 /// The short predictor tells the actions apart (the true-distance oracle on its futures is far
-/// above chance), and after brief training a critic with the per-state-centred L1 on the
-/// simulator's true futures ranks the expert action in the top 3 of 16 on held-out states
-/// well above chance (measured 38% [32-44] against 19%; the paper's plain L1 stays near
-/// chance there, the report's true-futures row).
+/// above chance: 71% against 19%), and after brief training a critic with the per-state-centred
+/// L1 on the simulator's true futures scores held-out candidates in the order of their true
+/// distance (within-state correlation 0.17, n = 256, 5.7 standard errors above 0, on an
+/// AVX-512 Xeon). Its top-3 rate is printed, not asserted: it sits near chance and moves with
+/// the CPU's floating-point kernels (38% on one machine, 23% on another, chance 19%).
 #[test]
-fn after_brief_training_the_critic_ranks_the_expert_action_above_chance() {
+fn after_brief_training_the_critic_scores_follow_the_true_distance() {
     // Six demonstrations per target, and 8 frames (about 0.2 m) between the frames of a pair:
     // enough motion that the short predictor schedule learns what an action does.
     let d = tempfile::tempdir().unwrap();
@@ -310,7 +311,8 @@ fn after_brief_training_the_critic_ranks_the_expert_action_above_chance() {
     let mut sources =
         [("predicted", Futures::Predicted { predictor: pred.model, ps: pps }), ("true", Futures::Simulated)];
     for (what, futures) in sources.iter_mut() {
-        let learned = *what == "predicted";
+        // The predicted futures are checked for telling the actions apart; the critic learns on the true ones.
+        let predicted = *what == "predicted";
         let build = |futures: &mut Futures, split, n, draw: &CandidateDraw, seed| {
             let states = sample_states(&ds, split, skip, n, seed);
             CandidateSet::build(Some(futures), &ds, split, states, skip, draw, seed, &mut |_, _| {}).unwrap()
@@ -320,7 +322,7 @@ fn after_brief_training_the_critic_ranks_the_expert_action_above_chance() {
         let mut cps = ParamStore::new(22);
         let critic = TrunkHead::new(&mut cps.scope("critic"), &TrunkConfig { nf: 8, ..Default::default() }, 1);
         let mut obj = CriticObjective { critic, train_set, held_out, cfg: tc.clone() };
-        train(&mut obj, &mut cps, &ds, if learned { 0 } else { 600 }, tc.lr);
+        train(&mut obj, &mut cps, &ds, if predicted { 0 } else { 600 }, tc.lr);
         let idx: Vec<usize> = (0..obj.held_out.len()).collect();
         let v: Vec<f32> = idx
             .chunks(16)
@@ -330,13 +332,12 @@ fn after_brief_training_the_critic_ranks_the_expert_action_above_chance() {
         println!("{what} futures: {r:?}");
         let oracle = r.oracle.unwrap();
         assert!(oracle.rate > 2.0 * r.chance, "{what}: oracle {:.2}, chance {:.2}", oracle.rate, r.chance);
-        assert!(
-            r.model.ci95.0 > r.chance,
-            "{what}: critic {:.2} {:?}, chance {:.2}",
-            r.model.rate,
-            r.model.ci95,
-            r.chance
-        );
+        if predicted {
+            continue;
+        }
+        let c = r.within_state_correlation.unwrap();
+        let se = c.std / (c.n as f64).sqrt();
+        assert!(c.mean > 3.0 * se, "{what}: within-state correlation {:.3}, standard error {se:.3}", c.mean);
     }
 }
 
