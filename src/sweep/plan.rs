@@ -149,22 +149,25 @@ pub fn resolve_all(spec: &SweepSpec, p: &Parser) -> Result<Vec<PlannedRun>, Spec
                             [(d("predictor_train"), vec!["defaults", "predictor_train"]), (train_table, train_path)];
                         let pt = p.resolve(&crate::kinds::train_defaults(Kind::Predictor, preset), &layers)?;
                         // A predictor variant is named after itself; a critic's predictor after its
-                        // widths (one predictor can serve several critics).
-                        let pname =
-                            if v.kind == Kind::Predictor { v.name.clone() } else { format!("predictor-{}", pc.name()) };
+                        // model (one predictor serves every critic of that model), unless the critic
+                        // gives its predictor settings of its own: then after the critic, so that two
+                        // different predictors never share a name.
+                        let own_settings = !v.predictor_train.is_empty()
+                            || v.predictor.keys().any(|k| !["state", "stochastic", "arch"].contains(&k.as_str()));
+                        let pname = match (v.kind, own_settings) {
+                            (Kind::Predictor, _) => v.name.clone(),
+                            (_, true) => format!("predictor-{}", v.name),
+                            (_, false) => format!("predictor-{}", pc.name()),
+                        };
                         let model = pc.name();
-                        let pcfg = RunConfig::new(
-                            format!("{}/{pname}/seed{seed}", ds.name),
-                            seed,
-                            &ds.name,
-                            &model,
-                            KindConfig::Predictor(PredictorRun {
-                                dataset: dataset.clone(),
-                                predictor: pc,
-                                train: pt,
-                                eval: eval.clone(),
-                            }),
-                        );
+                        let body = KindConfig::Predictor(PredictorRun {
+                            dataset: dataset.clone(),
+                            predictor: pc,
+                            train: pt,
+                            eval: eval.clone(),
+                        });
+                        let pcfg =
+                            RunConfig::new(format!("{}/{pname}/seed{seed}", ds.name), seed, &ds.name, &model, body);
                         let pid = b.add(pcfg, &v.name, ds_deps.clone());
                         if v.kind == Kind::Predictor {
                             continue;
@@ -225,4 +228,41 @@ pub fn plan(spec: &SweepSpec) -> Result<Plan, SpecError> {
 /// The cost estimate of a planned run, seconds (see [`crate::kinds::estimate_s`]).
 pub fn estimate_s(r: &PlannedRun) -> f64 {
     r.config.as_ref().map(crate::kinds::estimate_s).unwrap_or(0.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    use std::path::Path;
+
+    fn plan_of(text: &str) -> Plan {
+        plan(&SweepSpec::parse(Path::new("s.toml"), text).unwrap()).unwrap()
+    }
+
+    #[test]
+    fn critics_whose_predictors_differ_get_predictors_of_different_names() {
+        let p = plan_of(
+            r#"name = "z"
+[datasets.lab]
+preset = "lab"
+[variants.stoch-conv]
+kind = "critic"
+predictor = { state = "conv", stochastic = true }
+[variants.stoch-conv-z1]
+kind = "critic"
+predictor = { state = "conv", stochastic = true, zc = 1 }
+[variants.also-default]
+kind = "critic"
+predictor = { state = "conv", stochastic = true }
+"#,
+        );
+        let mut preds: Vec<&str> =
+            p.runs.iter().filter(|r| r.kind == Kind::Predictor).map(|r| r.name.as_str()).collect();
+        preds.sort_unstable();
+        assert_eq!(preds, ["lab/predictor-stoch-conv-z1/seed1", "lab/predictor-stoch-conv/seed1"]);
+        // The two critics with the default predictor share it.
+        let shared = p.runs.iter().find(|r| r.name == "lab/predictor-stoch-conv/seed1").unwrap();
+        assert_eq!(shared.variants, ["also-default", "stoch-conv"]);
+    }
 }
