@@ -5,6 +5,7 @@
 //! # img(kind, w, h): channel c of pixel (x, y) is (7x + 3y + 40c [+ 3((xy + 13c) % 23) for kind 1]) % 256
 //! ssim(a, b, data_range=1.0, channel_axis=2, gaussian_weights=True, sigma=1.5, use_sample_covariance=False)  # wang
 //! ssim(a, b, data_range=1.0, channel_axis=2)                                                                # skimage
+//! ssim(a, b, data_range=2.0, channel_axis=2)        # svg: what old compare_ssim assumed for float images
 //! fastdtw.dtw(p, q, dist=scipy.spatial.distance.euclidean)[0]
 //! ```
 
@@ -33,9 +34,10 @@ fn value(out: &str) -> f64 {
 #[test]
 fn ssim_matches_scikit_image() {
     let d = tempfile::tempdir().unwrap();
-    for (w, h, wang, sk) in
-        [(64, 64, 0.2342769812027088, 0.2919557746112089), (40, 24, 0.22094160841618105, 0.3002972066558622)]
-    {
+    for (w, h, wang, sk, svg) in [
+        (64, 64, 0.2342769812027088, 0.2919557746112089, 0.33746895403886107),
+        (40, 24, 0.22094160841618105, 0.3002972066558622, 0.3465054798413729),
+    ] {
         let (a, b) = (d.path().join(format!("a{w}.png")), d.path().join(format!("b{w}.png")));
         img(0, w, h, &a);
         img(1, w, h, &b);
@@ -44,6 +46,8 @@ fn ssim_matches_scikit_image() {
         assert!((got - wang).abs() < 1e-6, "wang {w}x{h}: {got} vs {wang}");
         let got = value(&ok(d.path(), &["metrics", "ssim", a, b, "--convention", "skimage"]));
         assert!((got - sk).abs() < 1e-6, "skimage {w}x{h}: {got} vs {sk}");
+        let got = value(&ok(d.path(), &["metrics", "ssim", a, b, "--convention", "skimage", "--data-range", "2"]));
+        assert!((got - svg).abs() < 1e-6, "svg {w}x{h}: {got} vs {svg}");
         // At least 8 decimals are printed.
         let out = ok(d.path(), &["metrics", "ssim", a, a]);
         assert_eq!(out.trim(), "1.0000000000");

@@ -93,6 +93,10 @@ pub enum MetricsCommand {
         b: PathBuf,
         #[arg(long, value_enum, default_value = "wang")]
         convention: SsimConvention,
+        /// The images' data range (pixels are read into [0, 1]); 2 reproduces what old
+        /// scikit-image `compare_ssim` assumed for float images, as SVG's evaluation used it.
+        #[arg(long, default_value_t = 1.0)]
+        data_range: f64,
     },
     /// DTW distance between two 2-D paths given as CSV with an `x,y` header.
     Dtw { a: PathBuf, b: PathBuf },
@@ -142,13 +146,16 @@ pub fn read_path_csv(p: &Path) -> Result<Vec<[f64; 2]>> {
 
 pub fn metrics(cmd: MetricsCommand) -> Result<i32> {
     match cmd {
-        MetricsCommand::Ssim { a, b, convention } => {
+        MetricsCommand::Ssim { a, b, convention, data_range } => {
+            if !(data_range.is_finite() && data_range > 0.0) {
+                bail!("--data-range {data_range}: give a positive number (1 for images in [0, 1])");
+            }
             let (x, w, h) = read_image(&a)?;
             let (y, w2, h2) = read_image(&b)?;
             if (w, h) != (w2, h2) {
                 bail!("{} is {w}x{h} but {} is {w2}x{h2}: SSIM needs images of one size", a.display(), b.display());
             }
-            println!("{:.10}", metrics::ssim(&x, &y, 3, h, w, convention, 1.0));
+            println!("{:.10}", metrics::ssim(&x, &y, 3, h, w, convention, data_range));
         }
         MetricsCommand::Dtw { a, b } => {
             println!("{:.10}", metrics::dtw(&read_path_csv(&a)?, &read_path_csv(&b)?));
