@@ -69,13 +69,27 @@ fn ranking() -> serde_json::Value {
     })
 }
 
+/// Every heading change predicted at SSIM 0.6 (copy 0.4), panning 0.2 px per degree where
+/// the truth pans 0.9.
+fn counterfactual() -> serde_json::Value {
+    let ms = |m: f64| json!({"mean": m, "std": 0.1, "n": 128});
+    let offsets: Vec<serde_json::Value> = fisx::eval::counterfactual::OFFSETS_DEG
+        .iter()
+        .map(|&o| {
+            let o = o as f64;
+            json!({"offset_deg": o, "ssim": ms(0.6), "l1": ms(0.05), "copy_ssim": ms(0.4), "shift_px": ms(0.2 * o), "true_shift_px": ms(0.9 * o)})
+        })
+        .collect();
+    json!({"split": "test", "states": 128, "offsets": offsets, "sensitivity": ms(0.01), "true_sensitivity": ms(0.05)})
+}
+
 fn fixture(root: &Path) {
     let pc = PredictorConfig::variant(StateKind::Conv, true);
     let runs = [
         (
             "p1",
             config(Kind::Predictor, "lab/predictor-stoch-conv/seed1", Some(pc.clone())),
-            json!({"format_version": 2, "name": "lab/predictor-stoch-conv/seed1", "kind": "predictor", "model": "stoch-conv", "preset": "lab", "params": 1000, "ssim": {"convention": "wang", "ssim": {"mean": 0.6123, "std": 0.0456, "n": 500}, "psnr": {"mean": 21.0, "std": 1.0, "n": 500}, "action_sensitivity": {"mean": 0.02, "std": 0.01, "n": 500}}, "train_s": 100.0, "eval_s": 5.0}),
+            json!({"format_version": 2, "name": "lab/predictor-stoch-conv/seed1", "kind": "predictor", "model": "stoch-conv", "preset": "lab", "params": 1000, "ssim": {"convention": "wang", "ssim": {"mean": 0.6123, "std": 0.0456, "n": 500}, "ssim_svg": {"mean": 0.8123, "std": 0.0222, "n": 500}, "psnr": {"mean": 21.0, "std": 1.0, "n": 500}, "copy_ssim": {"mean": 0.5555, "std": 0.1, "n": 500}, "copy_ssim_svg": {"mean": 0.7777, "std": 0.05, "n": 500}, "copy_psnr": {"mean": 18.5, "std": 2.0, "n": 500}, "action_sensitivity": {"mean": 0.02, "std": 0.01, "n": 500}}, "counterfactual": counterfactual(), "train_s": 100.0, "eval_s": 5.0}),
         ),
         (
             "c1",
@@ -134,6 +148,22 @@ fn report_cells_hold_the_fixture_numbers_and_figures_are_real() {
     let ssim = row("Stoch Conv State");
     assert!(ssim.contains("| 0.6123 ± 0.0456 |") && ssim.contains("0.7436 ± 0.0153"), "{ssim}");
     assert!(row("Det Conv State").contains("no data"));
+    // Both SSIM conventions and PSNR, and the copy-the-current-frame baseline on the same pairs.
+    assert!(ssim.contains("| 0.8123 ± 0.0222 |") && ssim.contains("| 21.00 ± 1.00 |"), "{ssim}");
+    let copy = row("Copy the current frame (baseline)");
+    assert!(
+        copy.starts_with(
+            "| Copy the current frame (baseline) | 0.5555 ± 0.1000 | n/a | n/a | 0.7777 ± 0.0500 | 18.50 ± 2.00 |"
+        ),
+        "{copy}"
+    );
+    // Counterfactual quality: per heading change, the pan predicted / true and its slope, the sensitivities.
+    let cf = md.lines().find(|l| l.starts_with("| Stoch Conv State | 0.600 |")).unwrap_or_else(|| panic!("{md}"));
+    assert!(cf.ends_with("| 0.600 | 4.0 / 18.0 | 0.22 | 0.0100 / 0.0500 (20%) |"), "{cf}");
+    let cf_copy = md.lines().find(|l| l.starts_with("| Copy the current frame (baseline) | 0.400 |")).unwrap();
+    assert!(cf_copy.contains("| 0.400 | 0 / 18.0 | 0 |"), "{cf_copy}");
+    let offsets = fs::read_to_string(d.path().join("rep/counterfactual_offsets.csv")).unwrap();
+    assert_eq!(offsets.lines().count(), 1 + fisx::eval::counterfactual::OFFSETS_DEG.len(), "{offsets}");
     // Table 2: per-target cells, the mean with its Wilson interval and count, the paper beside.
     let sc = md.lines().find(|l| l.starts_with("| Stoch. Conv State |") && l.contains("(3/3)")).unwrap();
     assert!(sc.contains("| 100% [44–100] (3/3) | 0% [0–56] (0/3) | 25% [5–70] (1/4) | 70% [40–89] (7/10) |"), "{sc}");

@@ -2,6 +2,7 @@
 //! DTW to the expert, decision latency). An evaluation is a stage of a run: it writes
 //! per-trial records and aggregates into the run directory.
 
+pub mod counterfactual;
 pub mod metrics;
 pub mod paper;
 pub mod ranking;
@@ -35,6 +36,9 @@ pub struct EvalConfig {
     pub dtw_placements: usize,
     /// Lab only: placements with a look-alike distractor (success and DTW).
     pub distractor_placements: usize,
+    /// Held-out states whose candidates' predicted futures are scored against the
+    /// simulator's rendering (predictors on generated data; 0 skips it).
+    pub counterfactual_states: usize,
     /// Base of the evaluation scenario seeds (a stream disjoint from the datasets').
     pub seed: u64,
     pub candidates: CandidateConfig,
@@ -54,6 +58,7 @@ impl EvalConfig {
             classes,
             dtw_placements: 10,
             distractor_placements: if preset == Preset::Lab { 10 } else { 0 },
+            counterfactual_states: 128,
             seed: 2019,
             candidates: CandidateConfig::default(),
             dtw_spacing_m: 0.1,
@@ -108,13 +113,31 @@ impl MeanStd {
         let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
         MeanStd { mean, std: var.sqrt(), n }
     }
+
+    /// Not measured (a results file from before the field existed).
+    pub fn missing() -> MeanStd {
+        MeanStd::of(&[])
+    }
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct SsimResult {
     pub convention: SsimConvention,
     pub ssim: MeanStd,
+    /// The same pairs under the convention the paper's numbers most likely used (SVG's
+    /// `eval_seq`: old scikit-image `compare_ssim` per channel with its defaults, which for
+    /// float images means a data range of 2).
+    #[serde(default = "MeanStd::missing")]
+    pub ssim_svg: MeanStd,
     pub psnr: MeanStd,
+    /// Copy-the-current-frame on the same pairs: SSIM (Wang, SVG) and PSNR of I_t against
+    /// I_t+1. A predictor must beat "nothing moves".
+    #[serde(default = "MeanStd::missing")]
+    pub copy_ssim: MeanStd,
+    #[serde(default = "MeanStd::missing")]
+    pub copy_ssim_svg: MeanStd,
+    #[serde(default = "MeanStd::missing")]
+    pub copy_psnr: MeanStd,
     /// How much the prediction depends on the action: mean |I_hat(+15 deg) - I_hat(-15 deg)|
     /// per pixel, both at the expert's step length from the same frame and z. Near zero means
     /// the predictor ignores the action, and a critic on it cannot tell candidates apart.
@@ -134,8 +157,11 @@ pub fn evaluate_ssim(
     let split = if ds.test.is_empty() { Split::Train } else { Split::Test };
     let sampler = SequenceSampler::new(ds, split, 2, skip, 0)?;
     let mut rng = StdRng::seed_from_u64(seed);
+    // z has its own stream, so that every predictor (and the copy baseline) sees the same pairs.
+    let mut z_rng = StdRng::seed_from_u64(seed ^ 0x2);
     let dev = ps.device().clone();
     let (mut s, mut p, mut sens) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut s_svg, mut copy, mut copy_svg, mut copy_p) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let chunk = 50;
     let mut left = pairs;
     while left > 0 {
@@ -144,15 +170,19 @@ pub fn evaluate_ssim(
         let b = sampler.sample(ds, n, &mut rng);
         let px = b.size * b.size;
         let x = crate::models::predictor::sequence_frames(&dev, &b, 0, 1);
-        let out = pred.predict_candidates(ps, x, b.actions_at(0), 1, &mut rng, Mode::Eval);
-        let (o, t) = (data(&out), b.frames_at(1));
+        let out = pred.predict_candidates(ps, x, b.actions_at(0), 1, &mut z_rng, Mode::Eval);
+        let (o, t, cur) = (data(&out), b.frames_at(1), b.frames_at(0));
         for i in 0..n {
             let gather = |buf: &[f32]| -> Vec<f64> {
                 (0..3).flat_map(|c| buf[(c * n + i) * px..(c * n + i + 1) * px].iter().map(|&v| v as f64)).collect()
             };
-            let (a, bb) = (gather(o), gather(t));
+            let (a, bb, c) = (gather(o), gather(t), gather(cur));
             s.push(ssim(&a, &bb, 3, b.size, b.size, SsimConvention::Wang, 1.0));
+            s_svg.push(ssim(&a, &bb, 3, b.size, b.size, SsimConvention::Skimage, 2.0));
             p.push(metrics::psnr(&a, &bb, 1.0));
+            copy.push(ssim(&c, &bb, 3, b.size, b.size, SsimConvention::Wang, 1.0));
+            copy_svg.push(ssim(&c, &bb, 3, b.size, b.size, SsimConvention::Skimage, 2.0));
+            copy_p.push(metrics::psnr(&c, &bb, 1.0));
         }
         // The same frames under a 15 degree turn either way.
         let turns: Vec<f32> = (0..n)
@@ -164,7 +194,7 @@ pub fn evaluate_ssim(
             })
             .collect();
         let x = crate::models::predictor::sequence_frames(&dev, &b, 0, 1);
-        let out = pred.predict_candidates(ps, x, &turns, 2, &mut rng, Mode::Eval);
+        let out = pred.predict_candidates(ps, x, &turns, 2, &mut z_rng, Mode::Eval);
         let o = data(&out);
         for i in 0..n {
             let (l, r) = (2 * i, 2 * i + 1);
@@ -181,7 +211,11 @@ pub fn evaluate_ssim(
     Ok(SsimResult {
         convention: SsimConvention::Wang,
         ssim: MeanStd::of(&s),
+        ssim_svg: MeanStd::of(&s_svg),
         psnr: MeanStd::of(&p),
+        copy_ssim: MeanStd::of(&copy),
+        copy_ssim_svg: MeanStd::of(&copy_svg),
+        copy_psnr: MeanStd::of(&copy_p),
         action_sensitivity: MeanStd::of(&sens),
     })
 }

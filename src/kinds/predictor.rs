@@ -1,7 +1,8 @@
 //! A predictor run: trains a future image predictor F(I_t, a_t) -> I_t+1 on expert sequences,
 //! then measures SSIM and PSNR of its predictions on test pairs.
 
-use crate::eval::evaluate_ssim;
+use crate::eval::{counterfactual, evaluate_ssim};
+use crate::models::futures::Futures;
 use crate::models::predictor::Architecture;
 use crate::models::{Predictor, StateKind};
 use crate::nn::params::ParamStore;
@@ -32,12 +33,41 @@ pub fn execute(run: &RunDir, cfg: &RunConfig, c: &PredictorRun) -> Result<Ended>
     run.begin_stage("evaluate", ec.ssim_pairs as u64)?;
     let t1 = Instant::now();
     let ssim = evaluate_ssim(&obj.model, &mut ps, &ds, tc.skip, ec.ssim_pairs, cfg.seed ^ 0x551)?;
-    run.log(&format!("SSIM {:.4} +- {:.4} over {} test pairs", ssim.ssim.mean, ssim.ssim.std, ssim.ssim.n));
+    run.log(&format!(
+        "SSIM {:.4} +- {:.4} over {} test pairs (copy the current frame: {:.4})",
+        ssim.ssim.mean, ssim.ssim.std, ssim.ssim.n, ssim.copy_ssim.mean
+    ));
+    let params = ps.trainable_count();
+    let (counterfactual, counterfactual_skipped) = if ec.counterfactual_states == 0 {
+        (None, Some("counterfactual_states = 0".to_string()))
+    } else {
+        let mut futures = Futures::Predicted { predictor: obj.model, ps };
+        match counterfactual::evaluate(&mut futures, &ds, tc.skip, ec.counterfactual_states) {
+            Ok(c) => {
+                let (p, copy) = c.mean_ssim();
+                run.log(&format!(
+                    "counterfactual SSIM {p:.4} over turns of -30..30 deg (copy {copy:.4}); action sensitivity {:.4} (true {:.4}); \
+                     image shift slope {:.2}",
+                    c.sensitivity.mean,
+                    c.true_sensitivity.mean,
+                    c.shift_slope()
+                ));
+                (Some(c), None)
+            }
+            // Imported data has no world to render; that is a gap in the table, not a failure.
+            Err(e) => {
+                run.log(&format!("counterfactual quality not measured: {e:#}"));
+                (None, Some(format!("{e:#}")))
+            }
+        }
+    };
     let measured = PredictorResults {
         model: pc.name(),
         preset,
-        params: ps.trainable_count(),
+        params,
         ssim,
+        counterfactual,
+        counterfactual_skipped,
         train_s,
         eval_s: t1.elapsed().as_secs_f64(),
     };
@@ -57,5 +87,7 @@ pub fn estimate_s(c: &PredictorRun) -> f64 {
         (_, StateKind::Linear, true) => (0.00189, pc.nf as f64 / 16.0),
     };
     let per_seq = per_step * width * width * (t.seq_len as f64 - 1.0);
-    t.steps as f64 * t.batch as f64 * per_seq + c.eval.ssim_pairs as f64 * 0.002
+    t.steps as f64 * t.batch as f64 * per_seq
+        + c.eval.ssim_pairs as f64 * 0.002
+        + c.eval.counterfactual_states as f64 * 0.05
 }

@@ -119,6 +119,21 @@ pub struct CandidateSet {
     pub to_expert: Vec<f32>,
 }
 
+/// Candidate actions given per state.
+pub struct Candidates {
+    pub k: usize,
+    /// Candidate 0 of each state is the expert's own action.
+    pub expert_first: bool,
+    /// `states * k` rows of 3.
+    pub actions: Vec<f32>,
+}
+
+/// The expert's action over each state's pair (`skip` frames on).
+pub fn expert_actions(ds: &Dataset, split: Split, states: &[(usize, usize)], skip: usize) -> Vec<[f32; 3]> {
+    let trajs = ds.split(split);
+    states.iter().map(|&(ti, s)| trajs[ti].poses[s].action_to(trajs[ti].poses[s + skip])).collect()
+}
+
 /// At most `count` distinct states of `split` (all of them when it has fewer), seeded.
 pub fn sample_states(ds: &Dataset, split: Split, skip: usize, count: usize, seed: u64) -> Vec<(usize, usize)> {
     let mut all: Vec<(usize, usize)> = ds
@@ -157,13 +172,32 @@ impl CandidateSet {
         seed: u64,
         progress: &mut dyn FnMut(usize, usize),
     ) -> Result<CandidateSet> {
-        let size = ds.image_size();
-        let (k, px) = (draw.k, size * size);
-        let trajs = ds.split(split);
         let mut rng = StdRng::seed_from_u64(seed);
-        let expert: Vec<[f32; 3]> =
-            states.iter().map(|&(ti, s)| trajs[ti].poses[s].action_to(trajs[ti].poses[s + skip])).collect();
-        let actions: Vec<f32> = expert.iter().flat_map(|&e| draw.draw(e, &mut rng)).collect();
+        let actions: Vec<f32> =
+            expert_actions(ds, split, &states, skip).into_iter().flat_map(|e| draw.draw(e, &mut rng)).collect();
+        let given = Candidates { k: draw.k, expert_first: draw.has_expert_first(), actions };
+        Self::with_candidates(futures, ds, split, states, skip, given, &mut rng, progress)
+    }
+
+    /// The futures of candidates given per state (`k` rows of 3 each); `rng` draws the
+    /// stochastic predictors' z.
+    #[allow(clippy::too_many_arguments)]
+    pub fn with_candidates(
+        futures: Option<&mut Futures>,
+        ds: &Dataset,
+        split: Split,
+        states: Vec<(usize, usize)>,
+        skip: usize,
+        given: Candidates,
+        rng: &mut StdRng,
+        progress: &mut dyn FnMut(usize, usize),
+    ) -> Result<CandidateSet> {
+        let Candidates { k, expert_first, actions } = given;
+        assert_eq!(actions.len(), states.len() * k * 3, "k candidates of 3 values per state");
+        let size = ds.image_size();
+        let px = size * size;
+        let trajs = ds.split(split);
+        let expert = expert_actions(ds, split, &states, skip);
         // Replays exist for generated data; the simulator needs them, the aim uses them if present.
         let mut used: Vec<usize> = states.iter().map(|s| s.0).collect();
         used.sort_unstable();
@@ -175,7 +209,6 @@ impl CandidateSet {
             .iter()
             .map(|&(ti, s)| replay_of(ti).as_ref().map(|r| r.aim_heading(trajs[ti].poses[s], s)).unwrap_or(f32::NAN))
             .collect();
-        let expert_first = draw.has_expert_first();
         let Some(futures) = futures else {
             let none = vec![f32::NAN; states.len() * k];
             return Ok(CandidateSet {
@@ -220,7 +253,7 @@ impl CandidateSet {
                     let x = state_frames(ds, split, idx, &dev);
                     let from = c * chunk;
                     let a = &actions[from * k * 3..(from + n) * k * 3];
-                    let pred = predictor.predict_candidates(ps, x, a, k, &mut rng, Mode::Eval);
+                    let pred = predictor.predict_candidates(ps, x, a, k, rng, Mode::Eval);
                     let p = data(&pred);
                     let m = n * k;
                     for i in 0..m {

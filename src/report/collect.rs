@@ -68,6 +68,28 @@ pub fn rows(recs: &[&Record]) -> Vec<Row> {
     out
 }
 
+/// The rows of the predictor tables: the paper's four predictors always; a model trained
+/// under several names (a predictor variant, or a critic's predictor with its own settings)
+/// gets a row per name, so that different settings are never averaged as if they were seeds.
+pub fn predictor_rows(recs: &[&Record]) -> Vec<Row> {
+    let mut out = Vec::new();
+    for (model, label) in PREDICTORS {
+        let mut names: Vec<&str> =
+            recs.iter().filter(|r| r.model == model && r.kind == Kind::Predictor).map(|r| r.variant.as_str()).collect();
+        names.sort_unstable();
+        names.dedup();
+        match names.len() {
+            0 | 1 => out.push(Row { model, variant: None, label: label.to_string() }),
+            _ => out.extend(names.iter().map(|v| Row {
+                model,
+                variant: Some(v.to_string()),
+                label: format!("{label}: {}", v.strip_prefix("predictor-").unwrap_or(v)),
+            })),
+        }
+    }
+    out
+}
+
 /// fisx's controls, shown only where a sweep ran them.
 fn is_control(model: &str) -> bool {
     model == crate::rundir::config::SIMULATOR

@@ -1,6 +1,7 @@
 //! The report's figures, drawn with plotters into PNGs (text in the bundled font).
 
-use super::collect::{Record, MODELS, PREDICTORS};
+use super::collect::{Record, MODELS};
+use crate::data::truth::Replay;
 use crate::data::{Dataset, SequenceSampler, Split};
 use crate::eval::Trial;
 use crate::models::Predictor;
@@ -9,6 +10,7 @@ use crate::nn::params::ParamStore;
 use crate::nn::tensor::*;
 use crate::plot::{self, FONT};
 use crate::rundir::{self, Kind, KindConfig, RunConfig, RunState};
+use crate::sim::Renderer;
 use anyhow::{anyhow, Result};
 use plotters::prelude::*;
 use rand::rngs::StdRng;
@@ -77,7 +79,11 @@ pub fn write_all(recs: &[Record], out: &Path) -> Result<Vec<(String, String)>> {
         }
         let name = format!("futures_{d}.png");
         if futures(&here, &out.join(&name))? {
-            figs.push((name, format!("Predicted futures on `{d}` (paper Figure 3): each row a predictor, the current image in the middle, heading changes -15..+15 degrees")));
+            figs.push((name, format!(
+                    "Predicted futures on `{d}` (paper Figure 3): heading changes -15..+15 degrees at R = 0.2 m, the current \
+                     image in the middle; the top row is the simulator's rendering of the same turns (generated data), \
+                     then one row per predictor"
+                )));
         }
         let name = format!("predictions_{d}.png");
         if side_by_side(&here, &out.join(&name))? {
@@ -318,10 +324,11 @@ fn trajectories(recs: &[&Record], path: &Path, distractor: bool) -> Result<bool>
 }
 
 /// The finished predictor runs of a dataset, one per variant, with weights loaded.
-fn predictors(recs: &[&Record]) -> Vec<(&'static str, Predictor, ParamStore)> {
+/// One trained predictor per row of the predictor tables (the first finished run of each).
+fn predictors(recs: &[&Record]) -> Vec<(String, Predictor, ParamStore)> {
     let mut out = Vec::new();
-    for (key, lab) in PREDICTORS {
-        let Some(r) = recs.iter().find(|r| r.kind == Kind::Predictor && r.model == key && r.state == RunState::Done)
+    for row in super::collect::predictor_rows(recs) {
+        let Some(r) = recs.iter().find(|r| r.kind == Kind::Predictor && row.holds(r) && r.state == RunState::Done)
         else {
             continue;
         };
@@ -330,7 +337,7 @@ fn predictors(recs: &[&Record]) -> Vec<(&'static str, Predictor, ParamStore)> {
         let mut ps = ParamStore::new(0);
         let p = Predictor::new(&mut ps.scope("pred"), &pc);
         if crate::nn::checkpoint::load(&rundir::final_checkpoint(&r.dir), &mut ps, None).is_ok() {
-            out.push((lab, p, ps));
+            out.push((row.label.clone(), p, ps));
         }
     }
     out
@@ -412,6 +419,25 @@ fn futures(recs: &[&Record], path: &Path) -> Result<bool> {
         .collect();
     let mut tiles = Vec::new();
     let mut labels = Vec::new();
+    // The simulator's rendering of the same turns above the predictors (generated data only).
+    if let Ok(replay) = Replay::of(&ds, split, 0) {
+        let mut renderer = Renderer::new();
+        let skip =
+            recs.iter().find(|r| r.kind == Kind::Predictor).and_then(|r| r.config.train().map(|t| t.skip)).unwrap_or(8);
+        let mut true_view = |i: usize| -> Option<Vec<u8>> {
+            let a = &acts[3 * i..3 * i + 3];
+            Some(replay.render(&mut renderer, traj.poses[frame_i], [a[0], a[1], a[2]], frame_i + skip).rgb)
+        };
+        let mut row: Vec<Option<Vec<u8>>> = Vec::new();
+        for i in 0..degs.len() {
+            if i == 3 {
+                row.push(Some(current.clone()));
+            }
+            row.push(true_view(i));
+        }
+        tiles.push(row);
+        labels.push("Simulator (true)".to_string());
+    }
     for (lab, p, ps) in preds.iter_mut() {
         let x = crate::models::policy::frame_tensor(ps.device(), &current, size);
         let mut rng = StdRng::seed_from_u64(3);

@@ -5,12 +5,13 @@
 pub mod collect;
 pub mod figures;
 pub mod paired;
+mod quality;
 
 use crate::eval::{paper, MeanStd, Rate};
 use crate::rundir::results::{PolicyResults, PredictorResults};
 use crate::rundir::{Kind, RunState};
 use anyhow::{bail, Result};
-use collect::{collect, Record, Row, PREDICTORS};
+use collect::{collect, Record, Row};
 use serde_json::{json, Value};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -335,46 +336,12 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
         );
         tables.push(budgets);
     }
-    // Table 1: SSIM.
-    let _ = writeln!(md, "## Predicted image quality (paper Table 1)\n");
-    let _ = writeln!(
-        md,
-        "SSIM (Wang et al. 2004: 11x11 Gaussian window, sigma 1.5) between the image predicted from (I_t, expert a_t) and the \
-         true I_t+1 on test pairs; stochastic models sample z from the prior. mean ± std over pairs (over seeds when several). \
-         Action sensitivity is the mean per-pixel difference between the predictions for a 15 degree turn left and right \
-         from the same frame: near zero, the predictor ignores the action and a critic on it cannot tell candidates apart.\n"
-    );
-    let mut t1 = Table { name: "ssim".into(), header: vec!["Model".into()], rows: vec![] };
+    // Table 1: SSIM; then the futures of turns against the truth.
+    tables.push(quality::ssim_section(&recs, &mut md));
+    tables.extend(quality::settings_section(&recs, &mut md));
+    tables.extend(quality::counterfactual_section(&recs, &mut md));
     let lab_ds = datasets_of(&recs, "lab");
     let sim_ds = datasets_of(&recs, "sim");
-    for d in lab_ds.iter().chain(&sim_ds) {
-        t1.header.push(format!("fisx {d}"));
-    }
-    t1.header.push("paper Lab".into());
-    t1.header.push("paper Sim".into());
-    for d in lab_ds.iter().chain(&sim_ds) {
-        t1.header.push(format!("action sensitivity {d}"));
-    }
-    for (key, label) in PREDICTORS {
-        let mut row = vec![label.to_string()];
-        for d in lab_ds.iter().chain(&sim_ds) {
-            row.push(cell_mean(
-                &runs_of(&recs, key, d, &[Kind::Predictor]),
-                |r| predictor_of(r).map(|p| pair(&p.ssim.ssim)),
-                4,
-            ));
-        }
-        let (pl, ps) = paper::ssim(key);
-        row.push(pl.into());
-        row.push(ps.into());
-        for d in lab_ds.iter().chain(&sim_ds) {
-            let runs = runs_of(&recs, key, d, &[Kind::Predictor]);
-            row.push(cell_mean(&runs, |r| predictor_of(r).map(|p| pair(&p.ssim.action_sensitivity)), 4));
-        }
-        t1.rows.push(row);
-    }
-    let _ = writeln!(md, "{}", t1.markdown());
-    tables.push(t1);
     // Does each model prefer the expert's action? Read against chance, the oracle and the noise-free command.
     let _ = writeln!(md, "## Does the critic prefer the expert's action?\n");
     let _ = writeln!(

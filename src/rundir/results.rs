@@ -3,6 +3,7 @@
 //! types. Keys are written sorted (a canonical form that diffs well).
 
 use crate::data::format::Manifest;
+use crate::eval::counterfactual::Counterfactual;
 use crate::eval::ranking::Ranking;
 use crate::eval::{ClosedLoopResult, SsimResult};
 use crate::sim::Preset;
@@ -47,6 +48,12 @@ pub struct PredictorResults {
     pub preset: Preset,
     pub params: usize,
     pub ssim: SsimResult,
+    /// Futures of candidate turns against the simulator's rendering (eval::counterfactual).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub counterfactual: Option<Counterfactual>,
+    /// Why it was not measured, when it was not.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub counterfactual_skipped: Option<String>,
     pub train_s: f64,
     pub eval_s: f64,
 }

@@ -1,0 +1,277 @@
+//! Counterfactual quality: how well a predictor's futures for actions other than the
+//! expert's match what the simulator renders for them. Test SSIM (paper Table 1) only scores
+//! the expert's action; a critic ranks candidates, so what it depends on is whether the
+//! predicted future of a 20 degree turn looks like a 20 degree turn. No recorded dataset can
+//! measure that; fisx's simulator renders the truth for any action from any held-out state.
+//!
+//! Per heading change, on the same held-out states for every predictor of a dataset:
+//! - SSIM and L1 of the prediction against the rendered truth, beside copy-the-current-frame
+//!   (a predictor that beats "nothing moves" only on the expert's action has not learned turns);
+//! - the horizontal image shift of the prediction and of the truth against the current frame
+//!   (a turn pans the view: about a pixel per degree at 64 pixels over 60 degrees);
+//! - action sensitivity, |I(+15) - I(-15)| per pixel, predicted and true.
+
+use super::metrics::{ssim, SsimConvention};
+use super::MeanStd;
+use crate::data::{Dataset, Split};
+use crate::models::futures::{expert_actions, sample_states, CandidateSet, Candidates, Futures};
+use crate::models::policy::{action_at, Geometry};
+use anyhow::{bail, Result};
+use rand::rngs::StdRng;
+use rand::SeedableRng;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Heading changes scored, degrees: the closed loop's range, +-15 for the sensitivity.
+pub const OFFSETS_DEG: [f32; 11] = [-30.0, -20.0, -15.0, -10.0, -5.0, 0.0, 5.0, 10.0, 15.0, 20.0, 30.0];
+/// States sampled (the same for every predictor of a dataset).
+pub const SEED: u64 = 0xc0f7_ac75;
+/// Largest horizontal shift searched, pixels, and the fewest columns two images must share.
+const MAX_SHIFT: i32 = 40;
+const MIN_OVERLAP: i32 = 16;
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct OffsetQuality {
+    pub offset_deg: f32,
+    /// Prediction against the rendered truth (Wang et al. 2004).
+    pub ssim: MeanStd,
+    /// Mean absolute pixel difference in [0, 1].
+    pub l1: MeanStd,
+    /// The current frame against the rendered truth: the "nothing moves" baseline.
+    pub copy_ssim: MeanStd,
+    /// Horizontal shift (pixels, content moving right positive) from the current frame.
+    pub shift_px: MeanStd,
+    pub true_shift_px: MeanStd,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Counterfactual {
+    pub split: String,
+    pub states: usize,
+    /// Candidates take the expert's step length over the pair with the heading change of
+    /// each offset, moving along their final heading (the closed loop's geometry).
+    pub offsets: Vec<OffsetQuality>,
+    /// Mean |I(+15) - I(-15)| per pixel in [0, 1], predicted and rendered.
+    pub sensitivity: MeanStd,
+    pub true_sensitivity: MeanStd,
+}
+
+impl Counterfactual {
+    /// Mean over offsets of the prediction's SSIM and of the copy baseline's.
+    pub fn mean_ssim(&self) -> (f64, f64) {
+        let n = self.offsets.len() as f64;
+        let p = self.offsets.iter().map(|o| o.ssim.mean).sum::<f64>() / n;
+        let c = self.offsets.iter().map(|o| o.copy_ssim.mean).sum::<f64>() / n;
+        (p, c)
+    }
+
+    /// Least-squares slope of the predicted shift on the true shift over the offsets: 1 when
+    /// the predictor pans the view as far as the turn does, 0 when it does not pan at all.
+    pub fn shift_slope(&self) -> f64 {
+        let xs: Vec<f64> = self.offsets.iter().map(|o| o.true_shift_px.mean).collect();
+        let ys: Vec<f64> = self.offsets.iter().map(|o| o.shift_px.mean).collect();
+        let n = xs.len() as f64;
+        let (mx, my) = (xs.iter().sum::<f64>() / n, ys.iter().sum::<f64>() / n);
+        let sxx: f64 = xs.iter().map(|x| (x - mx).powi(2)).sum();
+        let sxy: f64 = xs.iter().zip(&ys).map(|(x, y)| (x - mx) * (y - my)).sum();
+        if sxx > 0.0 {
+            sxy / sxx
+        } else {
+            f64::NAN
+        }
+    }
+}
+
+/// Scores `futures` against the simulator's rendering on `states` held-out states (generated
+/// datasets only: the simulator must rebuild each state's world).
+pub fn evaluate(futures: &mut Futures, ds: &Dataset, skip: usize, states: usize) -> Result<Counterfactual> {
+    let split = if ds.test.is_empty() { Split::Train } else { Split::Test };
+    let picked = sample_states(ds, split, skip, states, SEED);
+    if picked.is_empty() {
+        bail!("{}: no {} state has a frame {skip} later", ds.root.display(), split.name());
+    }
+    let k = OFFSETS_DEG.len();
+    let actions: Vec<f32> = expert_actions(ds, split, &picked, skip)
+        .into_iter()
+        .flat_map(|e| {
+            let r = (e[0] * e[0] + e[1] * e[1]).sqrt();
+            OFFSETS_DEG.iter().flat_map(move |d| action_at(r, d.to_radians(), Geometry::Heading))
+        })
+        .collect();
+    let given = |actions: Vec<f32>| Candidates { k, expert_first: false, actions };
+    let mut rng = StdRng::seed_from_u64(SEED ^ 0x2);
+    let pred = CandidateSet::with_candidates(
+        Some(futures),
+        ds,
+        split,
+        picked.clone(),
+        skip,
+        given(actions.clone()),
+        &mut rng,
+        &mut |_, _| {},
+    )?;
+    let truth = CandidateSet::with_candidates(
+        Some(&mut Futures::Simulated),
+        ds,
+        split,
+        picked.clone(),
+        skip,
+        given(actions),
+        &mut rng,
+        &mut |_, _| {},
+    )?;
+    let size = ds.image_size();
+    let px = size * size;
+    fn img(set: &CandidateSet, i: usize, j: usize) -> &[u8] {
+        let (k, px) = (set.k, set.size * set.size);
+        &set.images[(i * k + j) * 3 * px..(i * k + j + 1) * 3 * px]
+    }
+    let current: Vec<Vec<u8>> = picked
+        .iter()
+        .map(|&(ti, s)| {
+            let hwc = ds.split(split)[ti].frame(s, size);
+            (0..3).flat_map(|c| (0..px).map(move |p| hwc[p * 3 + c])).collect()
+        })
+        .collect();
+    // Per (state, offset): ssim, l1, copy ssim, predicted shift, true shift.
+    let cells: Vec<[f64; 5]> = (0..picked.len() * k)
+        .into_par_iter()
+        .map(|c| {
+            let (i, j) = (c / k, c % k);
+            let (p, t, cur) = (img(&pred, i, j), img(&truth, i, j), &current[i]);
+            [
+                ssim_u8(p, t, size),
+                mean_abs(p, t),
+                ssim_u8(cur, t, size),
+                horizontal_shift(cur, p, size) as f64,
+                horizontal_shift(cur, t, size) as f64,
+            ]
+        })
+        .collect();
+    let column = |j: usize, m: usize| MeanStd::of(&(0..picked.len()).map(|i| cells[i * k + j][m]).collect::<Vec<_>>());
+    let offsets = (0..k)
+        .map(|j| OffsetQuality {
+            offset_deg: OFFSETS_DEG[j],
+            ssim: column(j, 0),
+            l1: column(j, 1),
+            copy_ssim: column(j, 2),
+            shift_px: column(j, 3),
+            true_shift_px: column(j, 4),
+        })
+        .collect();
+    let at = |d: f32| OFFSETS_DEG.iter().position(|&o| o == d).expect("+-15 is an offset");
+    let (l, r) = (at(-15.0), at(15.0));
+    let sens = |set: &CandidateSet| {
+        MeanStd::of(&(0..picked.len()).map(|i| mean_abs(img(set, i, l), img(set, i, r))).collect::<Vec<_>>())
+    };
+    Ok(Counterfactual {
+        split: split.name().into(),
+        states: picked.len(),
+        offsets,
+        sensitivity: sens(&pred),
+        true_sensitivity: sens(&truth),
+    })
+}
+
+fn to_unit(planes: &[u8]) -> Vec<f64> {
+    planes.iter().map(|&v| v as f64 / 255.0).collect()
+}
+
+fn ssim_u8(a: &[u8], b: &[u8], size: usize) -> f64 {
+    ssim(&to_unit(a), &to_unit(b), 3, size, size, SsimConvention::Wang, 1.0)
+}
+
+fn mean_abs(a: &[u8], b: &[u8]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x.abs_diff(*y) as f64).sum::<f64>() / (a.len() as f64 * 255.0)
+}
+
+/// The horizontal shift `s` (pixels) that best maps `from` onto `to`, `to(x + s) ~ from(x)`
+/// on the grey image, by the least mean absolute difference over the shared columns.
+pub fn horizontal_shift(from: &[u8], to: &[u8], size: usize) -> i32 {
+    let px = size * size;
+    let grey = |p: &[u8]| -> Vec<f32> {
+        (0..px).map(|i| (p[i] as f32 + p[px + i] as f32 + p[2 * px + i] as f32) / 3.0).collect()
+    };
+    let (a, b) = (grey(from), grey(to));
+    let w = size as i32;
+    let max = MAX_SHIFT.min(w - MIN_OVERLAP);
+    // Smaller shifts first, and only a strictly better one replaces them: a flat image reads
+    // as unmoved.
+    let mut best = (f32::INFINITY, 0);
+    for s in (0..=max).flat_map(|m| if m == 0 { vec![0] } else { vec![-m, m] }) {
+        let (x0, x1) = (0.max(-s), w.min(w - s));
+        let mut sum = 0f32;
+        for y in 0..size {
+            let row = y * size;
+            for x in x0..x1 {
+                sum += (a[row + x as usize] - b[row + (x + s) as usize]).abs();
+            }
+        }
+        let cost = sum / ((x1 - x0) as f32 * size as f32);
+        if cost < best.0 {
+            best = (cost, s);
+        }
+    }
+    best.1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::data::generate::{generate, GenerateOptions};
+    use crate::progress::Progress;
+    use crate::sim::Preset;
+
+    /// 3 planes of a size x size image whose columns carry a pattern, shifted by `s` columns.
+    fn striped(size: usize, s: i32) -> Vec<u8> {
+        let mut v = vec![0u8; 3 * size * size];
+        for c in 0..3 {
+            for y in 0..size {
+                for x in 0..size {
+                    let src = x as i32 - s;
+                    let val = ((src * 37 + (src * src) % 23 + c as i32 * 11).rem_euclid(200)) as u8 + (y % 5) as u8;
+                    v[c * size * size + y * size + x] = val;
+                }
+            }
+        }
+        v
+    }
+
+    #[test]
+    fn the_shift_of_a_panned_image_is_recovered_with_its_sign() {
+        for s in [-17, -5, 0, 3, 16, 30] {
+            assert_eq!(horizontal_shift(&striped(64, 0), &striped(64, s), 64), s, "shift {s}");
+        }
+        let flat = vec![90u8; 3 * 64 * 64];
+        assert_eq!(horizontal_shift(&flat, &flat, 64), 0);
+    }
+
+    fn lab(dir: &std::path::Path) -> Dataset {
+        let mut o = GenerateOptions::paper_defaults(Preset::Lab);
+        (o.per_class, o.test_per_class, o.out) = (2, 1, dir.join("ds"));
+        generate(&o, Progress::quiet()).unwrap();
+        Dataset::load(&o.out).unwrap()
+    }
+
+    /// The simulator as its own predictor matches the truth exactly, and its turns pan the
+    /// view the way the camera says: about a pixel per degree, left turns moving content right.
+    #[test]
+    fn true_futures_score_perfectly_and_turns_pan_the_view() {
+        let d = tempfile::tempdir().unwrap();
+        let ds = lab(d.path());
+        let c = evaluate(&mut Futures::Simulated, &ds, 8, 24).unwrap();
+        assert_eq!((c.split.as_str(), c.states, c.offsets.len()), ("test", 24, OFFSETS_DEG.len()));
+        for o in &c.offsets {
+            assert!((o.ssim.mean - 1.0).abs() < 1e-9 && o.l1.mean == 0.0, "{o:?}");
+            assert_eq!(o.shift_px, o.true_shift_px);
+        }
+        let shift = |d: f32| c.offsets.iter().find(|o| o.offset_deg == d).unwrap().true_shift_px.mean;
+        assert!(shift(20.0) > 12.0 && shift(-20.0) < -12.0, "{} {}", shift(20.0), shift(-20.0));
+        assert!((c.shift_slope() - 1.0).abs() < 1e-9);
+        assert_eq!(c.sensitivity, c.true_sensitivity);
+        assert!(c.true_sensitivity.mean > 0.05, "{:?}", c.true_sensitivity);
+        // Copying the current frame is worse than the truth at every offset, most at +-30.
+        let copy = |d: f32| c.offsets.iter().find(|o| o.offset_deg == d).unwrap().copy_ssim.mean;
+        assert!(copy(30.0) < copy(0.0) && copy(-30.0) < copy(0.0) && copy(0.0) < 1.0);
+    }
+}
