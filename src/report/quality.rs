@@ -262,8 +262,8 @@ pub fn settings_section(recs: &[Record], md: &mut String) -> Option<Table> {
         md,
         "### Predictor settings\n\nAs resolved in each predictor run's config. Reference: architecture.md's widths (nf 16, cs 32, \
          g 128, ac 8, zc 8, hid 32 conv / 128 linear) and the paper's KL weight beta = 1e-4; anything else is a fisx \
-         extension, named here. `reports/predictor-latent/` measures the stochastic conv-state predictor's latent size \
-         and KL weight against its action sensitivity.\n\n{}",
+         extension, named here. `experiments/predictor-latent.toml` measures the stochastic conv-state predictor's \
+         latent size and KL weight against its action sensitivity.\n\n{}",
         t.markdown()
     );
     Some(t)
