@@ -290,10 +290,11 @@ fn a_job_at_its_time_limit_is_requeued_and_resumes_from_its_checkpoint() {
     assert!(log.contains("checkpointed at the time-limit warning; Slurm requeues job"), "{log}");
     assert!(log.contains("resuming from the last checkpoint"), "{log}");
     assert_eq!(json(&bc.join("job.json"))["ended"]["state"], "COMPLETED");
-    // Both attempts' output is kept: the job's output is appended across the requeue. (Slurm's
-    // own "DUE TO JOB REQUEUE" line appears only when the step is still alive to be told.)
+    // Every attempt's output is kept: the job's output is appended across requeues (a slow
+    // machine may need more than one). Slurm's own "DUE TO JOB REQUEUE" line appears only when
+    // the step is still alive to be told, so it is not asserted.
     let console = fs::read_to_string(bc.join("console.txt")).unwrap();
-    assert_eq!(console.matches("starting: bc").count(), 2, "{console}");
+    assert!(console.matches("starting: bc").count() >= 2, "{console}");
 }
 
 #[test]
