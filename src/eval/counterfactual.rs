@@ -14,7 +14,7 @@
 use super::metrics::{ssim, SsimConvention};
 use super::MeanStd;
 use crate::data::{Dataset, Split};
-use crate::models::futures::{expert_actions, sample_states, CandidateSet, Candidates, Futures};
+use crate::models::futures::{expert_actions, hwc_into_planes, sample_states, CandidateSet, Candidates, Futures};
 use crate::models::policy::{action_at, Geometry};
 use anyhow::{bail, Result};
 use rand::rngs::StdRng;
@@ -129,8 +129,9 @@ pub fn evaluate(futures: &mut Futures, ds: &Dataset, skip: usize, states: usize)
     let current: Vec<Vec<u8>> = picked
         .iter()
         .map(|&(ti, s)| {
-            let hwc = ds.split(split)[ti].frame(s, size);
-            (0..3).flat_map(|c| (0..px).map(move |p| hwc[p * 3 + c])).collect()
+            let mut planes = vec![0u8; 3 * px];
+            hwc_into_planes(ds.split(split)[ti].frame(s, size), &mut planes, px);
+            planes
         })
         .collect();
     // Per (state, offset): ssim, l1, copy ssim, predicted shift, true shift.

@@ -323,7 +323,8 @@ impl CandidateSet {
     }
 }
 
-fn hwc_into_planes(rgb: &[u8], out: &mut [u8], px: usize) {
+/// An HWC frame as 3 planes of `px` bytes, the layout candidate images are kept in.
+pub fn hwc_into_planes(rgb: &[u8], out: &mut [u8], px: usize) {
     for i in 0..px {
         for c in 0..3 {
             out[c * px + i] = rgb[i * 3 + c];
