@@ -52,6 +52,11 @@ fn spec_errors_name_file_line_column_and_suggest() {
             format!("{BASE}[variants.c]\nkind = \"critic\"\ntrain = {{ critic_loss = \"centered-l1\" }}\n"),
             "s.toml:9:11: bad value for `critic_loss`: unknown variant `centered-l1`",
         ),
+        (format!("{BASE}expert = \"robot\"\n[variants.bc]\nkind = \"bc\"\n"), "s.toml:7:1: `expert` must be \"human\""),
+        (
+            format!("{BASE}distractor = \"yes\"\n[variants.bc]\nkind = \"bc\"\n"),
+            "s.toml:7:1: `distractor` must be true or false",
+        ),
     ];
     for (text, want) in cases {
         write(d.path(), "s.toml", &text);

@@ -2,7 +2,7 @@
 
 use crate::data::{self, generate::GenerateOptions, import::Layout};
 use crate::progress::Progress;
-use crate::sim::Preset;
+use crate::sim::{ExpertStyle, Preset};
 use anyhow::Result;
 use clap::{Args, Subcommand};
 use std::path::PathBuf;
@@ -47,6 +47,10 @@ pub struct GenerateArgs {
     /// Lab only: add a look-alike of the target about as far from the robot.
     #[arg(long)]
     distractor: bool,
+    /// How the expert drives: human (smooth, the paper's teleoperated demonstrations) or
+    /// recovering (swerves and the recoveries from them)
+    #[arg(long, value_enum, default_value = "human")]
+    expert: ExpertStyle,
     /// Replace an existing dataset at the output folder.
     #[arg(long)]
     force: bool,
@@ -82,6 +86,7 @@ pub fn run(cmd: DatasetCommand) -> Result<i32> {
                 opts.test_per_class = t;
             }
             opts.distractor = a.distractor;
+            opts.expert = a.expert;
             opts.force = a.force;
             if let Some(o) = a.out {
                 opts.out = o;

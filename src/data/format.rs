@@ -8,7 +8,7 @@
 //! ```
 
 use crate::atomic;
-use crate::sim::Pose;
+use crate::sim::{ExpertStyle, Pose};
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
@@ -110,6 +110,9 @@ pub struct GenerationInfo {
     pub test_per_class: usize,
     pub classes: Vec<String>,
     pub distractor: bool,
+    /// How the expert drove; manifests written before the style existed are `recovering`.
+    #[serde(default = "ExpertStyle::recovering")]
+    pub expert: ExpertStyle,
     /// Expert demonstrations tried and those that succeeded (only successes are kept).
     pub expert_attempts: usize,
     pub expert_successes: usize,
@@ -119,6 +122,13 @@ pub const ACTION_CONVENTION: &str =
     "robot-frame: (dx forward m, dy left m, dtheta ccw rad) from pose t to pose t+skip, in the frame of pose t";
 
 impl Manifest {
+    /// How the demonstrations were driven: the generator's record; for imported (recorded)
+    /// data `human`, which is what a person teleoperating is. Closed-loop trials compare with
+    /// an expert of the same style.
+    pub fn expert_style(&self) -> ExpertStyle {
+        self.generation.as_ref().map_or(ExpertStyle::Human, |g| g.expert)
+    }
+
     pub fn read(dir: &Path) -> Result<Manifest> {
         let path = dir.join(MANIFEST);
         let text = fs::read_to_string(&path)
@@ -297,5 +307,15 @@ mod tests {
         fs::write(&p, format!("{POSES_HEADER}\n0,1,2\n")).unwrap();
         let e = read_poses(&p).unwrap_err().to_string();
         assert!(e.contains("poses.csv:2: expected 6 fields"), "{e}");
+    }
+
+    #[test]
+    fn generation_records_before_the_expert_style_read_as_recovering() {
+        let old = "per_class = 2\ntest_per_class = 1\nclasses = [\"cone\"]\ndistractor = false\n\
+                   expert_attempts = 2\nexpert_successes = 2\n";
+        let g: GenerationInfo = toml::from_str(old).unwrap();
+        assert_eq!(g.expert, ExpertStyle::Recovering);
+        let new: GenerationInfo = toml::from_str(&format!("{old}expert = \"human\"\n")).unwrap();
+        assert_eq!(new.expert, ExpertStyle::Human);
     }
 }

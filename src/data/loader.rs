@@ -2,7 +2,7 @@
 //! `skip` apart, with the actions between them derived from the poses in the robot frame.
 
 use super::format::{self, Manifest};
-use crate::sim::Pose;
+use crate::sim::{ExpertStyle, Pose};
 use anyhow::{bail, Context, Result};
 use rand::rngs::StdRng;
 use rand::seq::SliceRandom;
@@ -87,6 +87,11 @@ impl Dataset {
 
     pub fn image_size(&self) -> usize {
         self.manifest.image_size
+    }
+
+    /// How the demonstrations were driven (see [`Manifest::expert_style`]).
+    pub fn expert_style(&self) -> ExpertStyle {
+        self.manifest.expert_style()
     }
 }
 

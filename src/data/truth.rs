@@ -32,8 +32,9 @@ impl Replay {
             bail!("{}: preset `{}` is neither lab nor sim", ds.root.display(), ds.manifest.preset);
         };
         let distractor = ds.manifest.generation.as_ref().is_some_and(|g| g.distractor);
+        let expert = ds.expert_style();
         let class = if preset == Preset::Lab { &traj.target } else { &traj.obstacle };
-        let Some(spec) = class_spec(preset, class, distractor) else {
+        let Some(spec) = class_spec(preset, class, distractor, expert) else {
             bail!("{}: class `{class}` is not a {} class", where_(), preset.name());
         };
         let scenario = Scenario::generate(preset, rec.seed, spec);

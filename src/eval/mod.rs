@@ -14,7 +14,7 @@ use crate::nn::layers::Mode;
 use crate::nn::params::ParamStore;
 use crate::nn::tensor::*;
 use crate::sim::seeds::{scenario_seed, SeedPurpose};
-use crate::sim::{Env, ObstacleKind, Outcome, Preset, Scenario, ScenarioSpec, TargetKind};
+use crate::sim::{Env, ExpertStyle, ObstacleKind, Outcome, Preset, Scenario, ScenarioSpec, TargetKind};
 use anyhow::{bail, Result};
 use metrics::{dtw, resample, ssim, wilson, SsimConvention};
 use rand::rngs::StdRng;
@@ -286,12 +286,13 @@ pub struct ClosedLoopResult {
     pub decision_ms_p90: f64,
 }
 
-fn spec_for(preset: Preset, class: &str, distractor: bool) -> Result<ScenarioSpec> {
+fn spec_for(preset: Preset, class: &str, distractor: bool, expert: ExpertStyle) -> Result<ScenarioSpec> {
     Ok(match preset {
         Preset::Lab => ScenarioSpec {
             target: Some(TargetKind::parse(class).ok_or_else(|| anyhow::anyhow!("unknown lab target `{class}`"))?),
             obstacle: None,
             distractor,
+            expert,
         },
         Preset::Sim => ScenarioSpec {
             target: None,
@@ -299,6 +300,7 @@ fn spec_for(preset: Preset, class: &str, distractor: bool) -> Result<ScenarioSpe
                 ObstacleKind::parse(class).ok_or_else(|| anyhow::anyhow!("unknown sim obstacle `{class}`"))?,
             ),
             distractor: false,
+            expert,
         },
     })
 }
@@ -346,11 +348,12 @@ fn run_trial(policy: &mut dyn Policy, scn: Scenario, class: &str, with_dtw: bool
 }
 
 /// All closed-loop trials of a policy: `trials_per_class` per class, the first
-/// `dtw_placements` of them also compared with the expert, and the distractor placements.
-/// `progress` is told after each trial.
+/// `dtw_placements` of them also compared with the expert (driving in the `expert` style of the
+/// training data), and the distractor placements. `progress` is told after each trial.
 pub fn evaluate_closed_loop(
     policy: &mut dyn Policy,
     preset: Preset,
+    expert: ExpertStyle,
     cfg: &EvalConfig,
     progress: &mut dyn FnMut(usize, usize, &Trial),
 ) -> Result<(ClosedLoopResult, Vec<Trial>)> {
@@ -362,7 +365,7 @@ pub fn evaluate_closed_loop(
     let mut lat = Vec::new();
     let mut placed = 0;
     for (ci, class) in cfg.classes.iter().enumerate() {
-        let spec = spec_for(preset, class, false)?;
+        let spec = spec_for(preset, class, false, expert)?;
         for i in 0..cfg.trials_per_class {
             let seed = scenario_seed(SeedPurpose::Evaluation, cfg.seed, ci, i);
             // DTW placements cycle through the classes.
@@ -381,7 +384,7 @@ pub fn evaluate_closed_loop(
             let seed = scenario_seed(SeedPurpose::Evaluation, cfg.seed ^ 0xd15, ci, i);
             let (t, l) = run_trial(
                 policy,
-                Scenario::generate(preset, seed, spec_for(preset, class, true)?),
+                Scenario::generate(preset, seed, spec_for(preset, class, true, expert)?),
                 class,
                 true,
                 cfg.dtw_spacing_m,

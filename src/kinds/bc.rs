@@ -39,7 +39,7 @@ pub fn execute(run: &RunDir, cfg: &RunConfig, c: &TrunkRun) -> Result<Ended> {
     super::log_ranking(run, &r);
     let trained = Trained { model: cfg.model.clone(), params: ps.trainable_count(), train_s, ranking: Some(r) };
     let mut policy = BcPolicy { net: obj.net, ps };
-    super::drive_and_report(run, cfg, &mut policy, preset, &c.eval, trained, Measured::Bc)
+    super::drive_and_report(run, cfg, &mut policy, (preset, ds.expert_style()), &c.eval, trained, Measured::Bc)
 }
 
 pub fn estimate_s(c: &TrunkRun) -> f64 {

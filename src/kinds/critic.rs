@@ -107,13 +107,14 @@ pub fn execute(run: &RunDir, cfg: &RunConfig, c: &CriticRun) -> Result<Ended> {
     super::log_ranking(run, &r);
     let trained = Trained { model, params, train_s, ranking: Some(r) };
     let mut policy = CriticPolicy::new(futures, critic, ps, ec.candidates, StdRng::seed_from_u64(cfg.seed ^ 0xe7a1));
-    super::drive_and_report(run, cfg, &mut policy, preset, ec, trained, Measured::Critic)
+    super::drive_and_report(run, cfg, &mut policy, (preset, ds.expert_style()), ec, trained, Measured::Critic)
 }
 
-/// Predicting the cached futures once, then V_hat forward and backward on each candidate.
+/// Predicting (or rendering) the cached futures once, then V_hat forward and backward on each
+/// candidate: about a millisecond an image each on a 2-core Xeon (measured 0.8-1.5 ms).
 pub fn estimate_s(c: &CriticRun) -> f64 {
     let t = &c.train;
-    (t.cache_states * t.candidates) as f64 * 0.0004
-        + t.steps as f64 * (t.batch * t.candidates) as f64 * 0.0004
+    (t.cache_states * t.candidates) as f64 * 0.001
+        + t.steps as f64 * (t.batch * t.candidates) as f64 * 0.001
         + super::trial_count(&c.eval, None) as f64 * super::DECISIONS_PER_TRIAL * 0.02
 }

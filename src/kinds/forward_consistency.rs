@@ -24,7 +24,15 @@ pub fn execute(run: &RunDir, cfg: &RunConfig, c: &ForwardConsistencyRun) -> Resu
     };
     let trained = Trained { model: cfg.model.clone(), params: ps.trainable_count(), train_s, ranking: None };
     let mut policy = GoalConditionedPolicy { net: obj.policy, ps };
-    super::drive_and_report(run, cfg, &mut policy, preset, &c.eval, trained, Measured::ForwardConsistency)
+    super::drive_and_report(
+        run,
+        cfg,
+        &mut policy,
+        (preset, ds.expert_style()),
+        &c.eval,
+        trained,
+        Measured::ForwardConsistency,
+    )
 }
 
 /// The forward model dominates: a Det-Linear predictor step per sample.

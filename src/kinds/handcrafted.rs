@@ -40,7 +40,7 @@ pub fn execute(run: &RunDir, cfg: &RunConfig, c: &TrunkRun) -> Result<Ended> {
     super::log_ranking(run, &r);
     let trained = Trained { model: cfg.model.clone(), params: ps.trainable_count(), train_s, ranking: Some(r) };
     let mut policy = HandcraftedPolicy { net: obj.net, ps, candidates: c.eval.candidates };
-    super::drive_and_report(run, cfg, &mut policy, preset, &c.eval, trained, Measured::Handcrafted)
+    super::drive_and_report(run, cfg, &mut policy, (preset, ds.expert_style()), &c.eval, trained, Measured::Handcrafted)
 }
 
 /// As behavioral cloning, with the candidates' action branch on top.

@@ -23,7 +23,7 @@ use crate::models::Policy;
 use crate::nn::params::ParamStore;
 use crate::rundir::results::PolicyResults;
 use crate::rundir::{self, Inputs, Kind, KindConfig, Measured, Results, RunConfig, RunDir, RunState, Status};
-use crate::sim::{Outcome, Preset};
+use crate::sim::{ExpertStyle, Outcome, Preset};
 use crate::train::objectives::candidate_draw;
 use crate::train::objectives::Batches;
 use crate::train::{train_loop, Ended, Objective, Sink, TrainConfig};
@@ -263,13 +263,13 @@ fn drive_and_report(
     run: &RunDir,
     cfg: &RunConfig,
     policy: &mut dyn Policy,
-    preset: Preset,
+    (preset, expert): (Preset, ExpertStyle),
     ec: &EvalConfig,
     trained: Trained,
     wrap: fn(PolicyResults) -> Measured,
 ) -> Result<Ended> {
     let t1 = Instant::now();
-    let closed_loop = drive(run, policy, preset, ec)?;
+    let closed_loop = drive(run, policy, preset, expert, ec)?;
     let Trained { model, params, train_s, ranking } = trained;
     let measured =
         PolicyResults { model, preset, params, closed_loop, ranking, train_s, eval_s: t1.elapsed().as_secs_f64() };
@@ -279,11 +279,17 @@ fn drive_and_report(
 
 /// The closed-loop stage every driving kind ends with: trials in held-out scenarios, one
 /// line per trial in trials.jsonl, progress in status.json.
-fn drive(run: &RunDir, policy: &mut dyn Policy, preset: Preset, ec: &EvalConfig) -> Result<ClosedLoopResult> {
+fn drive(
+    run: &RunDir,
+    policy: &mut dyn Policy,
+    preset: Preset,
+    expert: ExpertStyle,
+    ec: &EvalConfig,
+) -> Result<ClosedLoopResult> {
     run.begin_stage("evaluate", trial_count(ec, Some(preset)) as u64)?;
     let mut trial_lines = String::new();
     let mut successes = 0;
-    let (result, _trials) = evaluate_closed_loop(policy, preset, ec, &mut |done, total, t| {
+    let (result, _trials) = evaluate_closed_loop(policy, preset, expert, ec, &mut |done, total, t| {
         if t.outcome == Outcome::Success {
             successes += 1;
         }

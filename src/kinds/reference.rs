@@ -17,7 +17,15 @@ pub fn execute(run: &RunDir, cfg: &RunConfig, c: &ReferenceRun) -> Result<Ended>
         .with_context(|| format!("dataset preset `{}` is neither lab nor sim", manifest.preset))?;
     let mut policy = c.policy.build(c.eval.candidates, cfg.seed ^ 0x5eed);
     let trained = Trained { model: cfg.model.clone(), params: 0, train_s: 0.0, ranking: None };
-    super::drive_and_report(run, cfg, policy.as_mut(), preset, &c.eval, trained, Measured::Reference)
+    super::drive_and_report(
+        run,
+        cfg,
+        policy.as_mut(),
+        (preset, manifest.expert_style()),
+        &c.eval,
+        trained,
+        Measured::Reference,
+    )
 }
 
 /// Rendering dominates: about a millisecond a step.

@@ -10,6 +10,7 @@ mod quality;
 use crate::eval::{paper, MeanStd, Rate};
 use crate::rundir::results::{PolicyResults, PredictorResults};
 use crate::rundir::{Kind, RunState};
+use crate::sim::ExpertStyle;
 use anyhow::{bail, Result};
 use collect::{collect, Record, Row};
 use serde_json::{json, Value};
@@ -291,9 +292,15 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
     for r in recs.iter().filter(|r| r.kind == Kind::Dataset) {
         if let Some(res) = r.results.as_ref().and_then(|x| x.dataset()) {
             let c = &res.manifest.counts;
+            let expert = match res.manifest.expert_style() {
+                ExpertStyle::Human => "the human-style expert, smooth like the paper's teleoperation",
+                ExpertStyle::Recovering => {
+                    "extension: the recovering expert, which swerves and recovers (recovery data, which favours BC)"
+                }
+            };
             let _ = writeln!(
                 md,
-                "- dataset `{}` ({}): {} train / {} test trajectories, {} + {} frames, generated in {:.0} s",
+                "- dataset `{}` ({}; {expert}): {} train / {} test trajectories, {} + {} frames, generated in {:.0} s",
                 r.dataset,
                 r.preset,
                 c.train_trajectories,

@@ -1,12 +1,13 @@
 //! The scripted expert that demonstrates each task, with human-like imperfection: temporally
-//! correlated heading noise, a varying speed and occasional over- or under-steering. It drives
-//! a unicycle at video rate, so a dataset holds several frames per 0.2 m of travel and training
-//! can sample frames `skip` apart as the paper's code does.
+//! correlated heading noise, a varying speed and occasional over- or under-steering (and, in
+//! the `recovering` style, swerves it recovers from). It drives a unicycle at video rate, so a
+//! dataset holds several frames per 0.2 m of travel and training can sample frames `skip`
+//! apart as the paper's code does.
 
 use super::geom::wrap_angle;
 use super::render::{Frame, Renderer};
 use super::task::{failure_at, is_success, target_gap, target_in_view, Outcome};
-use super::world::{Pose, Preset, Scenario, ROBOT_RADIUS};
+use super::world::{ExpertStyle, Pose, Preset, Scenario, ROBOT_RADIUS};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use rand_distr::StandardNormal;
@@ -33,7 +34,18 @@ pub struct ExpertConfig {
 }
 
 impl ExpertConfig {
-    pub fn for_preset(preset: Preset) -> Self {
+    pub fn new(preset: Preset, style: ExpertStyle) -> Self {
+        let recovering = Self::recovering(preset);
+        match style {
+            ExpertStyle::Recovering => recovering,
+            // No swerves, and about half the heading noise: a person keeps the target in view.
+            ExpertStyle::Human => {
+                ExpertConfig { heading_noise: recovering.heading_noise * 0.5, swerve_rate: 0.0, ..recovering }
+            }
+        }
+    }
+
+    fn recovering(preset: Preset) -> Self {
         match preset {
             // About 2.5 cm a frame: ~100 frames for the lab approach.
             Preset::Lab => ExpertConfig {
@@ -85,7 +97,7 @@ fn ou(x: f32, sigma: f32, tau: f32, dt: f32, rng: &mut StdRng) -> f32 {
 /// Drives the expert from the scenario's start. `seed` drives its imperfection; `render`
 /// chooses whether frames are produced (DTW and goal poses need only the path).
 pub fn demonstrate(scn: &Scenario, seed: u64, render: bool) -> Demonstration {
-    let cfg = ExpertConfig::for_preset(scn.preset);
+    let cfg = ExpertConfig::new(scn.preset, scn.expert);
     let mut rng = StdRng::seed_from_u64(seed ^ 0x5eed_e4be);
     let mut renderer = Renderer::new();
     let (tx, ty) = scn.target_footprint.center();
@@ -213,16 +225,41 @@ mod tests {
 
     #[test]
     fn expert_succeeds_on_most_scenarios() {
-        for preset in [Preset::Lab, Preset::Sim] {
-            let n = 60;
+        for (preset, expert) in [Preset::Lab, Preset::Sim].into_iter().flat_map(|p| ExpertStyle::ALL.map(|e| (p, e))) {
+            let n = 40;
             let ok = (0..n)
                 .filter(|&s| {
-                    let scn = Scenario::generate(preset, 1000 + s, ScenarioSpec::default());
+                    let scn = Scenario::generate(preset, 1000 + s, ScenarioSpec { expert, ..Default::default() });
                     demonstrate(&scn, s, true).outcome == Outcome::Success
                 })
                 .count();
-            assert!(ok as f32 >= 0.95 * n as f32, "{preset:?}: expert succeeded {ok}/{n}");
+            assert!(ok as f32 >= 0.95 * n as f32, "{preset:?}, {expert:?}: expert succeeded {ok}/{n}");
         }
+    }
+
+    /// Mean |heading - bearing to the aim| in degrees over the driving part of 30 lab
+    /// demonstrations: how far the expert strays from its noise-free command.
+    fn mean_stray_deg(expert: ExpertStyle) -> f32 {
+        let mut sum = 0.0;
+        let mut n = 0;
+        for s in 0..30 {
+            let scn = Scenario::generate(Preset::Lab, 2000 + s, ScenarioSpec { expert, ..Default::default() });
+            let demo = demonstrate(&scn, s, false);
+            // The last fifth is the stop and the turn to face the target.
+            let driving = demo.poses.len() * 4 / 5;
+            for (p, &(ax, ay)) in demo.poses.iter().zip(&demo.aims).take(driving) {
+                sum += wrap_angle((ay - p.y).atan2(ax - p.x) - p.theta).abs().to_degrees();
+                n += 1;
+            }
+        }
+        sum / n as f32
+    }
+
+    #[test]
+    fn the_human_expert_strays_far_less_than_the_recovering_one() {
+        let (human, recovering) = (mean_stray_deg(ExpertStyle::Human), mean_stray_deg(ExpertStyle::Recovering));
+        eprintln!("mean stray from the aim: human {human:.1} deg, recovering {recovering:.1} deg");
+        assert!(human < 0.6 * recovering, "human {human:.1} deg against recovering {recovering:.1} deg");
     }
 
     #[test]

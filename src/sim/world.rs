@@ -288,6 +288,40 @@ impl World {
     }
 }
 
+/// How the expert demonstrates. The paper's demonstrations are a person teleoperating the
+/// robot toward the target, so `human` is the default: a smooth pursuit with mild correlated
+/// heading noise, speed variation and over- or under-steering. `recovering` adds swerves
+/// (22-45 degrees on lab, about every two seconds) and the recoveries from them: recovery data
+/// of the kind DART injects on purpose, which is known to cure behavioral cloning's
+/// compounding errors, so it is a sweep axis, not a given.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum ExpertStyle {
+    #[default]
+    Human,
+    Recovering,
+}
+
+impl ExpertStyle {
+    pub const ALL: [ExpertStyle; 2] = [ExpertStyle::Human, ExpertStyle::Recovering];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            ExpertStyle::Human => "human",
+            ExpertStyle::Recovering => "recovering",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<ExpertStyle> {
+        Self::ALL.into_iter().find(|e| e.name() == s)
+    }
+
+    /// The style of data and configs written before the style was a choice.
+    pub fn recovering() -> ExpertStyle {
+        ExpertStyle::Recovering
+    }
+}
+
 /// Options that choose a scenario's task objects; `None` draws them from the seed.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct ScenarioSpec {
@@ -295,6 +329,8 @@ pub struct ScenarioSpec {
     pub obstacle: Option<ObstacleKind>,
     /// Lab only: add a look-alike of the target about as far from the robot.
     pub distractor: bool,
+    /// How the scenario's expert drives (its world does not depend on it).
+    pub expert: ExpertStyle,
 }
 
 /// One episode's world and task, built deterministically from (preset, seed, spec).
@@ -310,6 +346,8 @@ pub struct Scenario {
     pub distractor: Option<Footprint>,
     /// Task area (x0, y0, x1, y1): leaving it is out of bounds.
     pub arena: [f32; 4],
+    /// How the expert demonstrates this scenario.
+    pub expert: ExpertStyle,
 }
 
 fn jitter(rng: &mut StdRng, c: [f32; 3], bias: [f32; 3], amount: f32) -> [f32; 3] {
@@ -690,7 +728,18 @@ impl Scenario {
             }
         };
         world.prims = prims;
-        Some(Scenario { preset, seed, world, start, target, target_footprint: target_fp, obstacle, distractor, arena })
+        Some(Scenario {
+            preset,
+            seed,
+            world,
+            start,
+            target,
+            target_footprint: target_fp,
+            obstacle,
+            distractor,
+            arena,
+            expert: spec.expert,
+        })
     }
 }
 

@@ -53,13 +53,14 @@ pub fn resolve_all(spec: &SweepSpec, p: &Parser) -> Result<Vec<PlannedRun>, Spec
     for ds in &spec.datasets {
         // The dataset stage (generated) or the folder (imported), and its preset.
         let (dataset_id, dataset_ref, preset) = match &ds.source {
-            DatasetSource::Generate { preset, per_class, test_per_class, seed, distractor } => {
+            DatasetSource::Generate { preset, per_class, test_per_class, seed, distractor, expert } => {
                 let generate = GenerateSpec {
                     preset: *preset,
                     seed: *seed,
                     per_class: *per_class,
                     test_per_class: *test_per_class,
                     distractor: *distractor,
+                    expert: *expert,
                 };
                 let c = RunConfig::new(
                     format!("{}/dataset", ds.name),

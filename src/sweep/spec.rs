@@ -25,7 +25,7 @@ use super::launcher::LauncherSpec;
 use super::parser::{line_col, nearest, Parser, SpecError};
 use crate::eval::reference::ReferencePolicy;
 use crate::rundir::Kind;
-use crate::sim::Preset;
+use crate::sim::{ExpertStyle, Preset};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -37,6 +37,7 @@ pub enum DatasetSource {
         test_per_class: usize,
         seed: u64,
         distractor: bool,
+        expert: ExpertStyle,
     },
     /// An existing dataset folder (e.g. imported), relative to the spec file.
     Path(PathBuf),
@@ -121,7 +122,11 @@ impl SweepSpec {
             let t = v
                 .as_table()
                 .ok_or_else(|| p.err(&["datasets", dname], format!("[datasets.{dname}] must be a table")))?;
-            p.check_keys(t, &["datasets", dname], &["preset", "trajectories", "test", "seed", "distractor", "path"])?;
+            p.check_keys(
+                t,
+                &["datasets", dname],
+                &["preset", "trajectories", "test", "seed", "distractor", "expert", "path"],
+            )?;
             let source = if let Some(path) = t.get("path") {
                 let s = path.as_str().ok_or_else(|| p.err(&["datasets", dname, "path"], "`path` must be a string"))?;
                 DatasetSource::Path(dir.join(s))
@@ -152,13 +157,29 @@ impl SweepSpec {
                         "need at least 2 trajectories per class and fewer test than trajectories",
                     ));
                 }
-                let distractor = t.get("distractor").map(|v| v.as_bool().unwrap_or(false)).unwrap_or(false);
+                let distractor = match t.get("distractor") {
+                    None => false,
+                    Some(v) => v.as_bool().ok_or_else(|| {
+                        p.err(&["datasets", dname, "distractor"], "`distractor` must be true or false")
+                    })?,
+                };
+                let expert = match t.get("expert") {
+                    None => ExpertStyle::default(),
+                    Some(v) => v.as_str().and_then(ExpertStyle::parse).ok_or_else(|| {
+                        p.err(
+                            &["datasets", dname, "expert"],
+                            "`expert` must be \"human\" (smooth, the paper's teleoperated demonstrations) or \
+                             \"recovering\" (swerves and recoveries)",
+                        )
+                    })?,
+                };
                 DatasetSource::Generate {
                     preset,
                     per_class,
                     test_per_class: test,
                     seed: int("seed", 1)? as u64,
                     distractor,
+                    expert,
                 }
             };
             datasets.push(DatasetSpec { name: dname.clone(), source });
