@@ -286,11 +286,14 @@ fn train(obj: &mut dyn Objective, ps: &mut ParamStore, ds: &Dataset, steps: usiz
 /// the CPU's floating-point kernels (38% on one machine, 23% on another, chance 19%).
 #[test]
 fn after_brief_training_the_critic_scores_follow_the_true_distance() {
-    // Six demonstrations per target, and 8 frames (about 0.2 m) between the frames of a pair:
-    // enough motion that the short predictor schedule learns what an action does.
+    // Six demonstrations per target by the recovering expert, and 8 frames (about 0.2 m)
+    // between the frames of a pair: enough turning that the short predictor schedule learns
+    // what an action does. (On the smooth human-style expert's data it does not: its oracle
+    // ranking was 8%, below chance; experiments/expert-style.toml measures that.)
     let d = tempfile::tempdir().unwrap();
     let mut o = fisx::data::generate::GenerateOptions::paper_defaults(Preset::Lab);
     (o.per_class, o.test_per_class, o.out) = (6, 1, d.path().join("lab"));
+    o.expert = fisx::sim::ExpertStyle::Recovering;
     fisx::data::generate::generate(&o, fisx::progress::Progress::quiet()).unwrap();
     let ds = Dataset::load(&o.out).unwrap();
     let skip = 8;
