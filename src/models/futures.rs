@@ -5,8 +5,9 @@
 
 use super::policy::{action_at, Geometry};
 use super::predictor::Predictor;
+use crate::data::loader::hwc_into_cnhw;
 use crate::data::truth::Replay;
-use crate::data::{Dataset, Split};
+use crate::data::{Dataset, SequenceBatch, Split};
 use crate::nn::layers::Mode;
 use crate::nn::params::ParamStore;
 use crate::nn::tensor::*;
@@ -153,7 +154,7 @@ pub fn state_frames(ds: &Dataset, split: Split, states: &[(usize, usize)], dev: 
     let px = size * size;
     let mut x = vec![0f32; 3 * n * px];
     for (b, &(ti, s)) in states.iter().enumerate() {
-        crate::data::loader::hwc_into_cnhw(ds.split(split)[ti].frame(s, size), &mut x, n, b, px);
+        hwc_into_cnhw(ds.split(split)[ti].frame(s, size), &mut x, n, b, px);
     }
     tensor(dev, x, [3, n, size, size])
 }
@@ -317,6 +318,27 @@ impl CandidateSet {
         tensor(dev, v, [3, n, self.size, self.size])
     }
 
+    /// Candidates `picks` (indices over every state's k candidates) as 2-frame training
+    /// sequences: the state's current frame, the candidate's action and its future.
+    pub fn pairs(&self, ds: &Dataset, split: Split, picks: &[usize]) -> SequenceBatch {
+        let (size, px, n) = (self.size, self.size * self.size, picks.len());
+        let mut frames = vec![0f32; 2 * 3 * n * px];
+        let mut actions = vec![0f32; 3 * n];
+        let (now, next) = frames.split_at_mut(3 * n * px);
+        for (b, &i) in picks.iter().enumerate() {
+            let (ti, s) = self.states[i / self.k];
+            hwc_into_cnhw(ds.split(split)[ti].frame(s, size), now, n, b, px);
+            let img = &self.images[i * 3 * px..(i + 1) * 3 * px];
+            for c in 0..3 {
+                for (d, &x) in next[(c * n + b) * px..(c * n + b + 1) * px].iter_mut().zip(&img[c * px..(c + 1) * px]) {
+                    *d = x as f32 * (1.0 / 255.0);
+                }
+            }
+            actions[b * 3..b * 3 + 3].copy_from_slice(&self.actions[i * 3..i * 3 + 3]);
+        }
+        SequenceBatch { seq_len: 2, batch: n, size, frames, actions }
+    }
+
     /// Bytes held by the images.
     pub fn image_bytes(&self) -> usize {
         self.images.len()
@@ -392,5 +414,37 @@ mod tests {
         let planes = [10u8, 20, 30, 40, 50, 60]; // 2 pixels, 3 planes
         let hwc = [10u8, 30, 50, 20, 40, 60];
         assert_eq!(mean_abs_planes_hwc(&planes, &hwc, 2), 0.0);
+    }
+
+    #[test]
+    fn rendered_pairs_are_the_state_the_turn_and_its_true_future() {
+        use crate::data::generate::{generate, GenerateOptions};
+        let d = tempfile::tempdir().unwrap();
+        let mut o = GenerateOptions::paper_defaults(crate::sim::Preset::Lab);
+        (o.per_class, o.test_per_class, o.out) = (1, 0, d.path().join("ds"));
+        generate(&o, crate::progress::Progress::quiet()).unwrap();
+        let ds = Dataset::load(&o.out).unwrap();
+        let states = sample_states(&ds, Split::Train, 8, 6, 1);
+        let draw = CandidateDraw { k: 2, ..draw(CandidateMode::Uniform, false, 0.0) };
+        let set =
+            CandidateSet::build(Some(&mut Futures::Simulated), &ds, Split::Train, states, 8, &draw, 2, &mut |_, _| {})
+                .unwrap();
+        let picks = [5, 0, 3];
+        let b = set.pairs(&ds, Split::Train, &picks);
+        assert_eq!((b.seq_len, b.batch, b.actions.len()), (2, 3, 9));
+        let px = set.size * set.size;
+        let dev = Dev::default();
+        for (j, &i) in picks.iter().enumerate() {
+            assert_eq!(&b.actions_at(0)[j * 3..j * 3 + 3], &set.actions[i * 3..i * 3 + 3]);
+            let (ti, s) = set.states[i / set.k];
+            let now = state_frames(&ds, Split::Train, &[(ti, s)], &dev).as_vec();
+            let next = set.tensor(&dev, &[i / set.k]).as_vec();
+            for c in 0..3 {
+                let plane = |t: usize| &b.frames_at(t)[(c * 3 + j) * px..(c * 3 + j + 1) * px];
+                assert_eq!(plane(0), &now[c * px..(c + 1) * px], "pair {j}: the current frame");
+                let k = i % set.k;
+                assert_eq!(plane(1), &next[(c * set.k + k) * px..(c * set.k + k + 1) * px], "pair {j}: the future");
+            }
+        }
     }
 }

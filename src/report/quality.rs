@@ -205,7 +205,8 @@ pub fn counterfactual_section(recs: &[Record], md: &mut String) -> Vec<Table> {
 }
 
 /// `key = value` for each predictor setting of `r` that differs from architecture.md's
-/// reference widths for its model, and a KL weight other than the paper's.
+/// reference widths for its model, a KL weight other than the paper's, and rendered
+/// counterfactual pairs in training.
 fn deviations(r: &Record) -> Vec<String> {
     let crate::rundir::KindConfig::Predictor(c) = &r.config.spec else { return vec![] };
     let reference = crate::models::PredictorConfig {
@@ -228,6 +229,12 @@ fn deviations(r: &Record) -> Vec<String> {
     let paper_beta = crate::train::TrainConfig::paper(crate::sim::Preset::Lab).beta;
     if c.predictor.stochastic && c.train.beta != paper_beta {
         out.push(format!("beta = {:e} (paper {paper_beta:e})", c.train.beta));
+    }
+    if c.train.counterfactual_pairs > 0 {
+        out.push(format!(
+            "{} rendered turns of +-30 degrees per batch from {} states (counterfactual_pairs)",
+            c.train.counterfactual_pairs, c.train.cache_states
+        ));
     }
     out
 }

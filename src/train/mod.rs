@@ -121,6 +121,14 @@ pub struct TrainConfig {
     pub keep: Keep,
     /// Weight of the forward model's own loss in forward consistency.
     pub fc_lambda: f32,
+    /// Predictors, an extension (the paper: 0): this many extra pairs per training batch whose
+    /// action turns by a heading uniform in +-30 degrees (the candidates' range) at the
+    /// expert's step length and whose next frame the simulator renders, drawn from
+    /// `cache_states` training states (generated data only). Demonstrations rarely turn that
+    /// far (the human-style lab expert: 1% of its pairs beyond 10 degrees), so without them a
+    /// predictor can learn to ignore the action. The robot's analogue is random-action play data.
+    #[serde(default)]
+    pub counterfactual_pairs: usize,
 }
 
 impl TrainConfig {
@@ -154,6 +162,7 @@ impl TrainConfig {
             cache_states: 4096,
             keep: Keep::BestTest,
             fc_lambda: 1.0,
+            counterfactual_pairs: 0,
         }
     }
 }

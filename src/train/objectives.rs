@@ -58,11 +58,14 @@ fn frames(dev: &Dev, b: &SequenceBatch, t: usize) -> T4 {
     sequence_frames(dev, b, t, t + 1)
 }
 
-/// The future image predictor: per-step pixel distance plus beta * KL.
+/// The future image predictor: per-step pixel distance plus beta * KL; with
+/// `counterfactual`, also on `cfg.counterfactual_pairs` of its rendered pairs per training
+/// batch (an extension, see [`TrainConfig::counterfactual_pairs`]).
 pub struct PredictorObjective {
     pub model: Predictor,
     pub batches: Batches,
     pub cfg: TrainConfig,
+    pub counterfactual: Option<CandidateSet>,
 }
 
 impl Objective for PredictorObjective {
@@ -75,10 +78,21 @@ impl Objective for PredictorObjective {
         train: bool,
     ) -> (Scalar<Taped>, Vec<(&'static str, f32)>) {
         let (b, mut rng) = self.batches.draw(ds, split, seed);
-        let (loss, parts) = self.model.sequence_loss(ps, &b, self.cfg.beta, self.cfg.distance, &mut rng, mode(train));
+        let (mut loss, parts) =
+            self.model.sequence_loss(ps, &b, self.cfg.beta, self.cfg.distance, &mut rng, mode(train));
         let mut terms = vec![("recon", parts.recon)];
         if self.model.cfg.stochastic {
             terms.push(("kl", parts.kl));
+        }
+        // Held-out rows stay the paper's loss on expert pairs, comparable with and without.
+        if let (Some(pool), Split::Train) = (&self.counterfactual, split) {
+            let picks: Vec<usize> =
+                (0..self.cfg.counterfactual_pairs).map(|_| rng.gen_range(0..pool.len() * pool.k)).collect();
+            let pairs = pool.pairs(ds, Split::Train, &picks);
+            let (extra, p) =
+                self.model.sequence_loss(ps, &pairs, self.cfg.beta, self.cfg.distance, &mut rng, mode(train));
+            terms.push(("counterfactual_recon", p.recon));
+            loss = loss + extra;
         }
         (loss, terms)
     }
