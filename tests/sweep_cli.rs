@@ -52,6 +52,10 @@ fn spec_errors_name_file_line_column_and_suggest() {
             format!("{BASE}[variants.c]\nkind = \"critic\"\ntrain = {{ critic_loss = \"centered-l1\" }}\n"),
             "s.toml:9:11: bad value for `critic_loss`: unknown variant `centered-l1`",
         ),
+        (
+            format!("{BASE}[variants.p]\nkind = \"predictor\"\npredictor_train = {{ steps = 3 }}\n"),
+            "s.toml:9:21: a predictor variant trains with its `train` table",
+        ),
         (format!("{BASE}expert = \"robot\"\n[variants.bc]\nkind = \"bc\"\n"), "s.toml:7:1: `expert` must be \"human\""),
         (
             format!("{BASE}distractor = \"yes\"\n[variants.bc]\nkind = \"bc\"\n"),
@@ -289,4 +293,38 @@ fn reference_policies_run_the_same_trials_and_get_their_own_report_rows() {
         "{}",
         stderr(&o)
     );
+}
+
+#[test]
+fn rendered_turns_join_a_predictors_training_and_the_report_names_them() {
+    let d = tempfile::tempdir().unwrap();
+    let spec = format!(
+        "{BASE}[defaults.predictor_train]\nsteps = 4\nbatch = 4\nlog_every = 2\neval_every = 4\neval_batches = 1\n\
+         checkpoint_every = 4\ncache_states = 24\n\
+         [defaults.eval]\nssim_pairs = 8\ncounterfactual_states = 4\n\
+         [variants.p]\nkind = \"predictor\"\npredictor = {{ state = \"conv\", stochastic = false }}\n\
+         train = {{ counterfactual_pairs = 3 }}\n"
+    );
+    write(d.path(), "s.toml", &spec);
+    let out = ok(d.path(), &["sweep", "s.toml", "--no-tui"]);
+    assert!(out.contains("2 run(s) done now"), "{out}");
+    let root = d.path().join("runs/t");
+    let run = fs::read_dir(&root)
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .find(|p| fs::read_to_string(p.join("config.toml")).unwrap_or_default().contains("kind = \"predictor\""))
+        .unwrap();
+    let log = fs::read_to_string(run.join("log.txt")).unwrap();
+    assert!(
+        log.contains("24 counterfactual pairs rendered") && log.contains("3 of them join each training batch"),
+        "{log}"
+    );
+    let metrics = fs::read_to_string(run.join("metrics.jsonl")).unwrap();
+    let rows: Vec<serde_json::Value> = metrics.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    // Training rows carry the extension's term; held-out rows stay the paper's loss.
+    assert!(rows.iter().filter(|r| r["split"] == "train").all(|r| r["counterfactual_recon"].as_f64().is_some()));
+    assert!(rows.iter().filter(|r| r["split"] == "test").all(|r| r.get("counterfactual_recon").is_none()));
+    let md = fs::read_to_string(d.path().join("reports/t/report.md")).unwrap();
+    assert!(md.contains("3 rendered turns of +-30 degrees per batch from 24 states (counterfactual_pairs)"), "{md}");
 }

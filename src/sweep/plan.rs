@@ -144,6 +144,13 @@ pub fn resolve_all(spec: &SweepSpec, p: &Parser) -> Result<Vec<PlannedRun>, Spec
                         let (train_table, train_path) = if v.kind == Kind::Critic {
                             (&v.predictor_train, vp("predictor_train"))
                         } else {
+                            if let Some(k) = v.predictor_train.keys().next() {
+                                return Err(p.err(
+                                    &["variants", &v.name, "predictor_train", k],
+                                    "a predictor variant trains with its `train` table; `predictor_train` sets a \
+                                     critic's predictor",
+                                ));
+                            }
                             (&v.train, vp("train"))
                         };
                         let layers =
