@@ -305,14 +305,13 @@ impl CandidateSet {
         let mut v = vec![0f32; 3 * n * px];
         for (b, &s) in picks.iter().enumerate() {
             for j in 0..k {
-                let i = b * k + j;
-                let img = &self.images[(s * k + j) * 3 * px..(s * k + j + 1) * 3 * px];
-                for c in 0..3 {
-                    let dst = &mut v[(c * n + i) * px..(c * n + i + 1) * px];
-                    for (d, &x) in dst.iter_mut().zip(&img[c * px..(c + 1) * px]) {
-                        *d = x as f32 * (1.0 / 255.0);
-                    }
-                }
+                planes_into_cnhw(
+                    &self.images[(s * k + j) * 3 * px..(s * k + j + 1) * 3 * px],
+                    &mut v,
+                    n,
+                    b * k + j,
+                    px,
+                );
             }
         }
         tensor(dev, v, [3, n, self.size, self.size])
@@ -328,12 +327,7 @@ impl CandidateSet {
         for (b, &i) in picks.iter().enumerate() {
             let (ti, s) = self.states[i / self.k];
             hwc_into_cnhw(ds.split(split)[ti].frame(s, size), now, n, b, px);
-            let img = &self.images[i * 3 * px..(i + 1) * 3 * px];
-            for c in 0..3 {
-                for (d, &x) in next[(c * n + b) * px..(c * n + b + 1) * px].iter_mut().zip(&img[c * px..(c + 1) * px]) {
-                    *d = x as f32 * (1.0 / 255.0);
-                }
-            }
+            planes_into_cnhw(&self.images[i * 3 * px..(i + 1) * 3 * px], next, n, b, px);
             actions[b * 3..b * 3 + 3].copy_from_slice(&self.actions[i * 3..i * 3 + 3]);
         }
         SequenceBatch { seq_len: 2, batch: n, size, frames, actions }
@@ -342,6 +336,15 @@ impl CandidateSet {
     /// Bytes held by the images.
     pub fn image_bytes(&self) -> usize {
         self.images.len()
+    }
+}
+
+/// Image `b` of a batch of `n`, kept as 3 planes of `px` bytes, into CNHW f32 in [0, 1].
+fn planes_into_cnhw(planes: &[u8], dst: &mut [f32], n: usize, b: usize, px: usize) {
+    for c in 0..3 {
+        for (d, &x) in dst[(c * n + b) * px..(c * n + b + 1) * px].iter_mut().zip(&planes[c * px..(c + 1) * px]) {
+            *d = x as f32 * (1.0 / 255.0);
+        }
     }
 }
 
