@@ -7,6 +7,9 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 static FLOPS: AtomicU64 = AtomicU64::new(0);
 
+/// Parts a deep product's sum over k is split into (see [`matmul`]).
+const K_PARTS: usize = 2;
+
 /// Floating-point operations done by [`matmul`] since the process started (2 per
 /// multiply-add), for benchmarks' GFLOP/s.
 pub fn flops_done() -> u64 {
@@ -99,9 +102,11 @@ unsafe fn raw_matmul(
     }
     // Deep products with a small result (weight gradients: cout x cin*k*k summed over batch x
     // pixels) give gemm too few output blocks to share between cores; split the sum instead:
-    // one core accumulates the first part into c, the others into scratch that is added after.
-    if threads > 1 && k >= 2048 * threads && m * n <= 256 * 256 && work >= 1 << 20 {
-        let chunk = k.div_ceil(threads).div_ceil(64) * 64;
+    // the first part accumulates into c, the others into scratch that is added after. The parts
+    // are fixed by the shape, never by the thread count, so that one core and many give the same
+    // sums (a run's numbers must not depend on how many cores the sweep gave it).
+    if k >= 2048 * K_PARTS && m * n <= 256 * 256 && work >= 1 << 20 {
+        let chunk = k.div_ceil(K_PARTS).div_ceil(64) * 64;
         let parts: Vec<(usize, usize)> = (0..k).step_by(chunk).map(|k0| (k0, chunk.min(k - k0))).collect();
         let mut scratch: Vec<Vec<f32>> = parts[1..].iter().map(|_| Vec::with_capacity(m * n)).collect();
         // The first chunk accumulates into c as asked; the others write their scratch whole.
@@ -450,6 +455,29 @@ mod tests {
                         assert!((x - 1.0 - y).abs() < 1e-2 && (f - y).abs() < 1e-2, "{x} {f} vs {y}");
                     }
                 }
+            }
+        }
+    }
+
+    /// Every path (column blocks, split K, gemm's own threading) gives the same bits on one
+    /// core as on several: a sweep splits the cores between runs, and a run's numbers must not
+    /// follow.
+    #[test]
+    fn products_do_not_depend_on_the_thread_count() {
+        for &(m, n, k) in &[(16, 5000, 200), (24, 40, 13_001), (64, 96, 300)] {
+            let a: Vec<f32> = (0..m * k).map(|i| ((i % 97) as f32 * 0.37).sin()).collect();
+            let b: Vec<f32> = (0..k * n).map(|i| ((i % 89) as f32 * 0.11).cos()).collect();
+            let on = |threads: usize| {
+                let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+                pool.install(|| matmul_new(m, n, k, &a, false, &b, false))
+            };
+            let one = on(1);
+            for threads in [2, 3] {
+                let many = on(threads);
+                assert!(
+                    one.iter().zip(&many).all(|(x, y)| x.to_bits() == y.to_bits()),
+                    "{m}x{n}x{k}: 1 thread and {threads} differ"
+                );
             }
         }
     }

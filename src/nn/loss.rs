@@ -28,7 +28,9 @@ pub fn distance<T: Tape<f32, Cpu>>(pred: T4<T>, target: &T4, dist: Distance) -> 
     assert_eq!(dims(&pred), dims(target), "loss between {:?} and {:?}", dims(&pred), dims(target));
     let (p, t) = (data(&pred), data(target));
     let n = p.len() as f64;
-    let sum: f64 = p
+    // Partial sums per fixed chunk, added in order: rayon's own reduction tree follows the
+    // thread count, and the loss must not.
+    let partials: Vec<f64> = p
         .par_chunks(4096)
         .zip(t.par_chunks(4096))
         .map(|(a, b)| {
@@ -44,7 +46,8 @@ pub fn distance<T: Tape<f32, Cpu>>(pred: T4<T>, target: &T4, dist: Distance) -> 
                 })
                 .sum::<f64>()
         })
-        .sum();
+        .collect();
+    let sum: f64 = partials.iter().sum();
     let out = scalar(pred.device(), (sum / n) as f32);
     if T::OWNS_TAPE {
         let (out2, target) = (out.clone(), target.clone());
