@@ -3,7 +3,7 @@
 use crate::rundir::{format_duration as fmt_secs, state_of, Plan, RunState, Status};
 use crate::sweep::launcher::LauncherKind;
 use crate::sweep::plan::{estimate_s, plan};
-use crate::sweep::runner::{self, Changed, Event, RunnerOptions, Summary};
+use crate::sweep::runner::{self, Changed, Event, Packing, RunnerOptions, Summary};
 use crate::sweep::slurm;
 use crate::sweep::SweepSpec;
 use anyhow::{Context, Result};
@@ -34,7 +34,9 @@ pub struct SweepArgs {
     /// them to end.
     #[arg(long)]
     pub cancel: bool,
-    /// Local: runs at once; the cores are split between them [default: 1].
+    /// Local: at most N runs at once, the cores split evenly between them [default: one core
+    /// per run while enough runs are ready, all free cores for a run ready alone]. A run's
+    /// numbers do not depend on how many cores it gets.
     #[arg(long)]
     pub jobs: Option<usize>,
     /// Local: cores to use in all [default: all]
@@ -213,7 +215,13 @@ pub fn sweep(a: SweepArgs) -> Result<i32> {
             LauncherKind::Local => {
                 let threads =
                     a.threads.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(2));
-                let opts = RunnerOptions { jobs: a.jobs.unwrap_or(1), threads, retry_failed, exe, keep_alive: tui };
+                let opts = RunnerOptions {
+                    packing: a.jobs.map_or(Packing::Auto, Packing::Jobs),
+                    threads,
+                    retry_failed,
+                    exe,
+                    keep_alive: tui,
+                };
                 std::thread::spawn(move || runner::run(&plan, &root, &opts, &tx, &stop))
             }
             LauncherKind::Slurm => {

@@ -1,6 +1,7 @@
-//! Executes a plan: every run as a child process `fisx run RUN_DIR`, up to `jobs` at once,
-//! each with its share of the cores, in dependency order. Finished runs are skipped, stopped
-//! or interrupted ones resume, failed ones are retried only on request.
+//! Executes a plan: every run as a child process `fisx run RUN_DIR`, several at once when the
+//! cores allow (see [`Packing`]), in dependency order, the run with the longest chain of work
+//! behind it first. Finished runs are skipped, stopped or interrupted ones resume, failed ones
+//! are retried only on request.
 
 use crate::rundir::control::Action;
 use crate::rundir::{self, exit, format_duration, state_of, Inputs, Plan, RunConfig, RunState, Status};
@@ -198,8 +199,21 @@ impl Summary {
     }
 }
 
+/// How the cores are shared between runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Packing {
+    /// At most this many runs at once, the cores split evenly between them (`--jobs N`).
+    Jobs(usize),
+    /// One core per run while enough runs are ready; a run that is ready alone takes every free
+    /// core. Training scales sublinearly with threads (two runs on one core each get through
+    /// about 1.4x the work of one run on two, measured on the predictor here), and a run's
+    /// numbers do not depend on its thread count, so this is the fastest safe default.
+    Auto,
+}
+
 pub struct RunnerOptions {
-    pub jobs: usize,
+    pub packing: Packing,
+    /// Cores to use in all.
     pub threads: usize,
     pub retry_failed: bool,
     pub exe: PathBuf,
@@ -210,6 +224,8 @@ pub struct RunnerOptions {
 
 struct Running {
     child: Child,
+    /// Cores given to it.
+    threads: usize,
     started: Instant,
     /// Wall clock at the start, to tell this attempt's status from an earlier one's.
     started_s: f64,
@@ -291,6 +307,30 @@ fn dependents(plan: &Plan, id: &str) -> Vec<String> {
     out
 }
 
+/// Each run's estimated cost plus the costliest chain of runs that wait on it: starting the
+/// longest chains first keeps the last minutes of a sweep from being one run on one core.
+fn critical_paths(plan: &Plan) -> HashMap<String, f64> {
+    let mut memo: HashMap<String, f64> = HashMap::new();
+    fn walk(id: &str, plan: &Plan, memo: &mut HashMap<String, f64>) -> f64 {
+        if let Some(&v) = memo.get(id) {
+            return v;
+        }
+        let own = plan.runs.iter().find(|r| r.id == id).map(super::plan::estimate_s).unwrap_or(0.0);
+        let after = plan
+            .runs
+            .iter()
+            .filter(|r| r.deps.iter().any(|d| d == id))
+            .map(|r| walk(&r.id, plan, memo))
+            .fold(0.0, f64::max);
+        memo.insert(id.to_string(), own + after);
+        own + after
+    }
+    for r in &plan.runs {
+        walk(&r.id, plan, &mut memo);
+    }
+    memo
+}
+
 /// Runs the plan until every run is done, failed or blocked, or `stop` is set (then the
 /// children are asked to checkpoint and stop, and waited for). Requests in the sweep's
 /// control file (from a dashboard) stop, resume, retry or restart runs on the way.
@@ -311,7 +351,7 @@ pub fn run(
         }
         state.insert(r.id.clone(), s);
     }
-    let threads = (opts.threads / opts.jobs.max(1)).max(1);
+    let priority = critical_paths(plan);
     let mut running: HashMap<String, Running> = HashMap::new();
     let mut started: HashSet<String> = HashSet::new();
     let mut blocked: HashSet<String> = HashSet::new();
@@ -481,21 +521,28 @@ pub fn run(
                 let _ = events.send(Event::Blocked { id: r.id.clone(), name: r.name.clone(), because: dep });
             }
         }
-        // Start what is ready.
-        for r in &plan.runs {
-            if running.len() >= opts.jobs.max(1) {
-                break;
-            }
-            let s = state[&r.id];
-            let ready = matches!(s, RunState::Pending | RunState::Interrupted | RunState::Stopped)
-                && !started.contains(&r.id)
-                && !blocked.contains(&r.id)
-                && !held.contains(&r.id)
-                && !paused.contains(&r.id)
-                && r.deps.iter().all(|d| state[d] == RunState::Done);
-            if !ready {
-                continue;
-            }
+        // Start what is ready, the longest chain of work first.
+        let mut ready: Vec<&crate::rundir::PlannedRun> = plan
+            .runs
+            .iter()
+            .filter(|r| {
+                matches!(state[&r.id], RunState::Pending | RunState::Interrupted | RunState::Stopped)
+                    && !started.contains(&r.id)
+                    && !blocked.contains(&r.id)
+                    && !held.contains(&r.id)
+                    && !paused.contains(&r.id)
+                    && r.deps.iter().all(|d| state[d] == RunState::Done)
+            })
+            .collect();
+        ready.sort_by(|a, b| priority[&b.id].total_cmp(&priority[&a.id]));
+        for (i, r) in ready.iter().enumerate() {
+            let busy: usize = running.values().map(|r| r.threads).sum();
+            let threads = match opts.packing {
+                Packing::Jobs(n) if running.len() >= n.max(1) => break,
+                Packing::Jobs(n) => (opts.threads / n.max(1)).max(1),
+                Packing::Auto if busy >= opts.threads.max(1) => break,
+                Packing::Auto => ((opts.threads.max(1) - busy) / (ready.len() - i)).max(1),
+            };
             let dir = root.join(&r.id);
             let console = std::fs::OpenOptions::new().create(true).append(true).open(dir.join(rundir::CONSOLE))?;
             let mut cmd = Command::new(&opts.exe);
@@ -510,7 +557,10 @@ pub fn run(
             idle = false;
             let _ = events.send(Event::Started { id: r.id.clone(), name: r.name.clone() });
             let started_s = crate::rundir::status::now_s();
-            running.insert(r.id.clone(), Running { child, started: Instant::now(), started_s, name: r.name.clone() });
+            running.insert(
+                r.id.clone(),
+                Running { child, threads, started: Instant::now(), started_s, name: r.name.clone() },
+            );
         }
         let pending = plan.runs.iter().any(|r| {
             !started.contains(&r.id)
