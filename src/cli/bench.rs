@@ -91,6 +91,9 @@ pub fn run(a: BenchArgs) -> Result<i32> {
         }
         return Ok(0);
     }
+    if !a.json {
+        println!("{}", crate::nn::isa::describe());
+    }
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads).build()?;
     pool.install(|| if a.ops { bench_ops(&a) } else { bench_predictor(&a) })
 }
@@ -136,6 +139,7 @@ fn bench_predictor(a: &BenchArgs) -> Result<i32> {
             "{}",
             serde_json::json!({
                 "model": cfg.name(), "nf": nf, "batch": a.batch, "frames": a.frames, "threads": a.threads,
+                "kernels": crate::nn::isa::isa().name(),
                 "params": ps.trainable_count(), "iteration_s_median": median, "iteration_s_min": min,
                 "gflops": gflops, "gemm_gflop_per_iteration": flops as f64 / 1e9,
             })
@@ -204,6 +208,17 @@ fn bench_ops(a: &BenchArgs) -> Result<i32> {
         ("dec.d2 convT 4x4/2", 4 * nf, nf, 16, down, true),
         ("dec.d1 convT 4x4/2", 2 * nf, 3, 32, down, true),
     ];
+    // The machine's fp32 matrix-product rate through the same kernels: what a layer's rate is
+    // read against.
+    let (peak, side) = (matmul_rate(1024, a.iters.max(3)), 1024);
+    if a.json {
+        println!(
+            "{}",
+            serde_json::json!({"layer": "matmul", "m": side, "n": side, "k": side, "threads": a.threads, "gflops": peak})
+        );
+    } else {
+        println!("matmul {side}x{side}x{side} (this machine's fp32 rate, for reference): {peak:.1} GFLOP/s");
+    }
     for (name, cin, cout, hw, g, transposed) in layers {
         let x = rand([cin, n, hw, hw]);
         let b = rand([cout, 1, 1, 1]);
@@ -220,6 +235,7 @@ fn bench_ops(a: &BenchArgs) -> Result<i32> {
             println!(
                 "{}",
                 serde_json::json!({"layer": name, "cin": cin, "cout": cout, "input_hw": hw, "batch": n, "threads": a.threads,
+                    "kernels": crate::nn::isa::isa().name(),
                     "forward_s": tf, "backward_s": tb, "forward_gflops": gf, "backward_gflops": gb})
             );
         } else {
@@ -231,6 +247,19 @@ fn bench_ops(a: &BenchArgs) -> Result<i32> {
         }
     }
     Ok(0)
+}
+
+/// GFLOP/s of a square fp32 product of side `n`, best of `reps`.
+fn matmul_rate(n: usize, reps: usize) -> f64 {
+    let a: Vec<f32> = (0..n * n).map(|i| (i % 7) as f32 * 0.1).collect();
+    let mut c = vec![0f32; n * n];
+    let mut best = f64::MAX;
+    for _ in 0..=reps {
+        let t0 = Instant::now();
+        crate::nn::gemm::matmul(n, n, n, &a, false, &a, false, &mut c, false);
+        best = best.min(t0.elapsed().as_secs_f64());
+    }
+    2.0 * (n * n * n) as f64 / best / 1e9
 }
 
 /// Frames per second on the calling thread over views along expert paths of 20 scenarios.

@@ -64,6 +64,10 @@ pub fn main() -> i32 {
     }
     let cli = Cli::parse();
     crate::nn::tune_allocator();
+    if let Err(e) = crate::nn::isa::requested() {
+        eprintln!("error: {e}");
+        return 1;
+    }
     let result = match cli.command {
         Command::Dataset(c) => dataset::run(c),
         Command::Sweep(a) => sweep::sweep(a),

@@ -108,7 +108,7 @@ pub fn read_odometry(path: &Path) -> Result<Vec<Pose>> {
             );
         }
     }
-    if n % 9 != 0 {
+    if !n.is_multiple_of(9) {
         bail!("{}:{}: the pose of frame {} is cut short after {} of its 9 lines", path.display(), n + 1, n / 9, n % 9);
     }
     let value = |i: usize, what: &str| -> Result<f32> {

@@ -1,6 +1,7 @@
 //! Row-major matrix products through the `gemm` crate, with transposes expressed as strides
 //! (no transposed copies).
 
+use super::isa::Isa;
 use super::shared::SharedMut;
 use std::marker::PhantomData;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -167,6 +168,8 @@ unsafe fn gemm_call(
     rhs_rs: isize,
     par: gemm::Parallelism,
 ) {
+    // Caps gemm's kernel choice (FISX_ISA) before its first product picks one.
+    super::isa::isa();
     // SAFETY: the caller's contract: every operand is valid at these strides.
     unsafe {
         gemm::gemm(
@@ -293,10 +296,15 @@ fn abt(
         "matmul_abt_into {m}x{k} * ({n}x{k})^T: buffers too small"
     );
     #[cfg(target_arch = "x86_64")]
-    if own && std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+    if own && super::isa::isa() >= Isa::Avx2 {
         FLOPS.fetch_add(2 * (m * n * k) as u64, Ordering::Relaxed);
-        // SAFETY: the features are present; the bounds were asserted above.
-        unsafe { abt_avx2::run(m, n, k, a, lda, b, ldb, c, ldc) };
+        // SAFETY: isa() never exceeds what the CPU has; the bounds were asserted above.
+        unsafe {
+            match super::isa::isa() {
+                Isa::Avx512 => abt_avx512::run(m, n, k, a, lda, b, ldb, c, ldc),
+                _ => abt_avx2::run(m, n, k, a, lda, b, ldb, c, ldc),
+            }
+        }
         return;
     }
     let _ = own;
@@ -305,102 +313,114 @@ fn abt(
     unsafe { matmul_serial(m, n, k, am, bm.t(), c.as_mut_ptr(), ldc, true) }
 }
 
-#[cfg(target_arch = "x86_64")]
-mod abt_avx2 {
-    use std::arch::x86_64::*;
+/// fisx's A B^T kernel for one vector width: `$feature` the target features, `$lanes` floats
+/// per vector, and the intrinsics for that width.
+macro_rules! abt_kernel {
+    ($name:ident, $feature:literal, $lanes:literal, $zero:ident, $load:ident, $fmadd:ident, $store:ident) => {
+        #[cfg(target_arch = "x86_64")]
+        mod $name {
+            use std::arch::x86_64::*;
 
-    /// Dot products of MI rows of A with NJ rows of B, added into C.
-    ///
-    /// # Safety
-    /// AVX2 and FMA present; `a` holds MI rows of `k` at stride `lda`, `b` NJ rows of `k` at
-    /// stride `ldb`, `c` MI rows of NJ at stride `ldc`.
-    #[target_feature(enable = "avx2,fma")]
-    #[allow(clippy::too_many_arguments)]
-    unsafe fn block<const MI: usize, const NJ: usize>(
-        k: usize,
-        a: *const f32,
-        lda: usize,
-        b: *const f32,
-        ldb: usize,
-        c: *mut f32,
-        ldc: usize,
-    ) {
-        // SAFETY: every load and store stays inside the rows the caller vouches for; the
-        // vector loads read 8 of the k elements only while p + 8 <= k.
-        unsafe {
-            let mut acc = [[_mm256_setzero_ps(); NJ]; MI];
-            let mut p = 0;
-            while p + 8 <= k {
-                let mut bv = [_mm256_setzero_ps(); NJ];
-                for (j, v) in bv.iter_mut().enumerate() {
-                    *v = _mm256_loadu_ps(b.add(j * ldb + p));
-                }
-                for (i, row) in acc.iter_mut().enumerate() {
-                    let av = _mm256_loadu_ps(a.add(i * lda + p));
-                    for (j, sum) in row.iter_mut().enumerate() {
-                        *sum = _mm256_fmadd_ps(av, bv[j], *sum);
+            /// Dot products of MI rows of A with NJ rows of B, added into C.
+            ///
+            /// # Safety
+            /// The target features present; `a` holds MI rows of `k` at stride `lda`, `b` NJ rows of `k` at
+            /// stride `ldb`, `c` MI rows of NJ at stride `ldc`.
+            #[target_feature(enable = $feature)]
+            #[allow(clippy::too_many_arguments)]
+            unsafe fn block<const MI: usize, const NJ: usize>(
+                k: usize,
+                a: *const f32,
+                lda: usize,
+                b: *const f32,
+                ldb: usize,
+                c: *mut f32,
+                ldc: usize,
+            ) {
+                // SAFETY: every load and store stays inside the rows the caller vouches for; the
+                // vector loads read $lanes of the k elements only while p + $lanes <= k.
+                unsafe {
+                    let mut acc = [[$zero(); NJ]; MI];
+                    let mut p = 0;
+                    while p + $lanes <= k {
+                        let mut bv = [$zero(); NJ];
+                        for (j, v) in bv.iter_mut().enumerate() {
+                            *v = $load(b.add(j * ldb + p));
+                        }
+                        for (i, row) in acc.iter_mut().enumerate() {
+                            let av = $load(a.add(i * lda + p));
+                            for (j, sum) in row.iter_mut().enumerate() {
+                                *sum = $fmadd(av, bv[j], *sum);
+                            }
+                        }
+                        p += $lanes;
+                    }
+                    for (i, row) in acc.iter().enumerate() {
+                        for (j, sum) in row.iter().enumerate() {
+                            let mut lanes = [0f32; $lanes];
+                            $store(lanes.as_mut_ptr(), *sum);
+                            let mut t = lanes.iter().sum::<f32>();
+                            for q in p..k {
+                                t += *a.add(i * lda + q) * *b.add(j * ldb + q);
+                            }
+                            *c.add(i * ldc + j) += t;
+                        }
                     }
                 }
-                p += 8;
             }
-            for (i, row) in acc.iter().enumerate() {
-                for (j, sum) in row.iter().enumerate() {
-                    let mut lanes = [0f32; 8];
-                    _mm256_storeu_ps(lanes.as_mut_ptr(), *sum);
-                    let mut t = lanes.iter().sum::<f32>();
-                    for q in p..k {
-                        t += *a.add(i * lda + q) * *b.add(j * ldb + q);
+
+            /// # Safety
+            /// The target features present; a, b, c hold their m x k, n x k and m x n operands at these strides.
+            #[target_feature(enable = $feature)]
+            #[allow(clippy::too_many_arguments)]
+            pub unsafe fn run(
+                m: usize,
+                n: usize,
+                k: usize,
+                a: &[f32],
+                lda: usize,
+                b: &[f32],
+                ldb: usize,
+                c: &mut [f32],
+                ldc: usize,
+            ) {
+                let (a, b, c) = (a.as_ptr(), b.as_ptr(), c.as_mut_ptr());
+                // SAFETY: blocks of at most 4 x 3 tile the m x n result; each reads its rows of a and
+                // b and writes its block of c, all inside the operands the caller vouches for.
+                unsafe {
+                    let mut i = 0;
+                    while i < m {
+                        let rows = (m - i).min(4);
+                        let mut j = 0;
+                        while j < n {
+                            let cols = (n - j).min(3);
+                            let (ap, bp, cp) = (a.add(i * lda), b.add(j * ldb), c.add(i * ldc + j));
+                            match (rows, cols) {
+                                (4, 3) => block::<4, 3>(k, ap, lda, bp, ldb, cp, ldc),
+                                (4, 2) => block::<4, 2>(k, ap, lda, bp, ldb, cp, ldc),
+                                (4, 1) => block::<4, 1>(k, ap, lda, bp, ldb, cp, ldc),
+                                (_, 3) => (0..rows).for_each(|r| {
+                                    block::<1, 3>(k, ap.add(r * lda), lda, bp, ldb, cp.add(r * ldc), ldc)
+                                }),
+                                (_, 2) => (0..rows).for_each(|r| {
+                                    block::<1, 2>(k, ap.add(r * lda), lda, bp, ldb, cp.add(r * ldc), ldc)
+                                }),
+                                _ => (0..rows).for_each(|r| {
+                                    block::<1, 1>(k, ap.add(r * lda), lda, bp, ldb, cp.add(r * ldc), ldc)
+                                }),
+                            }
+                            j += cols;
+                        }
+                        i += rows;
                     }
-                    *c.add(i * ldc + j) += t;
                 }
             }
         }
-    }
-
-    /// # Safety
-    /// AVX2 and FMA present; a, b, c hold their m x k, n x k and m x n operands at these strides.
-    #[target_feature(enable = "avx2,fma")]
-    #[allow(clippy::too_many_arguments)]
-    pub unsafe fn run(
-        m: usize,
-        n: usize,
-        k: usize,
-        a: &[f32],
-        lda: usize,
-        b: &[f32],
-        ldb: usize,
-        c: &mut [f32],
-        ldc: usize,
-    ) {
-        let (a, b, c) = (a.as_ptr(), b.as_ptr(), c.as_mut_ptr());
-        // SAFETY: blocks of at most 4 x 3 tile the m x n result; each reads its rows of a and
-        // b and writes its block of c, all inside the operands the caller vouches for.
-        unsafe {
-            let mut i = 0;
-            while i < m {
-                let rows = (m - i).min(4);
-                let mut j = 0;
-                while j < n {
-                    let cols = (n - j).min(3);
-                    let (ap, bp, cp) = (a.add(i * lda), b.add(j * ldb), c.add(i * ldc + j));
-                    match (rows, cols) {
-                        (4, 3) => block::<4, 3>(k, ap, lda, bp, ldb, cp, ldc),
-                        (4, 2) => block::<4, 2>(k, ap, lda, bp, ldb, cp, ldc),
-                        (4, 1) => block::<4, 1>(k, ap, lda, bp, ldb, cp, ldc),
-                        (_, 3) => (0..rows)
-                            .for_each(|r| block::<1, 3>(k, ap.add(r * lda), lda, bp, ldb, cp.add(r * ldc), ldc)),
-                        (_, 2) => (0..rows)
-                            .for_each(|r| block::<1, 2>(k, ap.add(r * lda), lda, bp, ldb, cp.add(r * ldc), ldc)),
-                        _ => (0..rows)
-                            .for_each(|r| block::<1, 1>(k, ap.add(r * lda), lda, bp, ldb, cp.add(r * ldc), ldc)),
-                    }
-                    j += cols;
-                }
-                i += rows;
-            }
-        }
-    }
+    };
 }
+
+abt_kernel!(abt_avx2, "avx2,fma", 8, _mm256_setzero_ps, _mm256_loadu_ps, _mm256_fmadd_ps, _mm256_storeu_ps);
+abt_kernel!(abt_avx512, "avx512f", 16, _mm512_setzero_ps, _mm512_loadu_ps, _mm512_fmadd_ps, _mm512_storeu_ps);
 
 /// A fresh m x n product op(A) op(B), without zero-filling the buffer first: gemm writes
 /// every element when it does not read the destination.
@@ -482,26 +502,47 @@ mod tests {
         }
     }
 
-    /// The A B^T product, by its own kernel (where AVX2 is present) and by gemm, on shapes
-    /// with every edge block.
+    /// The A B^T product by each of fisx's kernels this CPU can run and by gemm, on shapes
+    /// with every edge block (tails of each vector width included).
     #[test]
     fn abt_products_match_the_naive_sum() {
-        for &(m, n, k) in &[(1, 1, 1), (5, 7, 37), (16, 48, 300), (9, 4, 8), (4, 3, 7)] {
+        type Kernel = fn(usize, usize, usize, &[f32], usize, &[f32], usize, &mut [f32], usize);
+        let mut kernels: Vec<(&str, Kernel)> =
+            vec![("gemm", |m, n, k, a, lda, b, ldb, c, ldc| abt(m, n, k, a, lda, b, ldb, c, ldc, false))];
+        #[cfg(target_arch = "x86_64")]
+        {
+            if super::super::isa::detected() >= Isa::Avx2 {
+                kernels.push(("avx2", |m, n, k, a, lda, b, ldb, c, ldc| {
+                    // SAFETY: pushed only where the CPU has the features; the test's buffers
+                    // hold the operands at these strides.
+                    unsafe { abt_avx2::run(m, n, k, a, lda, b, ldb, c, ldc) }
+                }));
+            }
+            if super::super::isa::detected() >= Isa::Avx512 {
+                kernels.push(("avx512", |m, n, k, a, lda, b, ldb, c, ldc| {
+                    // SAFETY: as above.
+                    unsafe { abt_avx512::run(m, n, k, a, lda, b, ldb, c, ldc) }
+                }));
+            }
+        }
+        let shapes = [(1, 1, 1), (5, 7, 37), (16, 48, 300), (9, 4, 8), (4, 3, 7), (6, 5, 15), (3, 2, 16), (4, 3, 33)];
+        for &(m, n, k) in &shapes {
             let (lda, ldb, ldc) = (k + 3, k + 1, n + 2);
             let a: Vec<f32> = (0..m * lda).map(|i| ((i % 97) as f32 * 0.37).sin()).collect();
             let b: Vec<f32> = (0..n * ldb).map(|i| ((i % 89) as f32 * 0.11).cos()).collect();
-            for own in [true, false] {
+            for (name, kernel) in &kernels {
                 let mut c = vec![0.5f32; m * ldc];
-                abt(m, n, k, &a, lda, &b, ldb, &mut c, ldc, own);
+                kernel(m, n, k, &a, lda, &b, ldb, &mut c, ldc);
                 for i in 0..m {
                     for j in 0..n {
                         let want: f32 = 0.5 + (0..k).map(|p| a[i * lda + p] * b[j * ldb + p]).sum::<f32>();
-                        assert!((c[i * ldc + j] - want).abs() < 1e-3, "({i}, {j}) of {m}x{n}x{k}");
+                        assert!((c[i * ldc + j] - want).abs() < 1e-3, "{name}: ({i}, {j}) of {m}x{n}x{k}");
                     }
-                    assert!(c[i * ldc + n..(i + 1) * ldc].iter().all(|&v| v == 0.5), "padding written");
+                    assert!(c[i * ldc + n..(i + 1) * ldc].iter().all(|&v| v == 0.5), "{name}: padding written");
                 }
             }
         }
+        println!("A B^T kernels checked: {:?}", kernels.iter().map(|k| k.0).collect::<Vec<_>>());
     }
 
     #[test]

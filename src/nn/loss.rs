@@ -145,7 +145,7 @@ fn candidate_loss_and_grad(v: &[f32], target: &[f32], k: usize, kind: CandidateL
 pub fn candidate_loss<T: Tape<f32, Cpu>>(v: T4<T>, target: &[f32], k: usize, kind: CandidateLoss) -> Scalar<T> {
     let (v, mut tape) = split(v);
     assert_eq!(data(&v).len(), target.len(), "scores and targets differ in length");
-    assert!(k > 0 && target.len() % k == 0, "{} scores are not whole states of {k}", target.len());
+    assert!(k > 0 && target.len().is_multiple_of(k), "{} scores are not whole states of {k}", target.len());
     let (loss, g) = candidate_loss_and_grad(data(&v), target, k, kind);
     let out = scalar(v.device(), loss as f32);
     if T::OWNS_TAPE {

@@ -8,6 +8,7 @@ pub mod adam;
 pub mod checkpoint;
 pub mod conv;
 pub mod gemm;
+pub mod isa;
 pub mod layers;
 pub mod loss;
 pub mod norm;

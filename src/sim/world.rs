@@ -454,7 +454,7 @@ impl Builder<'_> {
 /// Furniture against a wall, described in the wall's frame and then placed.
 fn furnish_wall(b: &mut Builder, solids: &mut Vec<(MaskId, Footprint)>, room: (f32, f32), wall: usize, density: f32) {
     let (w, d) = room;
-    let len = if wall % 2 == 0 { w } else { d };
+    let len = if wall.is_multiple_of(2) { w } else { d };
     // Wall frame: s runs along the wall, n points into the room.
     let place = |s: f32, n: f32| -> (f32, f32) {
         match wall {
