@@ -2,7 +2,8 @@
 //! asserted in tests.
 
 use crate::data::SequenceBatch;
-use crate::models::{Predictor, PredictorConfig, StateKind};
+use crate::models::trunk::TrunkHead;
+use crate::models::{Predictor, PredictorConfig, StateKind, TrunkConfig};
 use crate::nn::gemm::flops_done;
 use crate::nn::loss::{distance, Distance};
 use crate::nn::params::ParamStore;
@@ -24,6 +25,9 @@ pub enum ModelArg {
     StochLinear,
     /// The official code's VGG predictor; `--nf` sets its first block's width (official 64).
     PaperArch,
+    /// The critic V_hat (the BC policy's trunk with one output): one training step on
+    /// `--batch` random images (use the critic's 128: 16 states x 8 candidates), in images/s.
+    Critic,
 }
 
 impl ModelArg {
@@ -34,6 +38,7 @@ impl ModelArg {
             ModelArg::DetLinear => (StateKind::Linear, false),
             ModelArg::StochConv => (StateKind::Conv, true),
             ModelArg::StochLinear => (StateKind::Linear, true),
+            ModelArg::Critic => unreachable!("the critic is timed by bench_critic"),
             ModelArg::PaperArch => {
                 let mut c = PredictorConfig::paper_arch();
                 c.vgg.width = nf.unwrap_or(c.vgg.width);
@@ -95,7 +100,66 @@ pub fn run(a: BenchArgs) -> Result<i32> {
         println!("{}", crate::nn::isa::describe());
     }
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads).build()?;
-    pool.install(|| if a.ops { bench_ops(&a) } else { bench_predictor(&a) })
+    pool.install(|| match (a.ops, a.model) {
+        (true, _) => bench_ops(&a),
+        (false, ModelArg::Critic) => bench_critic(&a),
+        (false, _) => bench_predictor(&a),
+    })
+}
+
+/// Median and fastest of `iters` timed calls of `step`, after one warm-up call.
+fn time_steps(iters: usize, mut step: impl FnMut()) -> (f64, f64) {
+    let mut times = Vec::new();
+    for it in 0..=iters {
+        let t0 = Instant::now();
+        step();
+        if it > 0 {
+            times.push(t0.elapsed().as_secs_f64());
+        }
+    }
+    times.sort_by(f64::total_cmp);
+    (times[times.len() / 2], times[0])
+}
+
+fn bench_critic(a: &BenchArgs) -> Result<i32> {
+    let cfg = TrunkConfig { nf: a.nf.unwrap_or(16), ..TrunkConfig::default() };
+    let mut ps = ParamStore::new(0);
+    let net = TrunkHead::new(&mut ps.scope("critic"), &cfg, 1);
+    let mut adam = Adam::new(1e-3);
+    let mut rng = StdRng::seed_from_u64(0);
+    let dev = Dev::default();
+    let n = a.batch;
+    let images = tensor(&dev, (0..3 * n * 64 * 64).map(|_| rng.gen::<f32>()).collect(), [3, n, 64, 64]);
+    let target = tensor(&dev, (0..n).map(|_| rng.gen::<f32>()).collect(), [1, n, 1, 1]);
+    let f0 = flops_done();
+    let (median, min) = time_steps(a.iters, || {
+        let v = net.forward(&mut ps, images.clone().leaky_traced(), crate::nn::Mode::Train);
+        let mut grads = distance(v, &target, Distance::L1).backward();
+        adam.update(&mut ps, &mut grads);
+    });
+    let per_step = (flops_done() - f0) as f64 / (a.iters + 1) as f64;
+    let images_s = n as f64 / median;
+    if a.json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "model": "critic", "nf": cfg.nf, "batch": n, "threads": a.threads,
+                "kernels": crate::nn::isa::isa().name(), "params": ps.trainable_count(),
+                "iteration_s_median": median, "iteration_s_min": min, "images_per_s": images_s,
+                "gflops": per_step / median / 1e9,
+            })
+        );
+    } else {
+        println!(
+            "critic: nf {} batch {n} threads {}: {} parameters; one step {median:.4} s median, {min:.4} s min; \
+             {images_s:.0} images/s (forward, backward, Adam); {:.1} GFLOP/s of gemm work",
+            cfg.nf,
+            a.threads,
+            ps.trainable_count(),
+            per_step / median / 1e9
+        );
+    }
+    Ok(0)
 }
 
 fn random_batch(n: usize, frames: usize, rng: &mut StdRng) -> SequenceBatch {
@@ -116,23 +180,13 @@ fn bench_predictor(a: &BenchArgs) -> Result<i32> {
     let mut adam = Adam::new(1e-3);
     let mut rng = StdRng::seed_from_u64(0);
     let batch = random_batch(a.batch, a.frames, &mut rng);
-    let mut times = Vec::new();
-    let mut flops = 0;
-    for it in 0..=a.iters {
-        let f0 = flops_done();
-        let t0 = Instant::now();
+    let f0 = flops_done();
+    let (median, min) = time_steps(a.iters, || {
         let (loss, _) = model.sequence_loss(&mut ps, &batch, 1e-4, Distance::L1, &mut rng, crate::nn::Mode::Train);
         let mut grads = loss.backward();
         adam.update(&mut ps, &mut grads);
-        drop(grads);
-        if it > 0 {
-            times.push(t0.elapsed().as_secs_f64());
-            flops = flops_done() - f0;
-        }
-    }
-    times.sort_by(f64::total_cmp);
-    let median = times[times.len() / 2];
-    let min = times[0];
+    });
+    let flops = (flops_done() - f0) / (a.iters as u64 + 1);
     let gflops = flops as f64 / median / 1e9;
     if a.json {
         println!(

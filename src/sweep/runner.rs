@@ -211,6 +211,20 @@ pub enum Packing {
     Auto,
 }
 
+impl Packing {
+    /// Cores for the next run to start, with `running` runs holding `busy` of `total` cores and
+    /// `ready` runs (this one included) waiting; `None` when it has to wait.
+    fn threads_for(self, total: usize, running: usize, busy: usize, ready: usize) -> Option<usize> {
+        let total = total.max(1);
+        match self {
+            Packing::Jobs(n) if running >= n.max(1) => None,
+            Packing::Jobs(n) => Some((total / n.max(1)).max(1)),
+            Packing::Auto if busy >= total => None,
+            Packing::Auto => Some(((total - busy) / ready.max(1)).max(1)),
+        }
+    }
+}
+
 pub struct RunnerOptions {
     pub packing: Packing,
     /// Cores to use in all.
@@ -537,11 +551,8 @@ pub fn run(
         ready.sort_by(|a, b| priority[&b.id].total_cmp(&priority[&a.id]));
         for (i, r) in ready.iter().enumerate() {
             let busy: usize = running.values().map(|r| r.threads).sum();
-            let threads = match opts.packing {
-                Packing::Jobs(n) if running.len() >= n.max(1) => break,
-                Packing::Jobs(n) => (opts.threads / n.max(1)).max(1),
-                Packing::Auto if busy >= opts.threads.max(1) => break,
-                Packing::Auto => ((opts.threads.max(1) - busy) / (ready.len() - i)).max(1),
+            let Some(threads) = opts.packing.threads_for(opts.threads, running.len(), busy, ready.len() - i) else {
+                break;
             };
             let dir = root.join(&r.id);
             let console = std::fs::OpenOptions::new().create(true).append(true).open(dir.join(rundir::CONSOLE))?;
@@ -603,4 +614,49 @@ pub fn run(
     }
     summary.seconds = t0.elapsed().as_secs_f64();
     Ok(summary)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rundir::{Kind, PlannedRun};
+
+    #[test]
+    fn auto_packing_gives_one_core_each_when_runs_queue_and_all_to_a_lone_run() {
+        let auto = Packing::Auto;
+        assert_eq!(auto.threads_for(2, 0, 0, 5), Some(1));
+        assert_eq!(auto.threads_for(2, 1, 1, 4), Some(1));
+        assert_eq!(auto.threads_for(2, 2, 2, 3), None);
+        assert_eq!(auto.threads_for(2, 0, 0, 1), Some(2));
+        assert_eq!(auto.threads_for(2, 1, 1, 1), Some(1));
+        assert_eq!(auto.threads_for(8, 0, 0, 3), Some(2));
+        let jobs = Packing::Jobs(2);
+        assert_eq!(jobs.threads_for(4, 0, 0, 1), Some(2));
+        assert_eq!(jobs.threads_for(4, 2, 4, 1), None);
+    }
+
+    #[test]
+    fn the_longest_chain_of_work_comes_first() {
+        let text = r#"name = "p"
+[datasets.lab]
+preset = "lab"
+trajectories = 3
+[variants.det-conv]
+kind = "critic"
+predictor = { state = "conv", stochastic = false }
+[variants.bc]
+kind = "bc"
+train = { steps = 10 }
+"#;
+        let spec = crate::sweep::spec::SweepSpec::parse(std::path::Path::new("s.toml"), text).unwrap();
+        let plan = crate::sweep::plan::plan(&spec).unwrap();
+        let cp = critical_paths(&plan);
+        let of = |kind: Kind| plan.runs.iter().find(|r| r.kind == kind).map(|r| cp[&r.id]).unwrap();
+        let est = |kind: Kind| plan.runs.iter().find(|r| r.kind == kind).map(crate::sweep::plan::estimate_s).unwrap();
+        // A predictor's chain is itself plus its critic; the critic's is its own cost only.
+        assert!((of(Kind::Predictor) - est(Kind::Predictor) - of(Kind::Critic)).abs() < 1e-9);
+        assert_eq!(of(Kind::Critic), est(Kind::Critic));
+        // The dataset waits on nothing and everything waits on it: its chain is the longest.
+        assert!(of(Kind::Dataset) > of(Kind::Predictor) && of(Kind::Predictor) > of(Kind::Bc));
+    }
 }

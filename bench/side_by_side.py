@@ -1,0 +1,104 @@
+#!/usr/bin/env python3
+"""fisx against PyTorch on this machine, side by side: the same networks, batch, frames and
+threads, the two programs alternating round by round (timings drift 20-30% within minutes here,
+so only interleaved runs compare). Prints the CPU, its vector features and a Markdown table:
+median of the rounds' medians per program, PyTorch time / fisx time, and that ratio's spread
+over the rounds.
+
+Setup once (about 4 GB): python3 -m venv .venv-torch && .venv-torch/bin/pip install -r bench/requirements.txt
+Then, after `cargo build --release`:
+
+    python3 bench/side_by_side.py                 # every predictor and the critic, 3 rounds
+    python3 bench/side_by_side.py --isa avx2      # both limited to AVX2 (FISX_ISA, ATEN_CPU_CAPABILITY, ONEDNN_MAX_CPU_ISA)
+"""
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+
+# (fisx --model, torch_models.py arguments, batch, frames)
+MODELS = {
+    "det-conv": (["predictor", "--state", "conv"], 32, 5),
+    "det-linear": (["predictor", "--state", "linear"], 32, 5),
+    "stoch-conv": (["predictor", "--state", "conv", "--stochastic"], 32, 5),
+    "stoch-linear": (["predictor", "--state", "linear", "--stochastic"], 32, 5),
+    "critic": (["critic"], 128, None),
+}
+
+
+def cpu():
+    name, flags = "unknown CPU", set()
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name") and name == "unknown CPU":
+                    name = line.split(":", 1)[1].strip()
+                if line.startswith("flags"):
+                    flags = set(line.split(":", 1)[1].split())
+    except OSError:
+        pass
+    wanted = ["avx2", "fma", "avx512f", "avx512bw", "avx512vl", "avx512_vnni", "amx_tile", "amx_bf16"]
+    return name, [f for f in wanted if f in flags], os.cpu_count()
+
+
+def run_json(cmd, env):
+    out = subprocess.run(cmd, env=env, check=True, capture_output=True, text=True).stdout
+    return json.loads([line for line in out.splitlines() if line.startswith("{")][-1])
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--fisx", default=os.path.join(ROOT, "target", "release", "fisx"))
+    p.add_argument("--python", default=os.path.join(ROOT, ".venv-torch", "bin", "python"))
+    p.add_argument("--models", default=",".join(MODELS), help="comma-separated, of: " + ", ".join(MODELS))
+    p.add_argument("--rounds", type=int, default=3)
+    p.add_argument("--iters", type=int, default=10)
+    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--isa", choices=["native", "avx2"], default="native",
+                   help="avx2: cap both programs at AVX2 on a wider CPU")
+    a = p.parse_args()
+    for path, what in [(a.fisx, "cargo build --release"), (a.python, "the setup in this script's help")]:
+        if not os.path.exists(path):
+            sys.exit(f"{path} not found: run {what} first")
+    env = dict(os.environ)
+    if a.isa == "avx2":
+        env.update(FISX_ISA="avx2", ATEN_CPU_CAPABILITY="avx2", ONEDNN_MAX_CPU_ISA="AVX2")
+    name, flags, cores = cpu()
+    print(f"CPU: {name}, {cores} cores, flags: {' '.join(flags) or 'none of the vector ones'}; "
+          f"kernels: {a.isa}; {a.rounds} alternating rounds of {a.iters} iterations, {a.threads} threads")
+    rows = []
+    for model in a.models.split(","):
+        targs, batch, frames = MODELS[model]
+        fisx = [a.fisx, "bench", "--json", "--model", model, "--batch", str(batch), "--threads", str(a.threads),
+                "--iters", str(a.iters)] + (["--frames", str(frames)] if frames else [])
+        torch = [a.python, os.path.join(HERE, "torch_models.py")] + targs + [
+            "--batch", str(batch), "--threads", str(a.threads), "--iters", str(a.iters)] + (
+            ["--frames", str(frames)] if frames else [])
+        f_times, t_times, params = [], [], None
+        for r in range(a.rounds):
+            # Alternate which program goes first, so neither always runs on a warmer machine.
+            order = [("fisx", fisx), ("torch", torch)] if r % 2 == 0 else [("torch", torch), ("fisx", fisx)]
+            for who, cmd in order:
+                res = run_json(cmd, env)
+                (f_times if who == "fisx" else t_times).append(res["iteration_s_median"])
+                if who == "fisx":
+                    params = (res["params"], params[1] if params else None)
+                else:
+                    params = (params[0] if params else None, res["params"])
+        ratios = [t / f for f, t in zip(f_times, t_times)]
+        fm, tm = statistics.median(f_times), statistics.median(t_times)
+        rows.append((model, batch, fm, tm, tm / fm, min(ratios), max(ratios), params))
+    print()
+    print("| model | batch | fisx (s) | PyTorch (s) | PyTorch / fisx | over the rounds | parameters fisx / PyTorch |")
+    print("|---|---|---|---|---|---|---|")
+    for model, batch, fm, tm, ratio, lo, hi, (pf, pt) in rows:
+        print(f"| {model} | {batch} | {fm:.3f} | {tm:.3f} | {ratio:.2f} | {lo:.2f}-{hi:.2f} | {pf:,} / {pt:,} |")
+
+
+if __name__ == "__main__":
+    main()
