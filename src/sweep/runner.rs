@@ -619,7 +619,7 @@ pub fn run(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rundir::{Kind, PlannedRun};
+    use crate::rundir::Kind;
 
     #[test]
     fn auto_packing_gives_one_core_each_when_runs_queue_and_all_to_a_lone_run() {
