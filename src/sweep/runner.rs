@@ -205,8 +205,8 @@ pub enum Packing {
     /// At most this many runs at once, the cores split evenly between them (`--jobs N`).
     Jobs(usize),
     /// One core per run while enough runs are ready; a run that is ready alone takes every free
-    /// core. Training scales sublinearly with threads (two runs on one core each get through
-    /// about 1.4x the work of one run on two, measured on the predictor here), and a run's
+    /// core. Training scales sublinearly with threads (in the ablation on a 2-core Xeon, two
+    /// runs on one core each got through 1.15-1.3x the work of one run on two), and a run's
     /// numbers do not depend on its thread count, so this is the fastest safe default.
     Auto,
 }
