@@ -253,9 +253,10 @@ pub unsafe fn matmul_serial(
 /// This is the shape of a weight gradient (dZ times the im2col matrix transposed: a small
 /// result summed over a run of pixels). There gemm's packing transposes both operands and,
 /// for thin layers, reaches a third of its usual rate (measured here: 33 GFLOP/s on one
-/// core for 16 x 48 over 1,024 pixels). With AVX2 and FMA, and sums of at least
-/// [`ABT_MIN_K`] terms, each block of 4 x 3 outputs keeps twelve 8-lane sums in registers
-/// instead (98 GFLOP/s on that shape); shorter sums go to gemm, which is faster on them.
+/// core for 16 x 48 over 1,024 pixels). With AVX2 and FMA (or AVX-512), and sums of at least
+/// [`ABT_MIN_K`] terms, each block of 4 x 3 outputs keeps twelve 8-lane (16-lane) sums in
+/// registers instead (98 GFLOP/s on that shape with AVX2); shorter sums go to gemm, which is
+/// faster on them.
 #[allow(clippy::too_many_arguments)]
 pub fn matmul_abt_into(
     m: usize,
@@ -296,16 +297,19 @@ fn abt(
         "matmul_abt_into {m}x{k} * ({n}x{k})^T: buffers too small"
     );
     #[cfg(target_arch = "x86_64")]
-    if own && super::isa::isa() >= Isa::Avx2 {
-        FLOPS.fetch_add(2 * (m * n * k) as u64, Ordering::Relaxed);
-        // SAFETY: isa() never exceeds what the CPU has; the bounds were asserted above.
-        unsafe {
-            match super::isa::isa() {
-                Isa::Avx512 => abt_avx512::run(m, n, k, a, lda, b, ldb, c, ldc),
-                _ => abt_avx2::run(m, n, k, a, lda, b, ldb, c, ldc),
+    if own {
+        let isa = super::isa::isa();
+        if isa >= Isa::Avx2 {
+            FLOPS.fetch_add(2 * (m * n * k) as u64, Ordering::Relaxed);
+            // SAFETY: isa() never exceeds what the CPU has; the bounds were asserted above.
+            unsafe {
+                match isa {
+                    Isa::Avx512 => abt_avx512::run(m, n, k, a, lda, b, ldb, c, ldc),
+                    _ => abt_avx2::run(m, n, k, a, lda, b, ldb, c, ldc),
+                }
             }
+            return;
         }
-        return;
     }
     let _ = own;
     let (am, bm) = (Strided::with_row_stride(a, m, k, lda), Strided::with_row_stride(b, n, k, ldb));
