@@ -2,15 +2,17 @@
 //! asserted in tests.
 
 use crate::data::SequenceBatch;
+use crate::models::futures::Futures;
+use crate::models::policy::CriticPolicy;
 use crate::models::trunk::TrunkHead;
-use crate::models::{Predictor, PredictorConfig, StateKind, TrunkConfig};
+use crate::models::{CandidateConfig, Predictor, PredictorConfig, StateKind, TrunkConfig};
 use crate::nn::gemm::flops_done;
 use crate::nn::loss::{distance, Distance};
 use crate::nn::params::ParamStore;
 use crate::nn::tensor::*;
 use crate::nn::{conv, Act, Adam, ConvGeom};
 use crate::sim::{demonstrate, Preset, Renderer, Scenario, ScenarioSpec};
-use anyhow::Result;
+use anyhow::{bail, Result};
 use clap::{Args, ValueEnum};
 use dfdx::prelude::*;
 use rand::rngs::StdRng;
@@ -73,6 +75,10 @@ pub struct BenchArgs {
     /// Per-layer forward and backward GFLOP/s of the predictor's layers instead.
     #[arg(long)]
     ops: bool,
+    /// One closed-loop decision of the future-similarity policy instead: Enc once, Dec and
+    /// V_hat over the 60 candidates as one batch (`--model` picks the predictor), in ms.
+    #[arg(long)]
+    decision: bool,
     /// Renderer frames/s instead (one thread, both presets).
     #[arg(long)]
     render: bool,
@@ -100,10 +106,14 @@ pub fn run(a: BenchArgs) -> Result<i32> {
         println!("{}", crate::nn::isa::describe());
     }
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads).build()?;
-    pool.install(|| match (a.ops, a.model) {
-        (true, _) => bench_ops(&a),
-        (false, ModelArg::Critic) => bench_critic(&a),
-        (false, _) => bench_predictor(&a),
+    pool.install(|| match (a.ops, a.decision, a.model) {
+        (true, _, _) => bench_ops(&a),
+        (false, true, ModelArg::Critic) => {
+            bail!("--decision times a predictor and the critic together: name the predictor with --model")
+        }
+        (false, true, _) => bench_decision(&a),
+        (false, false, ModelArg::Critic) => bench_critic(&a),
+        (false, false, _) => bench_predictor(&a),
     })
 }
 
@@ -157,6 +167,49 @@ fn bench_critic(a: &BenchArgs) -> Result<i32> {
             a.threads,
             ps.trainable_count(),
             per_step / median / 1e9
+        );
+    }
+    Ok(0)
+}
+
+/// A decision on a random frame with untrained networks: the time does not depend on the
+/// weights, only on the shapes.
+fn bench_decision(a: &BenchArgs) -> Result<i32> {
+    let (pc, nf) = a.model.config(a.nf);
+    let mut ps = ParamStore::new(0);
+    let predictor = Predictor::new(&mut ps.scope("pred"), &pc);
+    let mut critic_ps = ParamStore::new(1);
+    let critic = TrunkHead::new(&mut critic_ps.scope("critic"), &TrunkConfig::default(), 1);
+    let candidates = CandidateConfig::default();
+    let k = candidates.count;
+    let futures = Futures::Predicted { predictor, ps };
+    let mut policy = CriticPolicy::new(futures, critic, critic_ps, candidates, StdRng::seed_from_u64(0));
+    let mut rng = StdRng::seed_from_u64(1);
+    let frame: Vec<u8> = (0..64 * 64 * 3).map(|_| rng.gen()).collect();
+    let f0 = flops_done();
+    let (median, min) = time_steps(a.iters, || {
+        policy.scores(&frame);
+    });
+    let per_decision = (flops_done() - f0) as f64 / (a.iters + 1) as f64;
+    if a.json {
+        println!(
+            "{}",
+            serde_json::json!({
+                "bench": "decision", "model": pc.name(), "nf": nf, "candidates": k, "threads": a.threads,
+                "kernels": crate::nn::isa::isa().name(), "decision_ms_median": median * 1e3,
+                "decision_ms_min": min * 1e3, "gflop": per_decision / 1e9,
+            })
+        );
+    } else {
+        println!(
+            "decision: {} predictor and critic, nf {nf}, {k} candidates, threads {}: {:.1} ms median, {:.1} ms min; \
+             {:.2} GFLOP of gemm work at {:.1} GFLOP/s",
+            pc.name(),
+            a.threads,
+            median * 1e3,
+            min * 1e3,
+            per_decision / 1e9,
+            per_decision / median / 1e9
         );
     }
     Ok(0)

@@ -199,6 +199,39 @@ impl ConvTBn {
             None => self.conv.forward(ps, x, self.act),
         }
     }
+
+    /// `forward(concat([x, repeat_batch(skip, k)]))` without a tape, where `x` holds k
+    /// samples per sample of `skip` (the candidates of one frame, adjacent). The transposed
+    /// convolution is linear in its input channels, so the skip's share of it is computed once
+    /// per frame and added to each of its k candidates: the same function with fewer products
+    /// (the skips are most of the decoder's input channels), rounded differently.
+    pub fn forward_shared_skip(&self, ps: &mut ParamStore, x: T4, skip: &T4, k: usize, mode: Mode) -> T4 {
+        let ([cx, nk, _, _], [cs, n, _, _]) = (dims(&x), dims(skip));
+        assert_eq!(nk, n * k, "{k} candidates for each of {n} frames");
+        let w = ps.get(self.conv.w);
+        let [cin, cout, kh, kw] = dims(w);
+        assert_eq!(cin, cx + cs, "the layer's input is [x, skip]");
+        let dev = w.device().clone();
+        let rows = cout * kh * kw;
+        let w_x = tensor(&dev, data(w)[..cx * rows].to_vec(), [cx, cout, kh, kw]);
+        let w_skip = tensor(&dev, data(w)[cx * rows..].to_vec(), [cs, cout, kh, kw]);
+        let geom = self.conv.geom;
+        let mut z = conv_transpose2d(x, &w_x, &zeros(&dev, [cout, 1, 1, 1]), geom, Act::Identity);
+        let shared = conv_transpose2d(skip.clone(), &w_skip, ps.get(self.conv.b), geom, Act::Identity);
+        let plane = dims(&shared)[2] * dims(&shared)[3];
+        let (s, zd) = (data(&shared), data_mut(&mut z));
+        for (frame_plane, src) in s.chunks_exact(plane).enumerate() {
+            // Plane (c, b) of the skip's share goes to planes (c, b*k + j) for every candidate j.
+            let first = frame_plane * k;
+            for dst in zd[first * plane..(first + k) * plane].chunks_exact_mut(plane) {
+                dst.iter_mut().zip(src).for_each(|(d, v)| *d += v);
+            }
+        }
+        match &self.bn {
+            Some(bn) => bn.forward(ps, z, mode, self.act),
+            None => ops::activation(z, self.act),
+        }
+    }
 }
 
 /// Recurrent state (hidden, cell).

@@ -197,6 +197,15 @@ impl Decoder {
             Decoder::Vgg(d) => d.forward(ps, h, skips, mode),
         }
     }
+
+    /// `forward` over `k` states per frame with the frames' skips (see
+    /// [`reference::Decoder::forward_candidates`]); paper-arch repeats the skips.
+    fn forward_candidates(&self, ps: &mut ParamStore, h: T4, skips: Skips<NoneTape>, k: usize, mode: Mode) -> T4 {
+        match self {
+            Decoder::Reference(d) => d.forward_candidates(ps, h, &skips, k, mode),
+            Decoder::Vgg(d) => d.forward(ps, h, skips.map(|s| ops::repeat_batch(s, k)), mode),
+        }
+    }
 }
 
 /// Act: a Tanh MLP from the action (dx, dy, dtheta) to a code shaped like the state.
@@ -389,12 +398,17 @@ impl Predictor {
         skips: Skips<T>,
         mode: Mode,
     ) -> T4<T> {
+        let f = self.fuse(ps, state, action, z);
+        self.dec.forward(ps, f, skips, mode)
+    }
+
+    /// Fuse([state, Act(a), z]): the decoder's input.
+    fn fuse<T: Tape<f32, Cpu>>(&self, ps: &ParamStore, state: T4<T>, action: T4<T>, z: Option<T4<T>>) -> T4<T> {
         let a = self.act.forward(ps, action);
         let mut parts = vec![state, a];
         parts.extend(z);
         let f = self.fuse1.forward(ps, ops::concat(parts), Act::Tanh);
-        let f = self.fuse2.forward(ps, f, Act::Tanh);
-        self.dec.forward(ps, f, skips, mode)
+        self.fuse2.forward(ps, f, Act::Tanh)
     }
 
     /// The training loss over a batch of sequences: for t = 1..T, the distance between the
@@ -466,8 +480,9 @@ impl Predictor {
 
     /// One prediction step without a tape for `k` candidate actions per frame: `frames` is
     /// (3, N, H, W), `actions` has N*k rows (robot frame, the candidates of one frame
-    /// adjacent). Enc runs once per frame; z is drawn once per frame from the prior at its
-    /// zero state (stochastic variants) and shared by that frame's candidates.
+    /// adjacent). Enc runs once per frame, and so does each skip's share of Dec; z is drawn
+    /// once per frame from the prior at its zero state (stochastic variants) and shared by
+    /// that frame's candidates.
     /// Returns (3, N*k, H, W).
     pub fn predict_candidates(
         &self,
@@ -487,9 +502,12 @@ impl Predictor {
             let eps = standard_normal(&dev, self.latent_dims(n), rng);
             ops::repeat_batch(ops::reparameterize(mu, lv, &eps), k)
         });
-        let rep = |t: T4| if k == 1 { t } else { ops::repeat_batch(t, k) };
-        let skips = skips.map(rep);
-        self.decode(ps, rep(h), actions_tensor(&dev, actions, n * k), z, skips, mode)
+        let actions = actions_tensor(&dev, actions, n * k);
+        if k == 1 {
+            return self.decode(ps, h, actions, z, skips, mode);
+        }
+        let fused = self.fuse(ps, ops::repeat_batch(h, k), actions, z);
+        self.dec.forward_candidates(ps, fused, skips, k, mode)
     }
 }
 
@@ -520,4 +538,37 @@ pub fn actions_tensor(dev: &Dev, a: &[f32], n: usize) -> T4 {
 
 pub fn standard_normal(dev: &Dev, d: [usize; 4], rng: &mut StdRng) -> T4 {
     tensor(dev, (0..numel(d)).map(|_| rng.sample::<f32, _>(StandardNormal)).collect(), d)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    /// Dec over a frame's candidates with each skip's share computed once is Dec over the
+    /// candidates with the skips repeated, up to rounding, for both states and both BatchNorm
+    /// modes.
+    #[test]
+    fn candidates_share_their_frames_skips() {
+        let mut rng = StdRng::seed_from_u64(3);
+        for state in [StateKind::Conv, StateKind::Linear] {
+            let cfg = PredictorConfig { state, nf: 8, cs: 16, g: 32, ac: 4, ..Default::default() };
+            let mut ps = ParamStore::new(1);
+            let p = Predictor::new(&mut ps.scope("pred"), &cfg);
+            let dev = ps.device().clone();
+            let (n, k) = (2, 3);
+            let frames = tensor(&dev, (0..3 * n * 64 * 64).map(|_| rng.gen::<f32>()).collect(), [3, n, 64, 64]);
+            let (_, skips) = p.encode(&mut ps, frames, Mode::Eval);
+            let d = p.cfg.dims();
+            let fused = standard_normal(&dev, [d.state, n * k, d.hw, d.hw], &mut rng);
+            for mode in [Mode::Eval, Mode::Train] {
+                let repeated = skips.share().map(|s| ops::repeat_batch(s, k));
+                let want = p.dec.forward(&mut ps, fused.clone(), repeated, mode).as_vec();
+                let got = p.dec.forward_candidates(&mut ps, fused.clone(), skips.share(), k, mode).as_vec();
+                assert_eq!(got.len(), want.len());
+                let worst = got.iter().zip(&want).map(|(a, b)| (a - b).abs()).fold(0f32, f32::max);
+                assert!(worst < 1e-5, "{state:?} {mode:?}: off by {worst}");
+            }
+        }
+    }
 }

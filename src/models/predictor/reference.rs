@@ -89,4 +89,18 @@ impl Decoder {
         let d = self.d2.forward(ps, ops::concat(vec![d, e2]), mode);
         self.d1.forward(ps, ops::concat(vec![d, e1]), mode)
     }
+
+    /// `forward` over `k` states per frame (a frame's candidates, adjacent) with the frames'
+    /// own skips, without a tape: each skip's share of its up layer is computed once per frame
+    /// ([`ConvTBn::forward_shared_skip`]), not once per candidate.
+    pub fn forward_candidates(&self, ps: &mut ParamStore, h: T4, skips: &Skips<NoneTape>, k: usize, mode: Mode) -> T4 {
+        let mut d = h;
+        for layer in &self.stem {
+            d = layer.forward(ps, d, mode);
+        }
+        let [e1, e2, e3] = &skips.0[..] else { panic!("the encoder keeps three skips") };
+        let d = self.d3.forward_shared_skip(ps, d, e3, k, mode);
+        let d = self.d2.forward_shared_skip(ps, d, e2, k, mode);
+        self.d1.forward_shared_skip(ps, d, e1, k, mode)
+    }
 }
