@@ -330,7 +330,24 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
             .fold((0.0, 0.0), |(t, e), (t2, e2)| (t + t2, e + e2));
         stage.rows.push(vec![kind.name().into(), rs.len().to_string(), format!("{train:.0}"), format!("{eval:.0}")]);
     }
-    let _ = writeln!(md, "\nWall time per stage (summed over runs):\n\n{}", stage.markdown());
+    let _ = writeln!(
+        md,
+        "\nWall time per stage, summed over runs (the sweep runs several side by side, so the sums exceed its \
+         wall clock):\n\n{}",
+        stage.markdown()
+    );
+    // The span of the done runs' own clocks: the sweep's wall time when it ran in one go.
+    let spans = recs.iter().filter(|r| r.state == RunState::Done).filter_map(|r| r.status.as_ref());
+    let (first, last) =
+        spans.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| (a.min(s.started_s), b.max(s.updated_s)));
+    if first < last {
+        let _ = writeln!(
+            md,
+            "From the first run's start to the last run's end: {:.1} min (this includes any pause between sweep \
+             invocations).\n",
+            (last - first) / 60.0
+        );
+    }
     tables.push(stage);
     let budgets = budget_table(&recs);
     if !budgets.rows.is_empty() {
