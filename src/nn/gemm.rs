@@ -320,7 +320,7 @@ fn abt(
 /// fisx's A B^T kernel for one vector width: `$feature` the target features, `$lanes` floats
 /// per vector, and the intrinsics for that width.
 macro_rules! abt_kernel {
-    ($name:ident, $feature:literal, $lanes:literal, $zero:ident, $load:ident, $fmadd:ident, $store:ident) => {
+    ($name:ident, $feature:literal, $lanes:literal, $zero:ident, $load:ident, $fmadd:ident, $hsum:path) => {
         #[cfg(target_arch = "x86_64")]
         mod $name {
             use std::arch::x86_64::*;
@@ -361,9 +361,9 @@ macro_rules! abt_kernel {
                     }
                     for (i, row) in acc.iter().enumerate() {
                         for (j, sum) in row.iter().enumerate() {
-                            let mut lanes = [0f32; $lanes];
-                            $store(lanes.as_mut_ptr(), *sum);
-                            let mut t = lanes.iter().sum::<f32>();
+                            // A tree of vector adds: the sums are as short as 256 terms, so a
+                            // lane-by-lane scalar reduction took as long as the products.
+                            let mut t = $hsum(*sum);
                             for q in p..k {
                                 t += *a.add(i * lda + q) * *b.add(j * ldb + q);
                             }
@@ -423,8 +423,22 @@ macro_rules! abt_kernel {
     };
 }
 
-abt_kernel!(abt_avx2, "avx2,fma", 8, _mm256_setzero_ps, _mm256_loadu_ps, _mm256_fmadd_ps, _mm256_storeu_ps);
-abt_kernel!(abt_avx512, "avx512f", 16, _mm512_setzero_ps, _mm512_loadu_ps, _mm512_fmadd_ps, _mm512_storeu_ps);
+abt_kernel!(abt_avx2, "avx2,fma", 8, _mm256_setzero_ps, _mm256_loadu_ps, _mm256_fmadd_ps, super::hsum256);
+abt_kernel!(abt_avx512, "avx512f", 16, _mm512_setzero_ps, _mm512_loadu_ps, _mm512_fmadd_ps, _mm512_reduce_add_ps);
+
+/// The sum of an AVX vector's 8 lanes: halves added, then pairs (a fixed order).
+///
+/// # Safety
+/// AVX present.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+unsafe fn hsum256(v: std::arch::x86_64::__m256) -> f32 {
+    use std::arch::x86_64::*;
+    let s = _mm_add_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps::<1>(v));
+    let s = _mm_add_ps(s, _mm_movehl_ps(s, s));
+    _mm_cvtss_f32(_mm_add_ss(s, _mm_shuffle_ps::<1>(s, s)))
+}
 
 /// A fresh m x n product op(A) op(B), without zero-filling the buffer first: gemm writes
 /// every element when it does not read the destination.
