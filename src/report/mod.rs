@@ -221,7 +221,8 @@ fn machine() -> String {
         })
         .unwrap_or_else(|| "unknown CPU".into());
     let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(0);
-    format!("{cores} cores, {cpu}")
+    // The writer's machine: a local sweep's runs ran here (each run's log.txt names its own).
+    format!("{cores} cores, {cpu}; {}", crate::nn::isa::describe())
 }
 
 /// Where a runs folder's report goes by default: beside the folder its sweeps write into, so
