@@ -122,11 +122,19 @@ fn curves(recs: &[&Record], path: &Path) -> Result<bool> {
         let mut chart = ChartBuilder::on(area)
             .caption(format!("{} ({})", r.config.name, r.kind.name()), (FONT, 14))
             .margin(8)
-            .x_label_area_size(24)
-            .y_label_area_size(48)
+            .x_label_area_size(28)
+            .y_label_area_size(56)
             .build_cartesian_2d(0f64..xmax, (lo * 0.9..hi * 1.1).log_scale())
             .map_err(e)?;
-        chart.configure_mesh().x_desc("step").label_style((FONT, 10)).draw().map_err(e)?;
+        chart
+            .configure_mesh()
+            .x_desc("step")
+            .y_desc("loss (log scale)")
+            .x_label_formatter(&|x| format!("{x:.0}"))
+            .y_label_formatter(&|y| two_digits(*y))
+            .label_style((FONT, 10))
+            .draw()
+            .map_err(e)?;
         chart
             .draw_series(LineSeries::new(c.train.iter().cloned(), BLUE))
             .map_err(e)?
@@ -141,6 +149,21 @@ fn curves(recs: &[&Record], path: &Path) -> Result<bool> {
     }
     root.present().map_err(e)?;
     Ok(true)
+}
+
+/// `v` to two significant digits without trailing zeros (0.0015, 0.02, 0.3): log-scale ticks
+/// otherwise print every digit of their float.
+fn two_digits(v: f64) -> String {
+    if !(v.is_finite() && v > 0.0) {
+        return format!("{v}");
+    }
+    let decimals = (1 - v.log10().floor() as i32).max(0) as usize;
+    let s = format!("{v:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
 }
 
 /// Each critic's held-out `expert_top3` over steps, with the diagnostic's chance and noise-free command.
@@ -164,7 +187,14 @@ fn ranking_curves(recs: &[&Record], path: &Path) -> Result<bool> {
         .y_label_area_size(44)
         .build_cartesian_2d(0f64..xmax, 0f64..1f64)
         .map_err(e)?;
-    chart.configure_mesh().x_desc("step").y_desc("expert in top 3").label_style((FONT, 11)).draw().map_err(e)?;
+    chart
+        .configure_mesh()
+        .x_desc("step")
+        .y_desc("expert in top 3")
+        .x_label_formatter(&|x| format!("{x:.0}"))
+        .label_style((FONT, 11))
+        .draw()
+        .map_err(e)?;
     if let Some(k) = runs.iter().find_map(|(r, _)| ranking(r)) {
         chart.draw_series(DashedLineSeries::new([(0.0, k.chance), (xmax, k.chance)], 6, 4, BLACK.into())).map_err(e)?;
         if let Some(c) = &k.command {
@@ -179,6 +209,8 @@ fn ranking_curves(recs: &[&Record], path: &Path) -> Result<bool> {
             .map_err(e)?
             .label(name)
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 14, y)], color.stroke_width(2)));
+        // A mark at each held-out evaluation: a short run has only a few.
+        chart.draw_series(c.iter().map(|&p| Circle::new(p, 3, color.filled()))).map_err(e)?;
     }
     chart
         .configure_series_labels()
@@ -480,4 +512,18 @@ fn side_by_side(recs: &[&Record], path: &Path) -> Result<bool> {
     let labels: Vec<String> = (0..n).map(|i| format!("test pair {}", i + 1)).collect();
     grid(path, &tiles, &labels, &cols)?;
     Ok(true)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::two_digits;
+
+    #[test]
+    fn log_ticks_print_two_significant_digits() {
+        assert_eq!(two_digits(0.001), "0.001");
+        assert_eq!(two_digits(0.0015), "0.0015");
+        assert_eq!(two_digits(0.02), "0.02");
+        assert_eq!(two_digits(0.30000000000000004), "0.3");
+        assert_eq!(two_digits(12.0), "12");
+    }
 }
