@@ -33,22 +33,24 @@ pub enum ModelArg {
 }
 
 impl ModelArg {
-    /// The predictor to time and the width to report as `nf`.
-    fn config(self, nf: Option<usize>) -> (PredictorConfig, usize) {
+    /// The predictor to time and the width to report as `nf`; the critic is not a predictor.
+    fn config(self, nf: Option<usize>) -> Result<(PredictorConfig, usize)> {
         let (state, stochastic) = match self {
             ModelArg::DetConv => (StateKind::Conv, false),
             ModelArg::DetLinear => (StateKind::Linear, false),
             ModelArg::StochConv => (StateKind::Conv, true),
             ModelArg::StochLinear => (StateKind::Linear, true),
-            ModelArg::Critic => unreachable!("the critic is timed by bench_critic"),
+            ModelArg::Critic => {
+                bail!("--decision times a predictor and the critic together: name the predictor with --model")
+            }
             ModelArg::PaperArch => {
                 let mut c = PredictorConfig::paper_arch();
                 c.vgg.width = nf.unwrap_or(c.vgg.width);
-                return (c.clone(), c.vgg.width);
+                return Ok((c.clone(), c.vgg.width));
             }
         };
         let nf = nf.unwrap_or(16);
-        (PredictorConfig { nf, ..PredictorConfig::variant(state, stochastic) }, nf)
+        Ok((PredictorConfig { nf, ..PredictorConfig::variant(state, stochastic) }, nf))
     }
 }
 
@@ -108,9 +110,6 @@ pub fn run(a: BenchArgs) -> Result<i32> {
     let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads).build()?;
     pool.install(|| match (a.ops, a.decision, a.model) {
         (true, _, _) => bench_ops(&a),
-        (false, true, ModelArg::Critic) => {
-            bail!("--decision times a predictor and the critic together: name the predictor with --model")
-        }
         (false, true, _) => bench_decision(&a),
         (false, false, ModelArg::Critic) => bench_critic(&a),
         (false, false, _) => bench_predictor(&a),
@@ -175,7 +174,7 @@ fn bench_critic(a: &BenchArgs) -> Result<i32> {
 /// A decision on a random frame with untrained networks: the time does not depend on the
 /// weights, only on the shapes.
 fn bench_decision(a: &BenchArgs) -> Result<i32> {
-    let (pc, nf) = a.model.config(a.nf);
+    let (pc, nf) = a.model.config(a.nf)?;
     let mut ps = ParamStore::new(0);
     let predictor = Predictor::new(&mut ps.scope("pred"), &pc);
     let mut critic_ps = ParamStore::new(1);
@@ -227,7 +226,7 @@ fn random_batch(n: usize, frames: usize, rng: &mut StdRng) -> SequenceBatch {
 }
 
 fn bench_predictor(a: &BenchArgs) -> Result<i32> {
-    let (cfg, nf) = a.model.config(a.nf);
+    let (cfg, nf) = a.model.config(a.nf)?;
     let mut ps = ParamStore::new(0);
     let model = Predictor::new(&mut ps.scope("pred"), &cfg);
     let mut adam = Adam::new(1e-3);
