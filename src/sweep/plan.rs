@@ -18,6 +18,9 @@ use std::path::PathBuf;
 struct Builder {
     runs: Vec<PlannedRun>,
     index: HashMap<String, usize>,
+    /// Predictor runs by their config without the name: critics that give their predictor
+    /// the same settings of their own share one run (named after the first of them).
+    predictors: HashMap<String, String>,
 }
 
 impl Builder {
@@ -43,11 +46,26 @@ impl Builder {
         });
         id
     }
+
+    /// Adds a predictor run unless one with the same settings under another name exists.
+    fn add_predictor(&mut self, cfg: RunConfig, variant: &str, deps: Vec<String>) -> String {
+        let unnamed = RunConfig { name: String::new(), ..cfg.clone() }.id();
+        if let Some(id) = self.predictors.get(&unnamed).cloned() {
+            let i = self.index[&id];
+            if !self.runs[i].variants.iter().any(|v| v == variant) {
+                self.runs[i].variants.push(variant.to_string());
+            }
+            return id;
+        }
+        let id = self.add(cfg, variant, deps);
+        self.predictors.insert(unnamed, id.clone());
+        id
+    }
 }
 
 /// Resolves the whole grid; every value error is reported with its position in the spec.
 pub fn resolve_all(spec: &SweepSpec, p: &Parser) -> Result<Vec<PlannedRun>, SpecError> {
-    let mut b = Builder { runs: Vec::new(), index: HashMap::new() };
+    let mut b = Builder { runs: Vec::new(), index: HashMap::new(), predictors: HashMap::new() };
     let empty = toml::Table::new();
     let d = |k: &str| spec.defaults.get(k).unwrap_or(&empty);
     for ds in &spec.datasets {
@@ -159,7 +177,8 @@ pub fn resolve_all(spec: &SweepSpec, p: &Parser) -> Result<Vec<PlannedRun>, Spec
                         // A predictor variant is named after itself; a critic's predictor after its
                         // model (one predictor serves every critic of that model), unless the critic
                         // gives its predictor settings of its own: then after the critic, so that two
-                        // different predictors never share a name.
+                        // different predictors never share a name (critics giving the same settings
+                        // share the first one's run).
                         let own_settings = !v.predictor_train.is_empty()
                             || v.predictor.keys().any(|k| !["state", "stochastic", "arch"].contains(&k.as_str()));
                         let pname = match (v.kind, own_settings) {
@@ -176,7 +195,7 @@ pub fn resolve_all(spec: &SweepSpec, p: &Parser) -> Result<Vec<PlannedRun>, Spec
                         });
                         let pcfg =
                             RunConfig::new(format!("{}/{pname}/seed{seed}", ds.name), seed, &ds.name, &model, body);
-                        let pid = b.add(pcfg, &v.name, ds_deps.clone());
+                        let pid = b.add_predictor(pcfg, &v.name, ds_deps.clone());
                         if v.kind == Kind::Predictor {
                             continue;
                         }
@@ -272,5 +291,35 @@ predictor = { state = "conv", stochastic = true }
         // The two critics with the default predictor share it.
         let shared = p.runs.iter().find(|r| r.name == "lab/predictor-stoch-conv/seed1").unwrap();
         assert_eq!(shared.variants, ["also-default", "stoch-conv"]);
+    }
+
+    #[test]
+    fn critics_giving_their_predictor_the_same_settings_share_one_run() {
+        let p = plan_of(
+            r#"name = "z"
+[datasets.lab]
+preset = "lab"
+[variants.turns-l1]
+kind = "critic"
+predictor = { state = "conv", stochastic = false }
+predictor_train = { counterfactual_pairs = 16 }
+[variants.turns-centred]
+kind = "critic"
+predictor = { state = "conv", stochastic = false }
+predictor_train = { counterfactual_pairs = 16 }
+train = { critic_loss = "centred-l1" }
+[variants.turns-8]
+kind = "critic"
+predictor = { state = "conv", stochastic = false }
+predictor_train = { counterfactual_pairs = 8 }
+"#,
+        );
+        let preds: Vec<&PlannedRun> = p.runs.iter().filter(|r| r.kind == Kind::Predictor).collect();
+        assert_eq!(preds.len(), 2, "{:?}", preds.iter().map(|r| &r.name).collect::<Vec<_>>());
+        let shared = preds.iter().find(|r| r.variants.len() == 2).expect("one predictor serves two critics");
+        assert_eq!(shared.variants, ["turns-centred", "turns-l1"]);
+        let critics: Vec<&PlannedRun> = p.runs.iter().filter(|r| r.kind == Kind::Critic).collect();
+        assert_eq!(critics.len(), 3);
+        assert_eq!(critics.iter().filter(|c| c.deps.contains(&shared.id)).count(), 2);
     }
 }
