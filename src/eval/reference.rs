@@ -3,10 +3,12 @@
 //!
 //! - straight ahead: 0.2 m forward every step;
 //! - random candidate: one of the run-time candidates, uniformly (seeded);
-//! - privileged heading: the candidate whose heading is closest to the bearing of the target,
-//!   read from the simulator's state (no learned policy has it).
+//! - privileged heading: the candidate whose heading is closest to the bearing of where the
+//!   expert steers (the target; on `sim` first the pass point beside the obstacle), read from
+//!   the simulator's state (no learned policy has it).
 
 use crate::models::{CandidateConfig, Policy};
+use crate::sim::expert::Route;
 use crate::sim::geom::wrap_angle;
 use crate::sim::Env;
 use rand::rngs::StdRng;
@@ -41,7 +43,7 @@ impl ReferencePolicy {
                 Box::new(RandomCandidate { actions: candidates.actions(), rng: StdRng::seed_from_u64(seed) })
             }
             ReferencePolicy::PrivilegedHeading => {
-                Box::new(PrivilegedHeading { actions: candidates.actions(), bearing: 0.0 })
+                Box::new(PrivilegedHeading { actions: candidates.actions(), bearing: 0.0, route: None })
             }
         }
     }
@@ -70,11 +72,15 @@ impl Policy for RandomCandidate {
     }
 }
 
-/// The candidate whose heading is closest to the target's bearing from the robot.
+/// The candidate whose heading is closest to the bearing, from the robot, of the point the
+/// expert steers toward: the ceiling of the action interface on the expert's own route (a
+/// ceiling that drove straight at the target would hit every obstacle of `sim`).
 pub struct PrivilegedHeading {
     actions: Vec<f32>,
-    /// Bearing of the target in the robot frame, radians (set before each decision).
+    /// Bearing of the aim in the robot frame, radians (set before each decision).
     bearing: f32,
+    /// The current trial's route and whether its pass point is done with.
+    route: Option<(Route, bool)>,
 }
 
 impl PrivilegedHeading {
@@ -85,8 +91,13 @@ impl PrivilegedHeading {
 
 impl Policy for PrivilegedHeading {
     fn observe_state(&mut self, env: &Env) {
-        let (p, t) = (env.pose(), env.scenario.target_footprint.center());
-        self.set_bearing([p.x, p.y, p.theta], [t.0, t.1]);
+        if env.steps() == 0 || self.route.is_none() {
+            self.route = Some((env.scenario.expert_route(), false));
+        }
+        let (route, passed) = self.route.as_mut().expect("set above");
+        let p = env.pose();
+        let aim = route.aim(p, passed);
+        self.set_bearing([p.x, p.y, p.theta], [aim.0, aim.1]);
     }
 
     fn act(&mut self, _frame: &[u8], _goal: Option<&[u8]>) -> [f32; 3] {
@@ -109,7 +120,7 @@ mod tests {
     #[test]
     fn the_privileged_policy_turns_towards_the_target_within_the_candidates() {
         let c = CandidateConfig::default();
-        let mut p = PrivilegedHeading { actions: c.actions(), bearing: 0.0 };
+        let mut p = PrivilegedHeading { actions: c.actions(), bearing: 0.0, route: None };
         // Target 45 degrees to the left: the widest left candidate (+30 degrees).
         p.set_bearing([0.0, 0.0, 0.0], [1.0, 1.0]);
         let a = p.act(&[], None);
@@ -118,6 +129,48 @@ mod tests {
         p.set_bearing([0.0, 0.0, 0.5], [0.5f32.cos(), 0.5f32.sin()]);
         let a = p.act(&[], None);
         assert!(a[2].abs() < 1.1f32.to_radians(), "{a:?}");
+    }
+
+    /// Successes of `policy` on 8 `sim` scenarios (4 per obstacle), each from a fresh start.
+    fn sim_successes(policy: &mut dyn Policy) -> usize {
+        use crate::sim::{ExpertStyle, ObstacleKind, Outcome, Preset, Scenario, ScenarioSpec};
+        let mut ok = 0;
+        for (ci, kind) in ObstacleKind::ALL.into_iter().enumerate() {
+            for i in 0..4 {
+                let spec =
+                    ScenarioSpec { target: None, obstacle: Some(kind), distractor: false, expert: ExpertStyle::Human };
+                let mut env = Env::new(Scenario::generate(Preset::Sim, 1000 + 10 * ci as u64 + i, spec));
+                let mut outcome = None;
+                while outcome.is_none() {
+                    policy.observe_state(&env);
+                    outcome = env.step(policy.act(&env.observe().rgb, None));
+                }
+                ok += usize::from(outcome == Some(Outcome::Success));
+            }
+        }
+        ok
+    }
+
+    #[test]
+    fn the_privileged_policy_drives_the_experts_route_past_the_obstacle() {
+        let c = CandidateConfig::default();
+        let mut p = PrivilegedHeading { actions: c.actions(), bearing: 0.0, route: None };
+        let along_route = sim_successes(&mut p);
+        assert!(along_route >= 7, "{along_route}/8 along the expert's route");
+        // Straight at the target instead: the obstacle is in the way.
+        struct AtTarget(PrivilegedHeading);
+        impl Policy for AtTarget {
+            fn observe_state(&mut self, env: &Env) {
+                let (p, t) = (env.pose(), env.scenario.target_footprint.center());
+                self.0.set_bearing([p.x, p.y, p.theta], [t.0, t.1]);
+            }
+            fn act(&mut self, frame: &[u8], goal: Option<&[u8]>) -> [f32; 3] {
+                self.0.act(frame, goal)
+            }
+        }
+        let at_target =
+            sim_successes(&mut AtTarget(PrivilegedHeading { actions: c.actions(), bearing: 0.0, route: None }));
+        assert!(at_target <= 3, "{at_target}/8 straight at the target");
     }
 
     #[test]

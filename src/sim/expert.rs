@@ -94,30 +94,67 @@ fn ou(x: f32, sigma: f32, tau: f32, dt: f32, rng: &mut StdRng) -> f32 {
     x - x / tau * dt + sigma * (2.0 * dt / tau).sqrt() * n
 }
 
+/// Where the expert steers: on `sim` a pass point beside the obstacle until it is level with
+/// the obstacle (or near the point), then the target. Shared by the expert and the privileged
+/// reference policy, so the ceiling drives the expert's route without its noise.
+#[derive(Clone, Copy, Debug)]
+pub struct Route {
+    start: (f32, f32),
+    /// Unit vector from the start toward the target.
+    dir: (f32, f32),
+    target: (f32, f32),
+    /// The pass point and how far along `dir` the obstacle is.
+    pass: Option<((f32, f32), f32)>,
+}
+
+impl Route {
+    /// Draws the pass side and clearance from the expert's stream (after its stop gap).
+    fn plan(scn: &Scenario, rng: &mut StdRng) -> Route {
+        let target = scn.target_footprint.center();
+        let (sx, sy) = (scn.start.x, scn.start.y);
+        let dist = ((target.0 - sx).powi(2) + (target.1 - sy).powi(2)).sqrt();
+        let (ux, uy) = ((target.0 - sx) / dist, (target.1 - sy) / dist);
+        let pass = scn.obstacle.map(|(_, fp)| {
+            let (ox, oy) = fp.center();
+            let lat = -(ox - sx) * uy + (oy - sy) * ux;
+            // Mostly pass on the side away from the obstacle's offset, like a person would.
+            let away = if lat > 0.0 { -1.0 } else { 1.0 };
+            let side = if rng.gen::<f32>() < 0.75 { away } else { -away };
+            let clear = fp.bounding_radius() + ROBOT_RADIUS + rng.gen_range(0.35..0.5);
+            ((ox - uy * clear * side, oy + ux * clear * side), (ox - sx) * ux + (oy - sy) * uy)
+        });
+        Route { start: (sx, sy), dir: (ux, uy), target, pass }
+    }
+
+    /// The point to steer toward from `pose`. `passed` latches once the pass point is done
+    /// with (level with the obstacle, or within 0.3 m of the point): start a route with false.
+    pub fn aim(&self, pose: Pose, passed: &mut bool) -> (f32, f32) {
+        if let (Some(((wx, wy), pass_along)), false) = (self.pass, *passed) {
+            let along = (pose.x - self.start.0) * self.dir.0 + (pose.y - self.start.1) * self.dir.1;
+            if along > pass_along || (wx - pose.x).hypot(wy - pose.y) < 0.3 {
+                *passed = true;
+            } else {
+                return (wx, wy);
+            }
+        }
+        self.target
+    }
+}
+
+fn expert_rng(seed: u64) -> StdRng {
+    StdRng::seed_from_u64(seed ^ 0x5eed_e4be)
+}
+
 /// Drives the expert from the scenario's start. `seed` drives its imperfection; `render`
 /// chooses whether frames are produced (DTW and goal poses need only the path).
 pub fn demonstrate(scn: &Scenario, seed: u64, render: bool) -> Demonstration {
     let cfg = ExpertConfig::new(scn.preset, scn.expert);
-    let mut rng = StdRng::seed_from_u64(seed ^ 0x5eed_e4be);
+    let mut rng = expert_rng(seed);
     let mut renderer = Renderer::new();
     let (tx, ty) = scn.target_footprint.center();
     let stop_gap: f32 = rng.gen_range(0.38..0.46);
-    // Waypoints: the sim expert passes the obstacle on one side, then heads for the target.
-    let mut waypoints: Vec<(f32, f32)> = Vec::new();
-    let (sx, sy) = (scn.start.x, scn.start.y);
-    let dist = ((tx - sx).powi(2) + (ty - sy).powi(2)).sqrt();
-    let (ux, uy) = ((tx - sx) / dist, (ty - sy) / dist);
-    let mut pass_along = f32::MAX;
-    if let Some((_, fp)) = scn.obstacle {
-        let (ox, oy) = fp.center();
-        let lat = -(ox - sx) * uy + (oy - sy) * ux;
-        // Mostly pass on the side away from the obstacle's offset, like a person would.
-        let away = if lat > 0.0 { -1.0 } else { 1.0 };
-        let side = if rng.gen::<f32>() < 0.75 { away } else { -away };
-        let clear = fp.bounding_radius() + ROBOT_RADIUS + rng.gen_range(0.35..0.5);
-        waypoints.push((ox - uy * clear * side, oy + ux * clear * side));
-        pass_along = (ox - sx) * ux + (oy - sy) * uy;
-    }
+    let route = Route::plan(scn, &mut rng);
+    let mut passed = false;
     let mut pose = scn.start;
     let mut poses = vec![pose];
     let mut aims = Vec::new();
@@ -138,12 +175,7 @@ pub fn demonstrate(scn: &Scenario, seed: u64, render: bool) -> Demonstration {
         if rng.gen::<f32>() < cfg.dt * cfg.swerve_rate {
             swerve += cfg.swerve_size * rng.gen_range(0.5f32..1.0) * if rng.gen::<bool>() { 1.0 } else { -1.0 };
         }
-        let along = (pose.x - sx) * ux + (pose.y - sy) * uy;
-        let near_waypoint = waypoints.first().is_some_and(|&(wx, wy)| (wx - pose.x).hypot(wy - pose.y) < 0.3);
-        if !waypoints.is_empty() && (along > pass_along || near_waypoint) {
-            waypoints.clear();
-        }
-        let (gx, gy) = waypoints.first().copied().unwrap_or((tx, ty));
+        let (gx, gy) = route.aim(pose, &mut passed);
         aims.push((gx, gy));
         let gap = target_gap(scn, pose);
         let to_target = wrap_angle((ty - pose.y).atan2(tx - pose.x) - pose.theta);
@@ -195,6 +227,13 @@ impl Scenario {
     /// The expert's demonstration from this scenario's start (for DTW and the goal pose).
     pub fn expert_rollout(&self) -> Demonstration {
         demonstrate(self, self.seed, false)
+    }
+
+    /// The route the expert of [`Scenario::expert_rollout`] steers along.
+    pub fn expert_route(&self) -> Route {
+        let mut rng = expert_rng(self.seed);
+        let _stop_gap: f32 = rng.gen_range(0.38..0.46);
+        Route::plan(self, &mut rng)
     }
 
     /// Where the task is complete: the expert's final pose when it succeeds, otherwise the
