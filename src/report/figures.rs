@@ -179,9 +179,11 @@ fn ranking_curves(recs: &[&Record], path: &Path) -> Result<bool> {
     }
     let ranking = |r: &Record| r.results.as_ref().and_then(|x| x.policy()).and_then(|p| p.ranking.clone());
     let xmax = runs.iter().flat_map(|(_, c)| c.iter().map(|p| p.0)).fold(1.0, f64::max);
-    let root = BitMapBackend::new(path, (900, 420)).into_drawing_area();
+    // The legend gets its own column beside the plot, so no label covers a curve.
+    let root = BitMapBackend::new(path, (1100, 440)).into_drawing_area();
     root.fill(&WHITE).map_err(e)?;
-    let mut chart = ChartBuilder::on(&root)
+    let (plot, legend) = root.split_horizontally(860);
+    let mut chart = ChartBuilder::on(&plot)
         .margin(10)
         .x_label_area_size(30)
         .y_label_area_size(44)
@@ -201,24 +203,36 @@ fn ranking_curves(recs: &[&Record], path: &Path) -> Result<bool> {
             chart.draw_series(DashedLineSeries::new([(0.0, c.rate), (xmax, c.rate)], 2, 3, BLACK.into())).map_err(e)?;
         }
     }
+    let text = (FONT, 11).into_font().color(&BLACK);
     for (i, (r, c)) in runs.iter().enumerate() {
-        let color = COLORS[i % COLORS.len()];
-        let name = r.config.name.split('/').nth(1).unwrap_or(&r.config.name).to_string();
-        chart
-            .draw_series(LineSeries::new(c.iter().cloned(), color.stroke_width(2)))
-            .map_err(e)?
-            .label(name)
-            .legend(move |(x, y)| PathElement::new([(x, y), (x + 14, y)], color.stroke_width(2)));
-        // A mark at each held-out evaluation: a short run has only a few.
-        chart.draw_series(c.iter().map(|&p| Circle::new(p, 3, color.filled()))).map_err(e)?;
+        // Past the palette's ten colours, curves are dashed with square marks.
+        let (color, second) = (COLORS[i % COLORS.len()], i / COLORS.len() % 2 == 1);
+        let style = color.stroke_width(2);
+        if second {
+            chart.draw_series(DashedLineSeries::new(c.iter().cloned(), 8, 4, style)).map_err(e)?;
+            chart
+                .draw_series(
+                    c.iter().map(|&p| EmptyElement::at(p) + Rectangle::new([(-3, -3), (3, 3)], color.filled())),
+                )
+                .map_err(e)?;
+        } else {
+            chart.draw_series(LineSeries::new(c.iter().cloned(), style)).map_err(e)?;
+            // A mark at each held-out evaluation: a short run has only a few.
+            chart.draw_series(c.iter().map(|&p| Circle::new(p, 3, color.filled()))).map_err(e)?;
+        }
+        let name = r.config.name.split('/').nth(1).unwrap_or(&r.config.name);
+        let y = 16 + 18 * i as i32;
+        if second {
+            for x in [4, 16] {
+                legend.draw(&PathElement::new([(x, y), (x + 8, y)], style)).map_err(e)?;
+            }
+            legend.draw(&Rectangle::new([(11, y - 3), (17, y + 3)], color.filled())).map_err(e)?;
+        } else {
+            legend.draw(&PathElement::new([(4, y), (28, y)], style)).map_err(e)?;
+            legend.draw(&Circle::new((16, y), 3, color.filled())).map_err(e)?;
+        }
+        legend.draw_text(name, &text, (34, y - 6)).map_err(e)?;
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .label_font((FONT, 11))
-        .background_style(WHITE.mix(0.85))
-        .draw()
-        .map_err(e)?;
     root.present().map_err(e)?;
     Ok(true)
 }
