@@ -212,17 +212,39 @@ fn closed_loop_kinds() -> [Kind; 5] {
 }
 
 fn machine() -> String {
-    let cpu = std::fs::read_to_string("/proc/cpuinfo")
-        .ok()
-        .and_then(|t| {
-            t.lines()
-                .find(|l| l.starts_with("model name"))
-                .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
-        })
-        .unwrap_or_else(|| "unknown CPU".into());
+    let cpu =
+        std::fs::read_to_string("/proc/cpuinfo").map(|t| describe_cpu(&t)).unwrap_or_else(|_| "unknown CPU".into());
     let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(0);
     // The writer's machine: a local sweep's runs ran here (each run's log.txt names its own).
     format!("{cores} cores, {cpu}; {}", crate::nn::isa::describe())
+}
+
+/// The first processor of `/proc/cpuinfo`: its model name, family and model, clock, and whether
+/// it has AMX. Virtual machines often show only "Intel(R) Xeon(R) Processor", and two such
+/// machines can differ 2x in speed (PyTorch's oneDNN also uses AMX where it exists).
+fn describe_cpu(cpuinfo: &str) -> String {
+    let field = |key: &str| {
+        cpuinfo.lines().find_map(|l| {
+            let (k, v) = l.split_once(':')?;
+            (k.trim() == key).then(|| v.trim().to_string())
+        })
+    };
+    let mut parts = Vec::new();
+    if let (Some(f), Some(m)) = (field("cpu family"), field("model")) {
+        parts.push(format!("family {f} model {m}"));
+    }
+    if let Some(mhz) = field("cpu MHz").and_then(|v| v.parse::<f64>().ok()) {
+        parts.push(format!("{mhz:.0} MHz"));
+    }
+    if let Some(flags) = field("flags") {
+        parts.push(if flags.split_whitespace().any(|f| f == "amx_tile") { "AMX" } else { "no AMX" }.to_string());
+    }
+    let name = field("model name").unwrap_or_else(|| "unknown CPU".into());
+    if parts.is_empty() {
+        name
+    } else {
+        format!("{name} ({})", parts.join(", "))
+    }
 }
 
 /// Where a runs folder's report goes by default: beside the folder its sweeps write into, so
@@ -698,4 +720,20 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
         .as_bytes(),
     )?;
     Ok(out.join("report.md"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_cpu_is_described_by_model_clock_and_amx() {
+        let xeon = "processor\t: 0\nvendor_id\t: GenuineIntel\ncpu family\t: 6\nmodel\t\t: 167\n\
+                    model name\t: Intel(R) Xeon(R) Processor\ncpu MHz\t\t: 2599.998\nflags\t\t: fpu avx2 amx_bf16 amx_tile\n\
+                    processor\t: 1\nmodel name\t: Something Else\n";
+        assert_eq!(describe_cpu(xeon), "Intel(R) Xeon(R) Processor (family 6 model 167, 2600 MHz, AMX)");
+        let epyc = "model name\t: AMD EPYC 7B13\nflags\t\t: fpu avx2 fma\n";
+        assert_eq!(describe_cpu(epyc), "AMD EPYC 7B13 (no AMX)");
+        assert_eq!(describe_cpu(""), "unknown CPU");
+    }
 }
