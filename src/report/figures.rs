@@ -208,6 +208,8 @@ fn ranking_curves(recs: &[&Record], path: &Path) -> Result<bool> {
         // Past the palette's ten colours, curves are dashed with square marks.
         let (color, second) = (COLORS[i % COLORS.len()], i / COLORS.len() % 2 == 1);
         let style = color.stroke_width(2);
+        let name = r.config.name.split('/').nth(1).unwrap_or(&r.config.name);
+        let y = 16 + 18 * i as i32;
         if second {
             chart.draw_series(DashedLineSeries::new(c.iter().cloned(), 8, 4, style)).map_err(e)?;
             chart
@@ -215,19 +217,14 @@ fn ranking_curves(recs: &[&Record], path: &Path) -> Result<bool> {
                     c.iter().map(|&p| EmptyElement::at(p) + Rectangle::new([(-3, -3), (3, 3)], color.filled())),
                 )
                 .map_err(e)?;
-        } else {
-            chart.draw_series(LineSeries::new(c.iter().cloned(), style)).map_err(e)?;
-            // A mark at each held-out evaluation: a short run has only a few.
-            chart.draw_series(c.iter().map(|&p| Circle::new(p, 3, color.filled()))).map_err(e)?;
-        }
-        let name = r.config.name.split('/').nth(1).unwrap_or(&r.config.name);
-        let y = 16 + 18 * i as i32;
-        if second {
             for x in [4, 16] {
                 legend.draw(&PathElement::new([(x, y), (x + 8, y)], style)).map_err(e)?;
             }
             legend.draw(&Rectangle::new([(11, y - 3), (17, y + 3)], color.filled())).map_err(e)?;
         } else {
+            chart.draw_series(LineSeries::new(c.iter().cloned(), style)).map_err(e)?;
+            // A mark at each held-out evaluation: a short run has only a few.
+            chart.draw_series(c.iter().map(|&p| Circle::new(p, 3, color.filled()))).map_err(e)?;
             legend.draw(&PathElement::new([(4, y), (28, y)], style)).map_err(e)?;
             legend.draw(&Circle::new((16, y), 3, color.filled())).map_err(e)?;
         }

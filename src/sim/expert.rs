@@ -108,7 +108,7 @@ pub struct Route {
 }
 
 impl Route {
-    /// Draws the pass side and clearance from the expert's stream (after its stop gap).
+    /// Draws the pass side and clearance from the expert's stream (see [`expert_plan`]).
     fn plan(scn: &Scenario, rng: &mut StdRng) -> Route {
         let target = scn.target_footprint.center();
         let (sx, sy) = (scn.start.x, scn.start.y);
@@ -141,19 +141,22 @@ impl Route {
     }
 }
 
-fn expert_rng(seed: u64) -> StdRng {
-    StdRng::seed_from_u64(seed ^ 0x5eed_e4be)
+/// The start of the expert's random stream: its stop gap, then its route. The rest of the
+/// stream drives its imperfection.
+fn expert_plan(scn: &Scenario, seed: u64) -> (StdRng, f32, Route) {
+    let mut rng = StdRng::seed_from_u64(seed ^ 0x5eed_e4be);
+    let stop_gap: f32 = rng.gen_range(0.38..0.46);
+    let route = Route::plan(scn, &mut rng);
+    (rng, stop_gap, route)
 }
 
 /// Drives the expert from the scenario's start. `seed` drives its imperfection; `render`
 /// chooses whether frames are produced (DTW and goal poses need only the path).
 pub fn demonstrate(scn: &Scenario, seed: u64, render: bool) -> Demonstration {
     let cfg = ExpertConfig::new(scn.preset, scn.expert);
-    let mut rng = expert_rng(seed);
+    let (mut rng, stop_gap, route) = expert_plan(scn, seed);
     let mut renderer = Renderer::new();
     let (tx, ty) = scn.target_footprint.center();
-    let stop_gap: f32 = rng.gen_range(0.38..0.46);
-    let route = Route::plan(scn, &mut rng);
     let mut passed = false;
     let mut pose = scn.start;
     let mut poses = vec![pose];
@@ -231,9 +234,7 @@ impl Scenario {
 
     /// The route the expert of [`Scenario::expert_rollout`] steers along.
     pub fn expert_route(&self) -> Route {
-        let mut rng = expert_rng(self.seed);
-        let _stop_gap: f32 = rng.gen_range(0.38..0.46);
-        Route::plan(self, &mut rng)
+        expert_plan(self, self.seed).2
     }
 
     /// Where the task is complete: the expert's final pose when it succeeds, otherwise the

@@ -28,9 +28,7 @@ impl Builder {
     fn add(&mut self, cfg: RunConfig, variant: &str, deps: Vec<String>) -> String {
         let id = cfg.id();
         if let Some(&i) = self.index.get(&id) {
-            if !self.runs[i].variants.iter().any(|v| v == variant) {
-                self.runs[i].variants.push(variant.to_string());
-            }
+            self.note_variant(i, variant);
             return id;
         }
         self.index.insert(id.clone(), self.runs.len());
@@ -47,14 +45,18 @@ impl Builder {
         id
     }
 
+    /// Records that `variant` uses run `i`.
+    fn note_variant(&mut self, i: usize, variant: &str) {
+        if !self.runs[i].variants.iter().any(|v| v == variant) {
+            self.runs[i].variants.push(variant.to_string());
+        }
+    }
+
     /// Adds a predictor run unless one with the same settings under another name exists.
     fn add_predictor(&mut self, cfg: RunConfig, variant: &str, deps: Vec<String>) -> String {
         let unnamed = RunConfig { name: String::new(), ..cfg.clone() }.id();
         if let Some(id) = self.predictors.get(&unnamed).cloned() {
-            let i = self.index[&id];
-            if !self.runs[i].variants.iter().any(|v| v == variant) {
-                self.runs[i].variants.push(variant.to_string());
-            }
+            self.note_variant(self.index[&id], variant);
             return id;
         }
         let id = self.add(cfg, variant, deps);
