@@ -109,6 +109,9 @@ pub fn run(cmd: DatasetCommand) -> Result<i32> {
                 g.expert_attempts,
                 100.0 * g.expert_successes as f64 / g.expert_attempts as f64
             );
+            if let Some(v) = &g.views {
+                println!("  {}", v.describe(opts.preset == crate::sim::Preset::Sim));
+            }
             Ok(0)
         }
         DatasetCommand::Import(a) => {

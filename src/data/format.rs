@@ -116,6 +116,49 @@ pub struct GenerationInfo {
     /// Expert demonstrations tried and those that succeeded (only successes are kept).
     pub expert_attempts: usize,
     pub expert_successes: usize,
+    /// What the kept frames show (manifests written before it was counted have none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub views: Option<ViewCounts>,
+}
+
+/// How many of the kept frames (train and test) show the target, and on `sim` the obstacle,
+/// by the renderer's masks with the success rule's threshold: a frame without the target
+/// gives an image-only model nothing to steer toward.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct ViewCounts {
+    pub frames: usize,
+    pub target_in_view: usize,
+    pub obstacle_in_view: usize,
+    /// First frames of trajectories, and those that show the target.
+    pub first_frames: usize,
+    pub first_target_in_view: usize,
+}
+
+impl ViewCounts {
+    pub fn add(&mut self, o: ViewCounts) {
+        self.frames += o.frames;
+        self.target_in_view += o.target_in_view;
+        self.obstacle_in_view += o.obstacle_in_view;
+        self.first_frames += o.first_frames;
+        self.first_target_in_view += o.first_target_in_view;
+    }
+
+    /// "the target is in view in 61% of frames (98% of first frames), the obstacle in 35%"
+    /// (`obstacles`: the preset has them).
+    pub fn describe(&self, obstacles: bool) -> String {
+        let pct =
+            |a: usize, b: usize| if b == 0 { "no".to_string() } else { format!("{:.0}%", 100.0 * a as f64 / b as f64) };
+        let mut s = format!(
+            "the target is in view in {} of frames ({} of first frames)",
+            pct(self.target_in_view, self.frames),
+            pct(self.first_target_in_view, self.first_frames)
+        );
+        if obstacles {
+            s += &format!(", the obstacle in {}", pct(self.obstacle_in_view, self.frames));
+        }
+        s
+    }
 }
 
 pub const ACTION_CONVENTION: &str =

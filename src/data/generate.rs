@@ -2,10 +2,12 @@
 //! native format. The dataset is built in a temporary sibling folder and renamed into place,
 //! so an interrupted run never leaves a half dataset under the final name.
 
-use super::format::{self, CameraInfo, Counts, GenerationInfo, Manifest, PoseRow};
+use super::format::{self, CameraInfo, Counts, GenerationInfo, Manifest, PoseRow, ViewCounts};
 use crate::atomic::{self, TempDirGuard};
 use crate::progress::Progress;
 use crate::sim::seeds::{scenario_seed, SeedPurpose};
+use crate::sim::task::{target_in_view, MIN_TARGET_PIXELS};
+use crate::sim::world::MaskId;
 use crate::sim::{demonstrate, ExpertStyle, ObstacleKind, Outcome, Preset, Scenario, ScenarioSpec, TargetKind};
 use anyhow::{bail, Context, Result};
 use rayon::prelude::*;
@@ -146,7 +148,7 @@ pub fn generate(opts: &GenerateOptions, progress: Progress) -> Result<Summary> {
         fs::create_dir_all(tmp.path().join(split))?;
     }
     let progress = Mutex::new(progress);
-    let results: Vec<Result<(usize, usize)>> = jobs
+    let results: Vec<Result<Written>> = jobs
         .par_iter()
         .map(|job| {
             let r = write_trajectory(opts, &classes[job.class], job, tmp.path());
@@ -157,9 +159,11 @@ pub fn generate(opts: &GenerateOptions, progress: Progress) -> Result<Summary> {
     progress.lock().unwrap().finish();
     let mut attempts = 0;
     let mut counts = Counts::default();
+    let mut views = ViewCounts::default();
     for (job, r) in jobs.iter().zip(results) {
-        let (tried, frames) = r?;
+        let Written { attempts: tried, frames, views: v } = r?;
         attempts += tried;
+        views.add(v);
         if job.split == "train" {
             counts.train_trajectories += 1;
             counts.train_frames += frames;
@@ -191,6 +195,7 @@ pub fn generate(opts: &GenerateOptions, progress: Progress) -> Result<Summary> {
             expert: opts.expert,
             expert_attempts: attempts,
             expert_successes: jobs.len(),
+            views: Some(views),
         }),
         checksum: format::checksum(tmp.path())?,
     };
@@ -202,13 +207,15 @@ pub fn generate(opts: &GenerateOptions, progress: Progress) -> Result<Summary> {
     Ok(Summary { manifest, path: opts.out.clone(), seconds: started.elapsed().as_secs_f64() })
 }
 
-/// Renders one successful demonstration into its folder; returns (attempts, frames).
-fn write_trajectory(
-    opts: &GenerateOptions,
-    class: &(String, ScenarioSpec),
-    job: &Job,
-    root: &Path,
-) -> Result<(usize, usize)> {
+/// What writing one trajectory took and holds.
+struct Written {
+    attempts: usize,
+    frames: usize,
+    views: ViewCounts,
+}
+
+/// Renders one successful demonstration into its folder.
+fn write_trajectory(opts: &GenerateOptions, class: &(String, ScenarioSpec), job: &Job, root: &Path) -> Result<Written> {
     let spec = ScenarioSpec { distractor: opts.distractor, expert: opts.expert, ..class.1 };
     for attempt in 0..MAX_ATTEMPTS {
         let seed = scenario_seed(SeedPurpose::Dataset, opts.seed, job.class, job.index * MAX_ATTEMPTS + attempt);
@@ -221,7 +228,15 @@ fn write_trajectory(
         fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
         let obstacle = scn.obstacle.map(|(k, _)| k.name()).unwrap_or("none");
         let mut rows = Vec::with_capacity(demo.poses.len());
+        let mut views = ViewCounts { first_frames: 1, ..ViewCounts::default() };
         for (i, (frame, pose)) in demo.frames.iter().zip(&demo.poses).enumerate() {
+            let target = target_in_view(frame);
+            views.frames += 1;
+            views.target_in_view += target as usize;
+            views.obstacle_in_view += (frame.mask_count(MaskId::Obstacle) >= MIN_TARGET_PIXELS) as usize;
+            if i == 0 {
+                views.first_target_in_view += target as usize;
+            }
             let png = format::encode_png(&frame.rgb, frame.size)?;
             let path = dir.join(format::frame_name(i));
             fs::write(&path, png).with_context(|| format!("cannot write {}", path.display()))?;
@@ -229,7 +244,7 @@ fn write_trajectory(
         }
         format::write_poses(&dir.join(format::POSES_CSV), &rows)?;
         format::ScenarioRecord { seed }.write(&dir)?;
-        return Ok((attempt + 1, rows.len()));
+        return Ok(Written { attempts: attempt + 1, frames: rows.len(), views });
     }
     bail!("the expert failed {MAX_ATTEMPTS} scenarios in a row for class {} slot {}", class.0, job.index)
 }

@@ -14,7 +14,7 @@ use crate::nn::layers::Mode;
 use crate::nn::params::ParamStore;
 use crate::nn::tensor::*;
 use crate::sim::seeds::{scenario_seed, SeedPurpose};
-use crate::sim::{Env, ExpertStyle, ObstacleKind, Outcome, Preset, Scenario, ScenarioSpec, TargetKind};
+use crate::sim::{Env, ExpertStyle, ObstacleKind, Outcome, Preset, Scenario, ScenarioSpec, TargetKind, TaskArea};
 use anyhow::{bail, Result};
 use metrics::{dtw, resample, ssim, wilson, SsimConvention};
 use rand::rngs::StdRng;
@@ -44,6 +44,9 @@ pub struct EvalConfig {
     pub candidates: CandidateConfig,
     /// Arc-length spacing, metres, at which paths are resampled before DTW.
     pub dtw_spacing_m: f64,
+    /// Where a trial may drive: `room` (the paper: out of bounds is hitting a wall or a table)
+    /// or, on `sim`, `fenced` (an invisible fence 1.5 m past the start-target box).
+    pub task_area: TaskArea,
 }
 
 impl EvalConfig {
@@ -62,6 +65,7 @@ impl EvalConfig {
             seed: 2019,
             candidates: CandidateConfig::default(),
             dtw_spacing_m: 0.1,
+            task_area: TaskArea::Room,
         }
     }
 }
@@ -370,7 +374,13 @@ pub fn evaluate_closed_loop(
             let seed = scenario_seed(SeedPurpose::Evaluation, cfg.seed, ci, i);
             // DTW placements cycle through the classes.
             let with_dtw = i * cfg.classes.len() + ci < cfg.dtw_placements;
-            let (t, l) = run_trial(policy, Scenario::generate(preset, seed, spec), class, with_dtw, cfg.dtw_spacing_m);
+            let (t, l) = run_trial(
+                policy,
+                Scenario::generate(preset, seed, spec).within(cfg.task_area),
+                class,
+                with_dtw,
+                cfg.dtw_spacing_m,
+            );
             lat.extend(l);
             trials.push(t);
             placed += 1;
@@ -384,7 +394,7 @@ pub fn evaluate_closed_loop(
             let seed = scenario_seed(SeedPurpose::Evaluation, cfg.seed ^ 0xd15, ci, i);
             let (t, l) = run_trial(
                 policy,
-                Scenario::generate(preset, seed, spec_for(preset, class, true, expert)?),
+                Scenario::generate(preset, seed, spec_for(preset, class, true, expert)?).within(cfg.task_area),
                 class,
                 true,
                 cfg.dtw_spacing_m,

@@ -53,6 +53,24 @@ pub struct Ranking {
     pub heading_error_deg: HeadingErrors,
     /// Per state, the correlation of the scores with the true distance, over states.
     pub within_state_correlation: Option<MeanStd>,
+    /// The rates again over the states whose current frame shows the target and over those
+    /// that do not (generated data): without the target in view an image-only critic has
+    /// little to tell it where the expert steers.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub by_target_view: Option<ByTargetView>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ByTargetView {
+    pub in_view: ViewRates,
+    pub out_of_view: ViewRates,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ViewRates {
+    pub model: Rate,
+    pub oracle: Option<Rate>,
+    pub command: Option<Rate>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -67,9 +85,15 @@ pub struct HeadingErrors {
 
 /// The share of states whose expert is in the top by `scores` (lower is better).
 fn rate_of(set: &CandidateSet, scores: &[f32]) -> Rate {
+    rate_over(set, scores, |_| true)
+}
+
+/// The same over the states `keep` selects.
+fn rate_over(set: &CandidateSet, scores: &[f32], keep: impl Fn(usize) -> bool) -> Rate {
     let k = set.k;
-    let hits = (0..set.len()).filter(|&s| in_top(&scores[s * k..(s + 1) * k], TOP)).count();
-    Rate::of(hits, set.len())
+    let kept: Vec<usize> = (0..set.len()).filter(|&s| keep(s)).collect();
+    let hits = kept.iter().filter(|&&s| in_top(&scores[s * k..(s + 1) * k], TOP)).count();
+    Rate::of(hits, kept.len())
 }
 
 /// The expert (candidate 0) is among the `top` lowest; ties count against it.
@@ -122,6 +146,17 @@ pub fn diagnose(set: &CandidateSet, split: Split, mode: CandidateMode, max_deg: 
             .collect();
         MeanStd::of(&c)
     });
+    let by_target_view = set.target_in_view.as_ref().map(|seen| {
+        let rates = |want: bool| {
+            let keep = |s: usize| seen[s] == want;
+            ViewRates {
+                model: rate_over(set, scores, keep),
+                oracle: has_futures.then(|| rate_over(set, &set.to_next, keep)),
+                command: aim.as_ref().map(|a| rate_over(set, a, keep)),
+            }
+        };
+        ByTargetView { in_view: rates(true), out_of_view: rates(false) }
+    });
     Ranking {
         split: split.name().to_string(),
         states: set.len(),
@@ -141,6 +176,7 @@ pub fn diagnose(set: &CandidateSet, split: Split, mode: CandidateMode, max_deg: 
             random: MeanStd::of(&random),
         },
         within_state_correlation: corr,
+        by_target_view,
     }
 }
 
@@ -213,6 +249,7 @@ mod tests {
             states: vec![(0, 0), (0, 1)],
             expert: vec![[0.2, 0.0, deg(0.0)], [0.2, 0.0, deg(10.0)]],
             aim: vec![deg(1.0), deg(-20.0)],
+            target_in_view: Some(vec![true, false]),
             actions: [0.0, 10.0, -10.0, 20.0, 10.0, 0.0, 20.0, -20.0]
                 .iter()
                 .flat_map(|&d| [0.2, 0.0, deg(d)])
@@ -235,6 +272,11 @@ mod tests {
                                                        // Per state +0.949 and -0.981.
         let c = r.within_state_correlation.unwrap();
         assert!((c.mean + 0.0162).abs() < 1e-3 && c.n == 2, "{c:?}");
+        // State 0 shows the target, state 1 does not.
+        let v = r.by_target_view.as_ref().unwrap();
+        assert_eq!((v.in_view.model.successes, v.in_view.model.trials), (1, 1));
+        assert_eq!((v.out_of_view.model.successes, v.out_of_view.model.trials), (0, 1));
+        assert_eq!(v.out_of_view.command.as_ref().unwrap().successes, 1);
         // Scores that cannot tell the candidates apart choose at random, not the expert.
         let flat = diagnose(&set, Split::Test, CandidateMode::Uniform, 30.0, &[0.5; 8]);
         assert_eq!(flat.model.successes, 0);

@@ -109,6 +109,9 @@ pub struct CandidateSet {
     pub expert: Vec<[f32; 3]>,
     /// Per state, the heading change that faces the expert's aim (NaN without a replay).
     pub aim: Vec<f32>,
+    /// Per state, whether its current frame shows the target (by the renderer's mask, the
+    /// success rule's threshold); None without replays.
+    pub target_in_view: Option<Vec<bool>>,
     /// `states * k` rows of 3.
     pub actions: Vec<f32>,
     /// `states * k` images, each 3 planes of `size * size` bytes.
@@ -210,6 +213,13 @@ impl CandidateSet {
             .iter()
             .map(|&(ti, s)| replay_of(ti).as_ref().map(|r| r.aim_heading(trajs[ti].poses[s], s)).unwrap_or(f32::NAN))
             .collect();
+        let target_in_view: Option<Vec<bool>> = states
+            .par_iter()
+            .map_init(Renderer::new, |renderer, &(ti, s)| {
+                let r = replay_of(ti).as_ref().ok()?;
+                Some(crate::sim::task::target_in_view(&r.render(renderer, trajs[ti].poses[s], [0.0; 3], s)))
+            })
+            .collect();
         let Some(futures) = futures else {
             let none = vec![f32::NAN; states.len() * k];
             return Ok(CandidateSet {
@@ -219,6 +229,7 @@ impl CandidateSet {
                 states,
                 expert,
                 aim,
+                target_in_view,
                 actions,
                 images: vec![],
                 to_next: none.clone(),
@@ -288,7 +299,19 @@ impl CandidateSet {
                 mean_abs(&images[i * 3 * px..(i + 1) * 3 * px], &images[e * 3 * px..(e + 1) * 3 * px])
             })
             .collect();
-        Ok(CandidateSet { k, size, expert_first, states, expert, aim, actions, images, to_next, to_expert })
+        Ok(CandidateSet {
+            k,
+            size,
+            expert_first,
+            states,
+            expert,
+            aim,
+            target_in_view,
+            actions,
+            images,
+            to_next,
+            to_expert,
+        })
     }
 
     pub fn len(&self) -> usize {

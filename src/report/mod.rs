@@ -10,7 +10,7 @@ mod quality;
 use crate::eval::{paper, MeanStd, Rate};
 use crate::rundir::results::{PolicyResults, PredictorResults};
 use crate::rundir::{Kind, RunState};
-use crate::sim::ExpertStyle;
+use crate::sim::{ExpertStyle, TaskArea};
 use anyhow::{bail, Result};
 use collect::{collect, Record, Row};
 use serde_json::{json, Value};
@@ -321,9 +321,13 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
                     "extension: the recovering expert, which swerves and recovers (recovery data, which favours BC)"
                 }
             };
+            let views = match res.manifest.generation.as_ref().and_then(|g| g.views) {
+                Some(v) => format!("; {}", v.describe(r.preset == "sim")),
+                None => String::new(),
+            };
             let _ = writeln!(
                 md,
-                "- dataset `{}` ({}; {expert}): {} train / {} test trajectories, {} + {} frames, generated in {:.0} s",
+                "- dataset `{}` ({}; {expert}): {} train / {} test trajectories, {} + {} frames, generated in {:.0} s{views}",
                 r.dataset,
                 r.preset,
                 c.train_trajectories,
@@ -451,6 +455,7 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
     }
     let _ = writeln!(md, "{}", tr.markdown());
     tables.push(tr);
+    ranking_by_target_view(&mut md, &mut tables, &recs, lab_ds.iter().chain(&sim_ds));
     // Which settings each critic row trained with.
     let _ = writeln!(md, "### Critic training settings\n");
     let _ = writeln!(
@@ -506,16 +511,23 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
     ] {
         for d in dsets.iter() {
             let _ = writeln!(md, "## {title}: `{d}`\n");
-            let classes: Vec<String> = recs
-                .iter()
-                .find(|r| r.dataset == *d && r.kind.drives())
-                .and_then(|r| r.config.eval().map(|e| e.classes.clone()))
-                .unwrap_or_default();
+            let eval = recs.iter().find(|r| r.dataset == *d && r.kind.drives()).and_then(|r| r.config.eval());
+            let classes: Vec<String> = eval.map(|e| e.classes.clone()).unwrap_or_default();
+            let area = match eval.map(|e| e.task_area) {
+                Some(TaskArea::Fenced) if preset == "sim" => format!(
+                    "Task area: fenced, an invisible fence {} m past the box around start and target (a fisx option, \
+                     stricter than the paper: leaving it is out of bounds). ",
+                    crate::sim::world::FENCE_PAD_M
+                ),
+                _ => "Task area: the room, as the paper (out of bounds is \"hitting a wall or running into a table\", \
+                      counted here as a collision). "
+                    .to_string(),
+            };
             let _ = writeln!(
                 md,
                 "Closed-loop trials in held-out scenarios (the same for every model): success within 0.5 m with the target in view \
-                 and within 30 steps. Cells: rate [Wilson 95% interval] (successes/trials). Paper values beside (its classes are \
-                 its own targets/obstacles, matched by position).\n"
+                 and within 30 steps. {area}Cells: rate [Wilson 95% interval] (successes/trials). Paper values beside (its classes \
+                 are its own targets/obstacles, matched by position).\n"
             );
             let mut t = Table { name: format!("success_{d}"), header: vec!["Model".into()], rows: vec![] };
             for c in &classes {
@@ -720,6 +732,62 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
         .as_bytes(),
     )?;
     Ok(out.join("report.md"))
+}
+
+/// The ranking diagnostic split by whether the state's current frame shows the target, for the
+/// datasets where some states do not (on `sim` the obstacle hides the barrel at the start and
+/// the expert looks past it while going round).
+fn ranking_by_target_view<'a>(
+    md: &mut String,
+    tables: &mut Vec<Table>,
+    recs: &[Record],
+    datasets: impl Iterator<Item = &'a String>,
+) {
+    let split = |r: &Record| policy_of(r).and_then(|p| p.ranking.clone()).and_then(|k| k.by_target_view);
+    let hidden: Vec<&String> = datasets
+        .filter(|d| recs.iter().any(|r| r.dataset == **d && split(r).is_some_and(|v| v.out_of_view.model.trials > 0)))
+        .collect();
+    if hidden.is_empty() {
+        return;
+    }
+    let _ = writeln!(md, "### Where the target is out of view\n");
+    let _ = writeln!(
+        md,
+        "The same rates over the held-out states whose current frame shows the target and over those that do not (by the \
+         renderer's mask, the success rule's threshold). Out of view, an image-only critic sees neither the target nor, often, \
+         where the expert steers; the command row shows what knowing the route would reach there.\n"
+    );
+    let mut t = Table { name: "critic_ranking_by_view".into(), header: vec!["Model".into()], rows: vec![] };
+    for d in &hidden {
+        for side in ["in view", "out of view"] {
+            t.header.extend([
+                format!("rate {d}, {side}"),
+                format!("oracle {d}, {side}"),
+                format!("command {d}, {side}"),
+            ]);
+        }
+    }
+    for m in models_of(recs) {
+        let runs_of = |d: &String| row_runs(recs, &m, d);
+        if !hidden.iter().any(|d| runs_of(d).iter().any(|r| split(r).is_some())) {
+            continue;
+        }
+        let mut row = vec![m.label.clone()];
+        for d in &hidden {
+            let runs = runs_of(d);
+            for out in [false, true] {
+                let side = |r: &Record| split(r).map(|v| if out { v.out_of_view } else { v.in_view });
+                row.push(rate_cell(&runs, |r| side(r).map(|v| v.model)));
+                let futures = runs.iter().all(|r| r.kind == Kind::Critic);
+                let oracle = rate_cell(&runs, |r| side(r).and_then(|v| v.oracle));
+                row.push(if futures || runs.is_empty() { oracle } else { "n/a (no futures)".into() });
+                row.push(rate_cell(&runs, |r| side(r).and_then(|v| v.command)));
+            }
+        }
+        t.rows.push(row);
+    }
+    let _ = writeln!(md, "{}", t.markdown());
+    tables.push(t);
 }
 
 #[cfg(test)]

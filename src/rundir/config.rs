@@ -2,7 +2,7 @@
 //! change between fisx versions), so that its hash identifies the run.
 //!
 //! ```toml
-//! format_version = 2
+//! format_version = 3
 //! kind = "critic"              # selects the sections below; each kind has exactly its own
 //! name = "lab/det-conv/seed1"
 //! seed = 1
@@ -23,7 +23,7 @@ use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 
 /// Bumped when the meaning or layout of a resolved config changes; part of every run id.
-pub const RUN_FORMAT_VERSION: u32 = 2;
+pub const RUN_FORMAT_VERSION: u32 = 3;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -365,7 +365,7 @@ mod tests {
     fn toml_round_trips_and_the_id_is_stable() {
         let c = bc();
         let text = c.to_toml();
-        assert!(text.starts_with("format_version = 2\nkind = \"bc\"\n"), "{text}");
+        assert!(text.starts_with("format_version = 3\nkind = \"bc\"\n"), "{text}");
         let back = RunConfig::parse(Path::new("config.toml"), &text).unwrap();
         assert_eq!(back, c);
         assert_eq!(back.id(), c.id());
@@ -380,8 +380,8 @@ mod tests {
 
     #[test]
     fn an_old_format_says_to_plan_again() {
-        let text = bc().to_toml().replacen("format_version = 2", "format_version = 1", 1);
+        let text = bc().to_toml().replacen("format_version = 3", "format_version = 2", 1);
         let e = RunConfig::parse(Path::new("config.toml"), &text).unwrap_err().to_string();
-        assert!(e.contains("format_version 1 is not 2"), "{e}");
+        assert!(e.contains("format_version 2 is not 3"), "{e}");
     }
 }

@@ -333,6 +333,22 @@ pub struct ScenarioSpec {
     pub expert: ExpertStyle,
 }
 
+/// Where a trial may drive before it is out of bounds.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TaskArea {
+    /// The room: the paper counts as out of bounds "hitting a wall or running into a table",
+    /// which the collision check already catches.
+    #[default]
+    Room,
+    /// `sim` only: an invisible fence [`FENCE_PAD_M`] past the box around start and target,
+    /// which ends a wide pass around the obstacle (lab trials keep the room).
+    Fenced,
+}
+
+/// How far past the start-target box the `fenced` task area ends.
+pub const FENCE_PAD_M: f32 = 1.5;
+
 /// One episode's world and task, built deterministically from (preset, seed, spec).
 #[derive(Clone, Debug)]
 pub struct Scenario {
@@ -344,7 +360,7 @@ pub struct Scenario {
     pub target_footprint: Footprint,
     pub obstacle: Option<(ObstacleKind, Footprint)>,
     pub distractor: Option<Footprint>,
-    /// Task area (x0, y0, x1, y1): leaving it is out of bounds.
+    /// Task area (x0, y0, x1, y1): leaving it is out of bounds. The room unless fenced.
     pub arena: [f32; 4],
     /// How the expert demonstrates this scenario.
     pub expert: ExpertStyle,
@@ -566,6 +582,21 @@ impl Scenario {
         panic!("could not place a {preset:?} scenario for seed {seed} in 1000 attempts");
     }
 
+    /// The scenario with trials bounded by `area` (the room as generated, or on `sim` the fence).
+    pub fn within(mut self, area: TaskArea) -> Scenario {
+        if area == TaskArea::Fenced && self.preset == Preset::Sim {
+            let (s, (tx, ty)) = (self.start, self.target_footprint.center());
+            let (w, d) = (self.world.width, self.world.depth);
+            self.arena = [
+                (s.x.min(tx) - FENCE_PAD_M).max(0.0),
+                (s.y.min(ty) - FENCE_PAD_M).max(0.0),
+                (s.x.max(tx) + FENCE_PAD_M).min(w),
+                (s.y.max(ty) + FENCE_PAD_M).min(d),
+            ];
+        }
+        self
+    }
+
     fn try_generate(preset: Preset, seed: u64, spec: ScenarioSpec, rng: &mut StdRng) -> Option<Scenario> {
         let (w, d, h, density) = match preset {
             Preset::Lab => (rng.gen_range(7.0..9.0), rng.gen_range(6.0..8.0), rng.gen_range(2.6..2.9), 0.75),
@@ -715,18 +746,7 @@ impl Scenario {
                 }
             }
         }
-        let arena = match preset {
-            Preset::Lab => [0.0, 0.0, w, d],
-            Preset::Sim => {
-                let pad = 1.5;
-                [
-                    (start.x.min(tx) - pad).max(0.0),
-                    (start.y.min(ty) - pad).max(0.0),
-                    (start.x.max(tx) + pad).min(w),
-                    (start.y.max(ty) + pad).min(d),
-                ]
-            }
-        };
+        let arena = [0.0, 0.0, w, d];
         world.prims = prims;
         Some(Scenario {
             preset,
@@ -759,6 +779,20 @@ mod tests {
         // dx moves along the heading, dy to the left of it.
         let r = Pose::new(0.0, 0.0, std::f32::consts::FRAC_PI_2).apply([1.0, 1.0, 0.0]);
         assert!((r.x + 1.0).abs() < 1e-5 && (r.y - 1.0).abs() < 1e-5);
+    }
+
+    #[test]
+    fn trials_are_bounded_by_the_room_unless_fenced() {
+        let scn = Scenario::generate(Preset::Sim, 3, ScenarioSpec::default());
+        let (w, d) = (scn.world.width, scn.world.depth);
+        assert_eq!(scn.arena, [0.0, 0.0, w, d]);
+        let fenced = scn.clone().within(TaskArea::Fenced);
+        let [x0, y0, x1, y1] = fenced.arena;
+        let (s, t) = (scn.start, scn.target_footprint.center());
+        assert!(x0 <= s.x.min(t.0) && x1 >= s.x.max(t.0) && y0 <= s.y.min(t.1) && y1 >= s.y.max(t.1));
+        assert!((x1 - x0) * (y1 - y0) < w * d, "the fence encloses less than the room");
+        let lab = Scenario::generate(Preset::Lab, 3, ScenarioSpec::default());
+        assert_eq!(lab.clone().within(TaskArea::Fenced).arena, lab.arena, "lab trials keep the room");
     }
 
     #[test]
