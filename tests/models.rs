@@ -36,10 +36,15 @@ fn every_model_has_the_documented_shapes() {
     let mut rng = StdRng::seed_from_u64(0);
     let batches = Batches::new(&ds, 3, 8, 2).unwrap();
     let (b, _) = batches.draw(&ds, Split::Train, 1);
-    for (state, stochastic) in
+    let skipless = |state| PredictorConfig { state, stochastic: false, skips: false, ..small() };
+    let mut configs: Vec<PredictorConfig> =
         [(StateKind::Conv, false), (StateKind::Conv, true), (StateKind::Linear, false), (StateKind::Linear, true)]
-    {
-        let cfg = PredictorConfig { state, stochastic, ..small() };
+            .into_iter()
+            .map(|(state, stochastic)| PredictorConfig { state, stochastic, ..small() })
+            .collect();
+    configs.extend([skipless(StateKind::Conv), skipless(StateKind::Linear)]);
+    for cfg in configs {
+        let stochastic = cfg.stochastic;
         let mut ps = ParamStore::new(1);
         let p = Predictor::new(&mut ps.scope("pred"), &cfg);
         let (loss, parts) = p.sequence_loss(&mut ps, &b, 1e-4, fisx::nn::loss::Distance::L1, &mut rng, Mode::Train);

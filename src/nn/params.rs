@@ -38,8 +38,9 @@ pub enum WeightInit {
     #[default]
     Paper,
     /// PyTorch's defaults: weights and biases U(-1/sqrt(fan_in), 1/sqrt(fan_in)), BatchNorm
-    /// weights 1. With the paper's init the path Act -> Fuse -> Dec starts with gradients
-    /// below Adam's epsilon, so short schedules learn predictors that ignore the action.
+    /// weights 1. Under the paper's init the action moves a new predictor's output by about
+    /// 1e-7; at the ablation's budget on `sim` the deterministic predictors then ignore it
+    /// entirely, under this one they do not (reports/predictor-action).
     Pytorch,
 }
 

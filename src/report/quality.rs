@@ -218,7 +218,7 @@ fn deviations(r: &Record) -> Vec<String> {
     if let (Some(have), Some(want)) = (table(&c.predictor), table(&reference)) {
         for (k, v) in &have {
             // The latent and its recurrent cell exist only in the stochastic models.
-            if !c.predictor.stochastic && (k == "zc" || k == "hid") {
+            if !c.predictor.stochastic && (k == "zc" || k == "hid") || k == "skips" || k == "action_scale" {
                 continue;
             }
             if want.get(k) != Some(v) {
@@ -229,6 +229,13 @@ fn deviations(r: &Record) -> Vec<String> {
     let paper_beta = crate::train::TrainConfig::paper(crate::sim::Preset::Lab).beta;
     if c.predictor.stochastic && c.train.beta != paper_beta {
         out.push(format!("beta = {:e} (paper {paper_beta:e})", c.train.beta));
+    }
+    if !c.predictor.skips {
+        out.push("no U-Net skips: the decoder sees only the fused state (skips = false, a control)".into());
+    }
+    if c.predictor.action_scale != [1.0; 3] {
+        let [x, y, t] = c.predictor.action_scale;
+        out.push(format!("the action scaled by ({x}, {y}, {t}) before Act (action_scale)"));
     }
     if c.train.counterfactual_pairs > 0 {
         out.push(format!(

@@ -161,6 +161,13 @@ pub fn resolve_all(spec: &SweepSpec, p: &Parser) -> Result<Vec<PlannedRun>, Spec
                             &PredictorConfig::default(),
                             &[(d("predictor"), vec!["defaults", "predictor"]), (&v.predictor, vp("predictor"))],
                         )?;
+                        if !pc.skips && pc.arch != crate::models::predictor::Architecture::Reference {
+                            return Err(p.err(
+                                &["variants", &v.name, "predictor", "skips"],
+                                "`skips = false` applies to the reference networks (architecture.md), not to \
+                                 `arch = \"paper-arch\"`",
+                            ));
+                        }
                         let (train_table, train_path) = if v.kind == Kind::Critic {
                             (&v.predictor_train, vp("predictor_train"))
                         } else {

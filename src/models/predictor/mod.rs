@@ -88,6 +88,17 @@ pub struct PredictorConfig {
     pub hid: usize,
     /// Initialisation of every layer: the paper's code (default) or PyTorch's defaults.
     pub init: WeightInit,
+    /// The encoder's three stages reach the decoder as U-Net skips (architecture.md). `false`,
+    /// a control (reference networks only): the decoder sees only the fused state, so it
+    /// cannot copy the current frame's detail and every change, a turn's pan among them, has
+    /// to pass through the state and the action code.
+    pub skips: bool,
+    /// Multiplies the action (dx, dy, dtheta) before Act. [1, 1, 1]: metres and radians as
+    /// they are, as architecture.md and the official code. The expert's heading changes over a
+    /// training pair are a few hundredths of a radian, so at that scale Act's input hardly
+    /// varies from one action to the next; an extension (e.g. [5, 50, 10]) brings a 0.2 m step,
+    /// 2 cm sideways and 0.1 rad to about 1.
+    pub action_scale: [f32; 3],
     /// Widths of `arch = "paper-arch"`.
     pub vgg: VggWidths,
 }
@@ -105,6 +116,8 @@ impl Default for PredictorConfig {
             zc: 8,
             hid: 32,
             init: WeightInit::Paper,
+            skips: true,
+            action_scale: [1.0; 3],
             vgg: VggWidths::default(),
         }
     }
@@ -215,6 +228,8 @@ struct ActionEncoder {
     layers: Vec<Linear>,
     /// (channels, side) of the code.
     shape: (usize, usize),
+    /// Per component, what the action is multiplied by first.
+    scale: [f32; 3],
 }
 
 impl ActionEncoder {
@@ -237,12 +252,19 @@ impl ActionEncoder {
                 }
             })
             .collect();
-        ActionEncoder { layers, shape: (d.action, d.hw) }
+        ActionEncoder { layers, shape: (d.action, d.hw), scale: c.action_scale }
     }
 
     /// `a` is (3, N, 1, 1).
     fn forward<T: Tape<f32, Cpu>>(&self, ps: &ParamStore, a: T4<T>) -> T4<T> {
-        let mut h = a;
+        let mut h = if self.scale == [1.0; 3] {
+            a
+        } else {
+            let n = dims(&a)[1];
+            let s: Vec<f32> = self.scale.iter().flat_map(|&k| std::iter::repeat_n(k, n)).collect();
+            let s = tensor(a.device(), s, [3, n, 1, 1]);
+            a * s
+        };
         for l in &self.layers {
             h = l.forward(ps, h, Act::Tanh);
         }
@@ -347,6 +369,10 @@ impl Predictor {
     }
 
     fn build(s: &mut Scope, cfg: &PredictorConfig) -> Self {
+        assert!(
+            cfg.skips || cfg.arch == Architecture::Reference,
+            "skips = false applies to the reference networks only (checked when the config is read)"
+        );
         let d = cfg.dims();
         let fuse_in = d.state + d.action + if cfg.stochastic { d.latent } else { 0 };
         // Fuse: architecture.md maps straight back to the state's width; the official code keeps
@@ -545,14 +571,46 @@ mod tests {
     use super::*;
     use rand::SeedableRng;
 
+    /// `action_scale` multiplies the action before Act: the same weights give for `a` scaled
+    /// what the unscaled predictor gives for `a` multiplied by the scale.
+    #[test]
+    fn the_action_scale_multiplies_the_action() {
+        let mut rng = StdRng::seed_from_u64(5);
+        // PyTorch's init: under the paper's N(0, 0.02) the action moves the output by about 1e-7.
+        let plain = PredictorConfig {
+            nf: 8,
+            cs: 16,
+            ac: 4,
+            stochastic: false,
+            init: WeightInit::Pytorch,
+            ..Default::default()
+        };
+        let scaled = PredictorConfig { action_scale: [2.0, 1.0, 10.0], ..plain.clone() };
+        let mut ps = ParamStore::new(1);
+        let p = Predictor::new(&mut ps.scope("pred"), &plain);
+        let mut ps2 = ParamStore::new(1);
+        let q = Predictor::new(&mut ps2.scope("pred"), &scaled);
+        let dev = ps.device().clone();
+        let frames = tensor(&dev, (0..3 * 64 * 64).map(|_| rng.gen::<f32>()).collect(), [3, 1, 64, 64]);
+        let a = [0.2, 0.01, 0.05, 0.2, -0.01, -0.1];
+        let a_times_scale = [0.4, 0.01, 0.5, 0.4, -0.01, -1.0];
+        let want = p.predict_candidates(&mut ps, frames.clone(), &a_times_scale, 2, &mut rng, Mode::Eval).as_vec();
+        let got = q.predict_candidates(&mut ps2, frames.clone(), &a, 2, &mut rng, Mode::Eval).as_vec();
+        let worst = got.iter().zip(&want).map(|(x, y)| (x - y).abs()).fold(0f32, f32::max);
+        assert!(worst < 1e-5, "off by {worst}");
+        let unscaled = p.predict_candidates(&mut ps, frames, &a, 2, &mut rng, Mode::Eval).as_vec();
+        let moved = unscaled.iter().zip(&got).map(|(x, y)| (x - y).abs()).fold(0f32, f32::max);
+        assert!(moved > 10.0 * worst.max(1e-7), "the scale changes the prediction: {moved} against {worst}");
+    }
+
     /// Dec over a frame's candidates with each skip's share computed once is Dec over the
     /// candidates with the skips repeated, up to rounding, for both states and both BatchNorm
     /// modes.
     #[test]
     fn candidates_share_their_frames_skips() {
         let mut rng = StdRng::seed_from_u64(3);
-        for state in [StateKind::Conv, StateKind::Linear] {
-            let cfg = PredictorConfig { state, nf: 8, cs: 16, g: 32, ac: 4, ..Default::default() };
+        for (state, with_skips) in [(StateKind::Conv, true), (StateKind::Linear, true), (StateKind::Linear, false)] {
+            let cfg = PredictorConfig { state, nf: 8, cs: 16, g: 32, ac: 4, skips: with_skips, ..Default::default() };
             let mut ps = ParamStore::new(1);
             let p = Predictor::new(&mut ps.scope("pred"), &cfg);
             let dev = ps.device().clone();
@@ -567,7 +625,7 @@ mod tests {
                 let got = p.dec.forward_candidates(&mut ps, fused.clone(), skips.share(), k, mode).as_vec();
                 assert_eq!(got.len(), want.len());
                 let worst = got.iter().zip(&want).map(|(a, b)| (a - b).abs()).fold(0f32, f32::max);
-                assert!(worst < 1e-5, "{state:?} {mode:?}: off by {worst}");
+                assert!(worst < 1e-5, "{state:?} skips {with_skips} {mode:?}: off by {worst}");
             }
         }
     }

@@ -56,6 +56,8 @@ pub struct Decoder {
     d3: ConvTBn,
     d2: ConvTBn,
     d1: ConvTBn,
+    /// Each up layer also takes the encoder's stage of its size (architecture.md).
+    skips: bool,
 }
 
 impl Decoder {
@@ -71,11 +73,14 @@ impl Decoder {
                 4 * nf,
             ),
         };
+        // Input channels from the layer below, plus the skip's when there are skips.
+        let with_skip = |below: usize, skip: usize| below + if c.skips { skip } else { 0 };
         Decoder {
             stem,
-            d3: ConvTBn::up(&mut s.sub("d3"), c_in + 4 * nf, 2 * nf, false),
-            d2: ConvTBn::up(&mut s.sub("d2"), 4 * nf, nf, false),
-            d1: ConvTBn::up(&mut s.sub("d1"), 2 * nf, 3, true),
+            d3: ConvTBn::up(&mut s.sub("d3"), with_skip(c_in, 4 * nf), 2 * nf, false),
+            d2: ConvTBn::up(&mut s.sub("d2"), with_skip(2 * nf, 2 * nf), nf, false),
+            d1: ConvTBn::up(&mut s.sub("d1"), with_skip(nf, nf), 3, true),
+            skips: c.skips,
         }
     }
 
@@ -83,6 +88,11 @@ impl Decoder {
         let mut d = h;
         for layer in &self.stem {
             d = layer.forward(ps, d, mode);
+        }
+        if !self.skips {
+            let d = self.d3.forward(ps, d, mode);
+            let d = self.d2.forward(ps, d, mode);
+            return self.d1.forward(ps, d, mode);
         }
         let [e1, e2, e3]: [T4<T>; 3] = skips.0.try_into().unwrap_or_else(|_| panic!("the encoder keeps three skips"));
         let d = self.d3.forward(ps, ops::concat(vec![d, e3]), mode);
@@ -94,6 +104,9 @@ impl Decoder {
     /// own skips, without a tape: each skip's share of its up layer is computed once per frame
     /// ([`ConvTBn::forward_shared_skip`]), not once per candidate.
     pub fn forward_candidates(&self, ps: &mut ParamStore, h: T4, skips: &Skips<NoneTape>, k: usize, mode: Mode) -> T4 {
+        if !self.skips {
+            return self.forward(ps, h, Skips(vec![]), mode);
+        }
         let mut d = h;
         for layer in &self.stem {
             d = layer.forward(ps, d, mode);
