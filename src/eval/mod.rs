@@ -309,6 +309,12 @@ fn spec_for(preset: Preset, class: &str, distractor: bool, expert: ExpertStyle) 
     })
 }
 
+/// The world a recorded trial drove in, rebuilt from its seed and class (for drawing it).
+pub fn trial_scenario(t: &Trial) -> Result<Scenario> {
+    // The world does not depend on the expert's style.
+    Ok(Scenario::generate(t.preset, t.scenario_seed, spec_for(t.preset, &t.class, t.distractor, ExpertStyle::Human)?))
+}
+
 /// Runs one trial with `policy` and returns its record and every decision's latency.
 fn run_trial(policy: &mut dyn Policy, scn: Scenario, class: &str, with_dtw: bool, spacing: f64) -> (Trial, Vec<f64>) {
     let goal = scn.goal_image();
@@ -437,5 +443,25 @@ pub fn aggregate(trials: &[Trial], classes: &[String], mut latencies: Vec<f64>) 
         distractor_dtw: (!dis.is_empty()).then(|| MeanStd::of(&dis.iter().filter_map(|t| t.dtw).collect::<Vec<_>>())),
         decision_ms_median: q(0.5),
         decision_ms_p90: q(0.9),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A recorded trial's world rebuilds from its seed and class: the same start, the same
+    /// target and obstacle (what the report's maps draw).
+    #[test]
+    fn a_trial_rebuilds_the_world_it_drove_in() {
+        let spec = spec_for(Preset::Sim, "crate", false, ExpertStyle::Human).unwrap();
+        let scn = Scenario::generate(Preset::Sim, 41, spec);
+        let (start, obstacle) = (scn.start, scn.obstacle.unwrap().1.center());
+        let (t, _) = run_trial(&mut reference::StraightAhead, scn, "crate", false, 0.1);
+        let again = trial_scenario(&t).unwrap();
+        assert_eq!((again.start.x, again.start.y), (t.path[0][0], t.path[0][1]));
+        assert_eq!((again.start.x, again.start.y), (start.x, start.y));
+        assert_eq!(again.obstacle.unwrap().1.center(), obstacle);
+        assert_eq!(again.target_footprint.center(), (t.target[0], t.target[1]));
     }
 }

@@ -10,6 +10,7 @@ use crate::nn::params::ParamStore;
 use crate::nn::tensor::*;
 use crate::plot::{self, FONT};
 use crate::rundir::{self, Kind, KindConfig, RunConfig, RunState};
+use crate::sim::world::MaskId;
 use crate::sim::Renderer;
 use anyhow::{anyhow, Result};
 use plotters::prelude::*;
@@ -292,9 +293,23 @@ fn read_trials(dir: &Path) -> Vec<Trial> {
         .collect()
 }
 
+/// Fill colours of the map's solids: furniture, the target, the obstacle, clutter, a look-alike.
+fn solid_colour(id: MaskId) -> RGBColor {
+    match id {
+        MaskId::Target => RGBColor(235, 190, 0),
+        MaskId::Obstacle => RGBColor(40, 70, 210),
+        MaskId::Distractor => RGBColor(250, 200, 150),
+        MaskId::Clutter => RGBColor(170, 170, 170),
+        _ => RGBColor(215, 215, 215),
+    }
+}
+
+/// Top-down rollouts of every model from the first DTW placements, on a map of the room (walls,
+/// furniture, the target and on `sim` the obstacle, rebuilt from each trial's seed) with a
+/// metre bar; the expert's path from the same start in black.
 fn trajectories(recs: &[&Record], path: &Path, distractor: bool) -> Result<bool> {
     // Placements with an expert path, keyed by scenario seed, with each model's trial there.
-    let mut placements: Vec<(u64, Vec<[f32; 2]>, [f32; 2])> = Vec::new();
+    let mut placements: Vec<Trial> = Vec::new();
     let mut per_model: Vec<(String, Vec<Trial>)> = Vec::new();
     for (key, _) in MODELS {
         // One seed per model is enough for a picture.
@@ -305,8 +320,8 @@ fn trajectories(recs: &[&Record], path: &Path, distractor: bool) -> Result<bool>
                 .filter(|t| t.expert_path.is_some() && t.distractor == distractor)
                 .collect();
             for t in &trials {
-                if !placements.iter().any(|p| p.0 == t.scenario_seed) {
-                    placements.push((t.scenario_seed, t.expert_path.clone().unwrap(), t.target));
+                if !placements.iter().any(|p| p.scenario_seed == t.scenario_seed) {
+                    placements.push(t.clone());
                 }
             }
             per_model.push((key.to_string(), trials));
@@ -318,22 +333,53 @@ fn trajectories(recs: &[&Record], path: &Path, distractor: bool) -> Result<bool>
     placements.truncate(10);
     let cols = 5usize.min(placements.len());
     let rows = placements.len().div_ceil(cols);
-    let root = BitMapBackend::new(path, (300 * cols as u32, 300 * rows as u32 + 40)).into_drawing_area();
-    root.fill(&WHITE).map_err(e)?;
-    let (legend, body) = root.split_vertically(40);
+    let width = 300 * cols as i32;
+    // The legend wraps onto as many rows as it needs.
+    let colour_of = |i: usize, m: &str| COLORS[MODELS.iter().position(|k| k.0 == m).unwrap_or(i) % COLORS.len()];
+    let mut entries: Vec<(String, RGBColor)> =
+        per_model.iter().enumerate().map(|(i, (m, _))| (label(m).to_string(), colour_of(i, m))).collect();
+    entries.push(("expert (same start)".into(), BLACK));
+    entries.push(("target".into(), solid_colour(MaskId::Target)));
+    if placements.iter().any(|t| t.preset == crate::sim::Preset::Sim) {
+        entries.push(("obstacle".into(), solid_colour(MaskId::Obstacle)));
+    }
+    entries.push(("furniture".into(), solid_colour(MaskId::Furniture)));
+    let entry_width = |l: &str| 26 + 7 * l.len() as i32;
+    let mut legend_rows = 1;
     let mut x = 10;
-    for (i, (m, _)) in per_model.iter().enumerate() {
-        let c = COLORS[MODELS.iter().position(|k| k.0 == m).unwrap_or(i) % COLORS.len()];
-        legend.draw(&Rectangle::new([(x, 14), (x + 14, 26)], c.filled())).map_err(e)?;
-        legend.draw_text(label(m), &(FONT, 12).into_font().color(&BLACK), (x + 18, 12)).map_err(e)?;
-        x += 20 + 8 * label(m).len() as i32;
+    for (l, _) in &entries {
+        if x + entry_width(l) > width - 10 {
+            legend_rows += 1;
+            x = 10;
+        }
+        x += entry_width(l);
+    }
+    let legend_h = 22 * legend_rows + 8;
+    let root = BitMapBackend::new(path, (width as u32, 300 * rows as u32 + legend_h as u32)).into_drawing_area();
+    root.fill(&WHITE).map_err(e)?;
+    let (legend, body) = root.split_vertically(legend_h);
+    let (mut x, mut y) = (10, 6);
+    for (l, c) in &entries {
+        if x + entry_width(l) > width - 10 {
+            (x, y) = (10, y + 22);
+        }
+        legend.draw(&Rectangle::new([(x, y + 2), (x + 14, y + 14)], c.filled())).map_err(e)?;
+        legend.draw_text(l, &(FONT, 12).into_font().color(&BLACK), (x + 18, y)).map_err(e)?;
+        x += entry_width(l);
     }
     let panels = body.split_evenly((rows, cols));
-    for ((seed, expert, target), area) in placements.iter().zip(panels.iter()) {
+    for (placement, area) in placements.iter().zip(panels.iter()) {
+        let seed = placement.scenario_seed;
+        let expert = placement.expert_path.clone().unwrap_or_default();
+        let target = placement.target;
+        let scn = crate::eval::trial_scenario(placement).ok();
         let mut pts: Vec<(f32, f32)> = expert.iter().map(|p| (p[0], p[1])).collect();
         pts.push((target[0], target[1]));
+        if let Some((_, fp)) = scn.as_ref().and_then(|s| s.obstacle) {
+            pts.push(fp.center());
+        }
         for (_, trials) in &per_model {
-            if let Some(t) = trials.iter().find(|t| t.scenario_seed == *seed) {
+            if let Some(t) = trials.iter().find(|t| t.scenario_seed == seed) {
                 pts.extend(t.path.iter().map(|p| (p[0], p[1])));
             }
         }
@@ -341,18 +387,31 @@ fn trajectories(recs: &[&Record], path: &Path, distractor: bool) -> Result<bool>
             (pts.iter().map(|p| p.0).fold(f32::MAX, f32::min), pts.iter().map(|p| p.0).fold(f32::MIN, f32::max));
         let (y0, y1) =
             (pts.iter().map(|p| p.1).fold(f32::MAX, f32::min), pts.iter().map(|p| p.1).fold(f32::MIN, f32::max));
-        let half = ((x1 - x0).max(y1 - y0) / 2.0 + 0.3).max(0.5);
+        let half = ((x1 - x0).max(y1 - y0) / 2.0 + 0.4).max(0.8);
         let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+        let caption = format!("placement {:x} ({})", seed % 0xffff, placement.class);
         let mut chart = ChartBuilder::on(area)
             .margin(6)
-            .caption(format!("placement {:x}", seed % 0xffff), (FONT, 11))
+            .caption(caption, (FONT, 11))
             .build_cartesian_2d(cx - half..cx + half, cy - half..cy + half)
             .map_err(e)?;
         chart.configure_mesh().disable_mesh().x_labels(0).y_labels(0).draw().map_err(e)?;
+        if let Some(scn) = &scn {
+            let (w, d) = (scn.world.width, scn.world.depth);
+            chart
+                .draw_series([PathElement::new(
+                    vec![(0.0, 0.0), (w, 0.0), (w, d), (0.0, d), (0.0, 0.0)],
+                    BLACK.stroke_width(2),
+                )])
+                .map_err(e)?;
+            for (id, fp) in &scn.world.solids {
+                chart.draw_series([Polygon::new(fp.outline(24), solid_colour(*id).filled())]).map_err(e)?;
+            }
+        }
         chart.draw_series(LineSeries::new(expert.iter().map(|p| (p[0], p[1])), BLACK.stroke_width(2))).map_err(e)?;
         for (i, (m, trials)) in per_model.iter().enumerate() {
-            let c = COLORS[MODELS.iter().position(|k| k.0 == m).unwrap_or(i) % COLORS.len()];
-            if let Some(t) = trials.iter().find(|t| t.scenario_seed == *seed) {
+            let c = colour_of(i, m);
+            if let Some(t) = trials.iter().find(|t| t.scenario_seed == seed) {
                 chart
                     .draw_series(LineSeries::new(t.path.iter().map(|p| (p[0], p[1])), c.stroke_width(1)))
                     .map_err(e)?;
@@ -360,7 +419,15 @@ fn trajectories(recs: &[&Record], path: &Path, distractor: bool) -> Result<bool>
                 chart.draw_series([Text::new("*", (end[0], end[1]), (FONT, 18).into_font().color(&c))]).map_err(e)?;
             }
         }
-        chart.draw_series([Cross::new((target[0], target[1]), 6, RED.stroke_width(3))]).map_err(e)?;
+        if scn.is_none() {
+            chart.draw_series([Cross::new((target[0], target[1]), 6, RED.stroke_width(3))]).map_err(e)?;
+        }
+        // A metre bar in the lower left corner.
+        let (bx, by) = (cx - half + 0.15, cy - half + 0.15);
+        chart.draw_series([PathElement::new(vec![(bx, by), (bx + 1.0, by)], BLACK.stroke_width(3))]).map_err(e)?;
+        chart
+            .draw_series([Text::new("1 m", (bx + 0.35, by + 0.25), (FONT, 11).into_font().color(&BLACK))])
+            .map_err(e)?;
     }
     root.present().map_err(e)?;
     Ok(true)

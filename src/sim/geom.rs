@@ -309,6 +309,25 @@ impl Footprint {
         }
     }
 
+    /// The boundary as a closed polygon (a circle by `n` points), for drawing maps.
+    pub fn outline(&self, n: usize) -> Vec<(f32, f32)> {
+        match *self {
+            Footprint::Circle { cx, cy, r } => (0..n)
+                .map(|i| {
+                    let a = i as f32 / n as f32 * std::f32::consts::TAU;
+                    (cx + r * a.cos(), cy + r * a.sin())
+                })
+                .collect(),
+            Footprint::Rect { cx, cy, hx, hy, yaw } => {
+                let (s, c) = yaw.sin_cos();
+                [(-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy)]
+                    .into_iter()
+                    .map(|(lx, ly)| (cx + lx * c - ly * s, cy + lx * s + ly * c))
+                    .collect()
+            }
+        }
+    }
+
     /// Radius of the smallest circle about the centre that holds the footprint.
     pub fn bounding_radius(&self) -> f32 {
         match *self {
@@ -332,6 +351,22 @@ pub fn wrap_angle(a: f32) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn outlines_lie_on_the_footprint_boundary() {
+        let shapes = [
+            Footprint::Circle { cx: 1.0, cy: 2.0, r: 0.5 },
+            Footprint::Rect { cx: -1.0, cy: 0.5, hx: 0.3, hy: 0.1, yaw: 0.7 },
+        ];
+        for f in shapes {
+            for (x, y) in f.outline(16) {
+                // On the boundary: outside by nothing, and a step outward leaves it.
+                assert!(f.distance(x, y) < 1e-5, "{f:?} at ({x}, {y})");
+                let (cx, cy) = f.center();
+                assert!(f.distance(cx + (x - cx) * 1.1, cy + (y - cy) * 1.1) > 1e-3);
+            }
+        }
+    }
 
     fn ray_at(shape: &Shape, o: V3, d: V3) -> Option<f32> {
         shape.intersect(o, d.normalized(), 1e-4, 100.0).map(|h| h.t)
