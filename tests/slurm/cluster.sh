@@ -40,11 +40,18 @@ up)
       echo "slurm-wlm and munge are not installed; install them (apt-get install slurm-wlm munge) as root" >&2
       exit 1
     fi
-    echo "installing slurm-wlm and munge from Debian's packages" >&2
-    (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq slurm-wlm munge) >"$dir/apt.log" 2>&1 || {
-      echo "apt-get install slurm-wlm munge failed; see $dir/apt.log" >&2
-      exit 1
-    }
+    # Clusters brought up at the same moment (parallel tests) install one at a time: apt holds
+    # a lock, so a second install would fail rather than wait. The first installs, the rest find it done.
+    exec 8>"${TMPDIR:-/tmp}/fisx-slurm-install.lock"
+    flock 8
+    if ! command -v slurmctld >/dev/null || ! command -v munged >/dev/null; then
+      echo "installing slurm-wlm and munge from Debian's packages" >&2
+      (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq slurm-wlm munge) >"$dir/apt.log" 2>&1 || {
+        echo "apt-get install slurm-wlm munge failed; see $dir/apt.log" >&2
+        exit 1
+      }
+    fi
+    flock -u 8
   fi
   # munged: one per machine, run as the munge user, shared by every cluster here. Clusters
   # brought up at the same moment (parallel tests) take turns, or two munged race for the socket.
