@@ -14,6 +14,7 @@ use crate::sim::world::MaskId;
 use crate::sim::Renderer;
 use anyhow::{anyhow, Result};
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use rand::rngs::StdRng;
 use rand::SeedableRng;
 use std::path::Path;
@@ -125,7 +126,10 @@ fn curves(recs: &[&Record], path: &Path) -> Result<bool> {
             .margin(8)
             .x_label_area_size(28)
             .y_label_area_size(56)
-            .build_cartesian_2d(0f64..xmax, (lo * 0.9..hi * 1.1).log_scale())
+            .build_cartesian_2d(
+                0f64..xmax,
+                (lo * 0.9..hi * 1.1).log_scale().with_key_points(log_ticks(lo * 0.9, hi * 1.1)),
+            )
             .map_err(e)?;
         chart
             .configure_mesh()
@@ -150,6 +154,32 @@ fn curves(recs: &[&Record], path: &Path) -> Result<bool> {
     }
     root.present().map_err(e)?;
     Ok(true)
+}
+
+/// Tick values for a log axis over [lo, hi]: 1-2-5 per decade, or every digit when that gives
+/// fewer than three (a loss that moves within one decade otherwise gets no labelled tick).
+fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    if !(lo > 0.0 && hi > lo && hi.is_finite()) {
+        return vec![];
+    }
+    let ticks = |mantissas: &[f64]| -> Vec<f64> {
+        let (first, last) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
+        (first..=last)
+            .flat_map(|k| mantissas.iter().map(move |m| m * 10f64.powi(k)))
+            .filter(|v| (lo..=hi).contains(v))
+            .collect()
+    };
+    let coarse = ticks(&[1.0, 2.0, 5.0]);
+    if coarse.len() >= 3 {
+        return coarse;
+    }
+    let fine = ticks(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]);
+    if fine.len() >= 2 {
+        fine
+    } else {
+        // Narrower than one digit step: the ends, to two digits.
+        [lo, hi].map(|v| two_digits(v).parse().unwrap_or(v)).to_vec()
+    }
 }
 
 /// `v` to two significant digits without trailing zeros (0.0015, 0.02, 0.3): log-scale ticks
@@ -261,28 +291,49 @@ fn success_bars(recs: &[&Record], path: &Path) -> Result<bool> {
     let mut chart = ChartBuilder::on(&root)
         .caption("closed-loop success rate", (FONT, 18))
         .margin(12)
-        .x_label_area_size(60)
+        .x_label_area_size(64)
         .y_label_area_size(48)
         .build_cartesian_2d(0f64..n as f64, 0f64..1.0)
         .map_err(e)?;
-    let names: Vec<String> = bars.iter().map(|b| b.0.to_string()).collect();
     chart
         .configure_mesh()
         .disable_x_mesh()
-        .x_labels(n)
-        .x_label_formatter(&|x| names.get(x.floor() as usize).cloned().unwrap_or_default())
-        .y_desc("success")
+        .x_labels(0)
+        .y_desc("success (bars: Wilson 95% interval)")
         .label_style((FONT, 11))
         .draw()
         .map_err(e)?;
+    // Every bar's name under it, wrapped to the bar's width (the axis's own labels skip some).
+    let per_bar = chart.backend_coord(&(1.0, 0.0)).0 - chart.backend_coord(&(0.0, 0.0)).0;
+    let chars = ((per_bar - 8) / 6).max(6) as usize;
+    let centred = TextStyle::from((FONT, 11).into_font()).color(&BLACK).pos(Pos::new(HPos::Center, VPos::Top));
     for (i, b) in bars.iter().enumerate() {
         let x = i as f64;
         let c = COLORS[i % COLORS.len()];
         chart.draw_series([Rectangle::new([(x + 0.15, 0.0), (x + 0.85, b.1)], c.filled())]).map_err(e)?;
         chart.draw_series([ErrorBar::new_vertical(x + 0.5, b.2, b.1, b.3, BLACK.stroke_width(2), 10)]).map_err(e)?;
+        let (px, py) = chart.backend_coord(&(x + 0.5, 0.0));
+        for (j, line) in wrap_words(&b.0, chars).iter().enumerate() {
+            root.draw_text(line, &centred, (px, py + 6 + 13 * j as i32)).map_err(e)?;
+        }
     }
     root.present().map_err(e)?;
     Ok(true)
+}
+
+/// `text` broken at spaces into lines of at most `width` characters (a longer word stands alone).
+fn wrap_words(text: &str, width: usize) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    for word in text.split_whitespace() {
+        match lines.last_mut() {
+            Some(l) if l.len() + 1 + word.len() <= width => {
+                l.push(' ');
+                l.push_str(word);
+            }
+            _ => lines.push(word.to_string()),
+        }
+    }
+    lines
 }
 
 fn read_trials(dir: &Path) -> Vec<Trial> {
@@ -594,7 +645,25 @@ fn side_by_side(recs: &[&Record], path: &Path) -> Result<bool> {
 
 #[cfg(test)]
 mod tests {
-    use super::two_digits;
+    use super::{log_ticks, two_digits, wrap_words};
+
+    #[test]
+    fn a_log_axis_gets_labelled_ticks_in_any_range() {
+        assert_eq!(log_ticks(0.009, 0.11), [0.01, 0.02, 0.05, 0.1]);
+        assert_eq!(log_ticks(0.035, 0.09), [0.04, 0.05, 0.06, 0.07, 0.08, 0.09]);
+        assert_eq!(log_ticks(0.0412, 0.0488).len(), 2);
+        assert!(log_ticks(0.0, 1.0).is_empty());
+    }
+
+    #[test]
+    fn labels_wrap_at_spaces() {
+        assert_eq!(
+            wrap_words("Critic on true futures (control): true-futures", 16),
+            ["Critic on true", "futures", "(control):", "true-futures"]
+        );
+        assert_eq!(wrap_words("Behavioral Cloning", 20), ["Behavioral Cloning"]);
+        assert_eq!(wrap_words("a-very-long-word x", 4), ["a-very-long-word", "x"]);
+    }
 
     #[test]
     fn log_ticks_print_two_significant_digits() {
