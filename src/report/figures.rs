@@ -72,7 +72,10 @@ pub fn write_all(recs: &[Record], out: &Path) -> Result<Vec<(String, String)>> {
         if trajectories(&here, &out.join(&name), false)? {
             figs.push((
                 name,
-                format!("Top-down rollouts on `{d}` (paper Figure 5): expert black, target X, each model's end *"),
+                format!(
+                    "Top-down rollouts on `{d}` (paper Figure 5) on a map of each room: the expert from the same start in \
+                     black, the target, furniture and obstacle filled, an asterisk at each model's end, a 1 m bar"
+                ),
             ));
         }
         let name = format!("distractor_{d}.png");
