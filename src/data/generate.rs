@@ -6,7 +6,7 @@ use super::format::{self, CameraInfo, Counts, GenerationInfo, Manifest, PoseRow,
 use crate::atomic::{self, TempDirGuard};
 use crate::progress::Progress;
 use crate::sim::seeds::{scenario_seed, SeedPurpose};
-use crate::sim::task::{target_in_view, MIN_TARGET_PIXELS};
+use crate::sim::task::{in_view, target_in_view};
 use crate::sim::world::MaskId;
 use crate::sim::{demonstrate, ExpertStyle, ObstacleKind, Outcome, Preset, Scenario, ScenarioSpec, TargetKind};
 use anyhow::{bail, Context, Result};
@@ -233,7 +233,7 @@ fn write_trajectory(opts: &GenerateOptions, class: &(String, ScenarioSpec), job:
             let target = target_in_view(frame);
             views.frames += 1;
             views.target_in_view += target as usize;
-            views.obstacle_in_view += (frame.mask_count(MaskId::Obstacle) >= MIN_TARGET_PIXELS) as usize;
+            views.obstacle_in_view += in_view(frame, MaskId::Obstacle) as usize;
             if i == 0 {
                 views.first_target_in_view += target as usize;
             }

@@ -136,6 +136,16 @@ fn models_of(recs: &[Record]) -> Vec<Row> {
 }
 
 /// The finished runs of `row` on `dataset`.
+/// `cell` for a quantity of predicted futures (the oracle, the correlation), or "n/a" where
+/// the row's runs have none: BC and the handcrafted critic score actions, not images.
+fn needs_futures(runs: &[&Record], cell: String) -> String {
+    if runs.is_empty() || runs.iter().all(|r| r.kind == Kind::Critic) {
+        cell
+    } else {
+        "n/a (no futures)".to_string()
+    }
+}
+
 fn row_runs<'a>(recs: &'a [Record], row: &Row, dataset: &str) -> Vec<&'a Record> {
     runs_of(recs, row.model, dataset, &closed_loop_kinds()).into_iter().filter(|r| row.holds(r)).collect()
 }
@@ -436,9 +446,7 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
         for d in lab_ds.iter().chain(&sim_ds) {
             let runs = row_runs(&recs, &m, d);
             row.push(rate_cell(&runs, |r| ranking(r).map(|k| k.model)));
-            // Oracle and correlation need futures: not applicable to BC and the handcrafted critic.
-            let futures = runs.iter().all(|r| r.kind == Kind::Critic);
-            let na = |cell: String| if futures || runs.is_empty() { cell } else { "n/a (no futures)".to_string() };
+            let na = |cell: String| needs_futures(&runs, cell);
             row.push(na(rate_cell(&runs, |r| ranking(r).and_then(|k| k.oracle))));
             row.push(rate_cell(&runs, |r| ranking(r).and_then(|k| k.command)));
             row.push(gap_closed(&runs, &ranking));
@@ -778,9 +786,7 @@ fn ranking_by_target_view<'a>(
             for out in [false, true] {
                 let side = |r: &Record| split(r).map(|v| if out { v.out_of_view } else { v.in_view });
                 row.push(rate_cell(&runs, |r| side(r).map(|v| v.model)));
-                let futures = runs.iter().all(|r| r.kind == Kind::Critic);
-                let oracle = rate_cell(&runs, |r| side(r).and_then(|v| v.oracle));
-                row.push(if futures || runs.is_empty() { oracle } else { "n/a (no futures)".into() });
+                row.push(needs_futures(&runs, rate_cell(&runs, |r| side(r).and_then(|v| v.oracle))));
                 row.push(rate_cell(&runs, |r| side(r).and_then(|v| v.command)));
             }
         }

@@ -46,7 +46,12 @@ pub fn failure_at(scn: &Scenario, pose: Pose) -> Option<Outcome> {
 
 /// The camera sees enough of the target to count it as in view.
 pub fn target_in_view(frame: &Frame) -> bool {
-    frame.mask_count(MaskId::Target) >= MIN_TARGET_PIXELS
+    in_view(frame, MaskId::Target)
+}
+
+/// The camera sees at least [`MIN_TARGET_PIXELS`] of the object `id`.
+pub fn in_view(frame: &Frame, id: MaskId) -> bool {
+    frame.mask_count(id) >= MIN_TARGET_PIXELS
 }
 
 /// Success: within [`SUCCESS_DISTANCE`] of the target's surface with the target in view.
