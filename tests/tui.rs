@@ -113,7 +113,8 @@ fn snapshots_of_a_sweep_on_slurm() {
         app.cluster = true;
         // What squeue would say (the test has no cluster; tests/slurm.rs has real ones).
         app.jobs = live.iter().map(|(id, q)| (id.to_string(), q.clone())).collect();
-        key(&mut app, KeyCode::Down);
+        // The selection follows the running run (lab/handcrafted, the second).
+        assert_eq!(app.selected, 1);
         insta::assert_snapshot!(format!("slurm_main_{w}x{h}"), render(&app, w, h));
         key(&mut app, KeyCode::Enter);
         insta::assert_snapshot!(format!("slurm_details_{w}x{h}"), render(&app, w, h));
@@ -129,7 +130,7 @@ fn snapshots_of_each_view() {
     fixture(d.path());
     for (w, h) in [(80u16, 24u16), (120, 40)] {
         let mut app = App::new(d.path().to_path_buf(), "fisx sweep fixture".into(), true);
-        key(&mut app, KeyCode::Down); // select the running run
+        assert_eq!(app.selected, 1, "the selection follows the running run");
         app.push_event("started  lab/handcrafted/seed1 (bbbbbbbbbbbb)".into());
         insta::assert_snapshot!(format!("main_{w}x{h}"), render(&app, w, h));
         key(&mut app, KeyCode::Char('l'));
@@ -164,6 +165,8 @@ fn snapshots_of_the_management_views() {
     fixture_results(d.path());
     for (w, h) in [(80u16, 24u16), (120, 40)] {
         let mut app = App::new(d.path().to_path_buf(), "fisx sweep fixture".into(), true);
+        // Up to the first run (the selection stops following the running one).
+        key(&mut app, KeyCode::Up);
         key(&mut app, KeyCode::Char('r'));
         insta::assert_snapshot!(format!("results_{w}x{h}"), render(&app, w, h));
         key(&mut app, KeyCode::Esc);
@@ -213,6 +216,46 @@ fn the_compare_view_lists_only_the_config_keys_that_differ() {
     let keys: Vec<&str> = app.config_diff.iter().map(|(k, _)| k.as_str()).collect();
     assert_eq!(keys, ["dataset_name"], "{:?}", app.config_diff);
     assert_eq!(app.config_diff[0].1, ["\"lab\"", "\"sim\""]);
+}
+
+/// Rewrites a fixture run's status with another state (as the run itself would).
+fn set_state(root: &Path, id: &str, state: RunState) {
+    let path = root.join(id).join("status.json");
+    let mut st: Status = match std::fs::read_to_string(&path) {
+        Ok(text) => serde_json::from_str(&text).unwrap(),
+        Err(_) => {
+            serde_json::from_str(&std::fs::read_to_string(root.join("bbbbbbbbbbbb/status.json")).unwrap()).unwrap()
+        }
+    };
+    st.state = state;
+    std::fs::write(path, serde_json::to_string(&st).unwrap()).unwrap();
+}
+
+#[test]
+fn the_selection_follows_the_running_run_until_the_user_moves_it() {
+    let d = tempfile::tempdir().unwrap();
+    fixture(d.path());
+    let mut app = App::new(d.path().to_path_buf(), "fisx sweep fixture".into(), true);
+    let selected = |app: &App| app.selected_run().unwrap().name.clone();
+    assert_eq!(selected(&app), "lab/handcrafted/seed1");
+    assert!(render(&app, 120, 40).contains("following the running run"));
+    // It ends and the next one starts: the selection moves with the sweep, and the loss pane
+    // shows the new run's curves.
+    set_state(d.path(), "bbbbbbbbbbbb", RunState::Done);
+    set_state(d.path(), "dddddddddddd", RunState::Running);
+    app.refresh();
+    assert_eq!(selected(&app), "sim/handcrafted/seed1");
+    // The user moves: the selection stays where they put it.
+    key(&mut app, KeyCode::Up);
+    assert_eq!(selected(&app), "sim/bc/seed1");
+    set_state(d.path(), "dddddddddddd", RunState::Done);
+    set_state(d.path(), "bbbbbbbbbbbb", RunState::Running);
+    app.refresh();
+    assert_eq!(selected(&app), "sim/bc/seed1");
+    assert!(!render(&app, 120, 40).contains("following the running run"));
+    // `a` follows again.
+    key(&mut app, KeyCode::Char('a'));
+    assert_eq!(selected(&app), "lab/handcrafted/seed1");
 }
 
 #[test]

@@ -140,6 +140,9 @@ pub struct App {
     last_queue_poll: Option<Instant>,
     pub runs: Vec<RunView>,
     pub selected: usize,
+    /// The selection follows the running run (the first in table order) until the user moves
+    /// it; `a` follows again. A sweep's dashboard then shows what is training now.
+    pub follow: bool,
     pub focus: Pane,
     pub log_scale: bool,
     pub help: bool,
@@ -197,6 +200,7 @@ impl App {
             last_queue_poll: None,
             runs: Vec::new(),
             selected: 0,
+            follow: true,
             focus: Pane::Runs,
             log_scale: false,
             help: false,
@@ -245,6 +249,9 @@ impl App {
         if self.selected >= self.visible.len() {
             self.selected = self.visible.len().saturating_sub(1);
         }
+        if self.follow {
+            self.select_running();
+        }
         match self.view {
             View::Results => self.load_results(),
             View::Compare => self.load_compare(),
@@ -277,6 +284,18 @@ impl App {
             v.sort_by_key(|&i| order.iter().position(|k| *k == self.group.key(&self.runs[i])));
         }
         self.visible = v;
+    }
+
+    /// Moves the selection to the first running run shown, unless it is on one already (two
+    /// runs side by side: it stays on the one it follows until that one ends).
+    fn select_running(&mut self) {
+        let running = |app: &App, pos: usize| app.runs[app.visible[pos]].state() == RunState::Running;
+        if self.selected < self.visible.len() && running(self, self.selected) {
+            return;
+        }
+        if let Some(pos) = (0..self.visible.len()).find(|&pos| running(self, pos)) {
+            self.selected = pos;
+        }
     }
 
     /// The run under the cursor.
@@ -510,12 +529,20 @@ impl App {
                 self.result_selected += 1
             }
             KeyCode::Up | KeyCode::Char('k') => {
+                self.follow = false;
                 self.selected = self.selected.saturating_sub(1);
                 self.refresh_selected();
             }
-            KeyCode::Down | KeyCode::Char('j') if self.selected + 1 < rows => {
-                self.selected += 1;
-                self.refresh_selected();
+            KeyCode::Down | KeyCode::Char('j') => {
+                self.follow = false;
+                if self.selected + 1 < rows {
+                    self.selected += 1;
+                    self.refresh_selected();
+                }
+            }
+            KeyCode::Char('a') => {
+                self.follow = true;
+                self.refresh();
             }
             KeyCode::Enter if self.view == View::Runs => self.details = true,
             KeyCode::Tab => {
@@ -526,6 +553,7 @@ impl App {
                 }
             }
             KeyCode::Char(' ') => {
+                self.follow = false;
                 if let Some(id) = self.selected_run().map(|r| r.id.clone()) {
                     if !self.marked.remove(&id) {
                         self.marked.insert(id);

@@ -135,6 +135,9 @@ fn runs_title(app: &App) -> String {
     if !app.marked.is_empty() {
         shown.push(format!("{} marked", app.marked.len()));
     }
+    if app.follow && app.selected_run().is_some_and(|r| r.state() == RunState::Running) {
+        shown.push("following the running run".into());
+    }
     if shown.is_empty() {
         "runs".into()
     } else {
@@ -402,6 +405,7 @@ fn draw_details(f: &mut Frame, app: &App) {
 pub const KEYS: &[(&str, &str)] = &[
     ("↑ / ↓ or k / j", "select a run (scroll, in the log view)"),
     ("Enter", "details: status, Slurm job, results, config"),
+    ("a", "follow the running run (moving the selection stops it)"),
     ("Tab", "switch pane"),
     ("space", "mark a run; x u t X then act on the marked runs"),
     ("x", "stop: checkpoint, and wait until resumed"),
