@@ -14,7 +14,9 @@ use crate::nn::layers::Mode;
 use crate::nn::params::ParamStore;
 use crate::nn::tensor::*;
 use crate::sim::seeds::{scenario_seed, SeedPurpose};
-use crate::sim::{Env, ExpertStyle, ObstacleKind, Outcome, Preset, Scenario, ScenarioSpec, TargetKind, TaskArea};
+use crate::sim::{
+    Env, ExpertStyle, ObstacleKind, Outcome, Preset, Scenario, ScenarioSpec, TargetKind, TaskArea, TrialProtocol,
+};
 use anyhow::{bail, Result};
 use metrics::{dtw, resample, ssim, wilson, SsimConvention};
 use rand::rngs::StdRng;
@@ -47,6 +49,15 @@ pub struct EvalConfig {
     /// Where a trial may drive: `room` (the paper: out of bounds is hitting a wall or a table)
     /// or, on `sim`, `fenced` (an invisible fence 1.5 m past the start-target box).
     pub task_area: TaskArea,
+    /// Which trial protocols are run, each with `trials_per_class` trials per class: `standard`
+    /// (the demonstrations' placements, always) and optionally `hard` (wider bearings, farther
+    /// targets, clutter near the path, actuation noise; see `sim::TrialProtocol`).
+    #[serde(default = "standard_only")]
+    pub protocols: Vec<TrialProtocol>,
+}
+
+fn standard_only() -> Vec<TrialProtocol> {
+    vec![TrialProtocol::Standard]
 }
 
 impl EvalConfig {
@@ -66,6 +77,7 @@ impl EvalConfig {
             candidates: CandidateConfig::default(),
             dtw_spacing_m: 0.1,
             task_area: TaskArea::Room,
+            protocols: standard_only(),
         }
     }
 }
@@ -231,6 +243,9 @@ pub struct Trial {
     pub class: String,
     pub scenario_seed: u64,
     pub distractor: bool,
+    /// Trials written before protocols existed are standard ones.
+    #[serde(default)]
+    pub protocol: TrialProtocol,
     pub outcome: Outcome,
     pub steps: usize,
     /// The robot's poses (x, y, theta), start included.
@@ -290,13 +305,20 @@ pub struct ClosedLoopResult {
     pub decision_ms_p90: f64,
 }
 
-fn spec_for(preset: Preset, class: &str, distractor: bool, expert: ExpertStyle) -> Result<ScenarioSpec> {
+fn spec_for(
+    preset: Preset,
+    class: &str,
+    distractor: bool,
+    expert: ExpertStyle,
+    protocol: TrialProtocol,
+) -> Result<ScenarioSpec> {
     Ok(match preset {
         Preset::Lab => ScenarioSpec {
             target: Some(TargetKind::parse(class).ok_or_else(|| anyhow::anyhow!("unknown lab target `{class}`"))?),
             obstacle: None,
             distractor,
             expert,
+            protocol,
         },
         Preset::Sim => ScenarioSpec {
             target: None,
@@ -305,21 +327,33 @@ fn spec_for(preset: Preset, class: &str, distractor: bool, expert: ExpertStyle) 
             ),
             distractor: false,
             expert,
+            protocol,
         },
     })
 }
 
-/// The world a recorded trial drove in, rebuilt from its seed and class (for drawing it).
+/// The world a recorded trial drove in, rebuilt from its seed, class and protocol (for
+/// drawing it).
 pub fn trial_scenario(t: &Trial) -> Result<Scenario> {
     // The world does not depend on the expert's style.
-    Ok(Scenario::generate(t.preset, t.scenario_seed, spec_for(t.preset, &t.class, t.distractor, ExpertStyle::Human)?))
+    let spec = spec_for(t.preset, &t.class, t.distractor, ExpertStyle::Human, t.protocol)?;
+    Ok(Scenario::generate(t.preset, t.scenario_seed, spec))
+}
+
+/// The seed of trial `i` of class `ci` under `protocol`: standard trials keep the stream they
+/// always had; hard ones draw from their own, so adding them changes no standard trial.
+fn trial_seed(cfg: &EvalConfig, protocol: TrialProtocol, ci: usize, i: usize) -> u64 {
+    match protocol {
+        TrialProtocol::Standard => scenario_seed(SeedPurpose::Evaluation, cfg.seed, ci, i),
+        TrialProtocol::Hard => scenario_seed(SeedPurpose::Evaluation, cfg.seed ^ 0x4a4d, ci, i),
+    }
 }
 
 /// Runs one trial with `policy` and returns its record and every decision's latency.
 fn run_trial(policy: &mut dyn Policy, scn: Scenario, class: &str, with_dtw: bool, spacing: f64) -> (Trial, Vec<f64>) {
     let goal = scn.goal_image();
     let expert = with_dtw.then(|| scn.expert_rollout().poses.iter().map(|p| [p.x, p.y]).collect::<Vec<[f32; 2]>>());
-    let (preset, seed, distractor) = (scn.preset, scn.seed, scn.distractor.is_some());
+    let (preset, seed, distractor, protocol) = (scn.preset, scn.seed, scn.distractor.is_some(), scn.protocol);
     let target = scn.target_footprint.center();
     let mut env = Env::new(scn);
     let mut lat = Vec::new();
@@ -346,6 +380,7 @@ fn run_trial(policy: &mut dyn Policy, scn: Scenario, class: &str, with_dtw: bool
         class: class.to_string(),
         scenario_seed: seed,
         distractor,
+        protocol,
         outcome: outcome.unwrap(),
         steps: env.steps(),
         path,
@@ -357,40 +392,61 @@ fn run_trial(policy: &mut dyn Policy, scn: Scenario, class: &str, with_dtw: bool
     (trial, lat)
 }
 
-/// All closed-loop trials of a policy: `trials_per_class` per class, the first
-/// `dtw_placements` of them also compared with the expert (driving in the `expert` style of the
-/// training data), and the distractor placements. `progress` is told after each trial.
+/// What the closed-loop trials of a policy measured: the standard protocol's result (the
+/// paper's tables), the hard one's where it ran, and every trial.
+pub struct ClosedLoop {
+    pub standard: ClosedLoopResult,
+    pub hard: Option<ClosedLoopResult>,
+    pub trials: Vec<Trial>,
+}
+
+/// How many trials [`evaluate_closed_loop`] runs on `preset`.
+pub fn trial_count(cfg: &EvalConfig, preset: Preset) -> usize {
+    let distractors = if preset == Preset::Lab { cfg.distractor_placements } else { 0 };
+    cfg.protocols.len() * cfg.classes.len() * cfg.trials_per_class + distractors
+}
+
+/// All closed-loop trials of a policy: per protocol, `trials_per_class` per class (the first
+/// `dtw_placements` standard ones also compared with the expert, driving in the `expert` style
+/// of the training data), then the distractor placements (standard). `progress` is told after
+/// each trial.
 pub fn evaluate_closed_loop(
     policy: &mut dyn Policy,
     preset: Preset,
     expert: ExpertStyle,
     cfg: &EvalConfig,
     progress: &mut dyn FnMut(usize, usize, &Trial),
-) -> Result<(ClosedLoopResult, Vec<Trial>)> {
+) -> Result<ClosedLoop> {
     if cfg.classes.is_empty() {
         bail!("[eval] classes is empty: name at least one target (lab) or obstacle (sim)");
     }
-    let total = cfg.classes.len() * cfg.trials_per_class + cfg.distractor_placements;
+    if !cfg.protocols.contains(&TrialProtocol::Standard) {
+        bail!("[eval] protocols must include \"standard\" (the paper's placements, which every table reads)");
+    }
+    let total = trial_count(cfg, preset);
     let mut trials = Vec::new();
     let mut lat = Vec::new();
+    let mut hard_lat = Vec::new();
     let mut placed = 0;
-    for (ci, class) in cfg.classes.iter().enumerate() {
-        let spec = spec_for(preset, class, false, expert)?;
-        for i in 0..cfg.trials_per_class {
-            let seed = scenario_seed(SeedPurpose::Evaluation, cfg.seed, ci, i);
-            // DTW placements cycle through the classes.
-            let with_dtw = i * cfg.classes.len() + ci < cfg.dtw_placements;
-            let (t, l) = run_trial(
-                policy,
-                Scenario::generate(preset, seed, spec).within(cfg.task_area),
-                class,
-                with_dtw,
-                cfg.dtw_spacing_m,
-            );
-            lat.extend(l);
-            trials.push(t);
-            placed += 1;
-            progress(placed, total, trials.last().unwrap());
+    for &protocol in &cfg.protocols {
+        for (ci, class) in cfg.classes.iter().enumerate() {
+            let spec = spec_for(preset, class, false, expert, protocol)?;
+            for i in 0..cfg.trials_per_class {
+                let seed = trial_seed(cfg, protocol, ci, i);
+                // DTW placements cycle through the classes.
+                let with_dtw = protocol == TrialProtocol::Standard && i * cfg.classes.len() + ci < cfg.dtw_placements;
+                let (t, l) = run_trial(
+                    policy,
+                    Scenario::generate(preset, seed, spec).within(cfg.task_area),
+                    class,
+                    with_dtw,
+                    cfg.dtw_spacing_m,
+                );
+                if protocol == TrialProtocol::Standard { &mut lat } else { &mut hard_lat }.extend(l);
+                trials.push(t);
+                placed += 1;
+                progress(placed, total, trials.last().unwrap());
+            }
         }
     }
     if preset == Preset::Lab {
@@ -398,9 +454,10 @@ pub fn evaluate_closed_loop(
             let ci = i % cfg.classes.len();
             let class = &cfg.classes[ci];
             let seed = scenario_seed(SeedPurpose::Evaluation, cfg.seed ^ 0xd15, ci, i);
+            let spec = spec_for(preset, class, true, expert, TrialProtocol::Standard)?;
             let (t, l) = run_trial(
                 policy,
-                Scenario::generate(preset, seed, spec_for(preset, class, true, expert)?).within(cfg.task_area),
+                Scenario::generate(preset, seed, spec).within(cfg.task_area),
                 class,
                 true,
                 cfg.dtw_spacing_m,
@@ -411,7 +468,13 @@ pub fn evaluate_closed_loop(
             progress(placed, total, trials.last().unwrap());
         }
     }
-    Ok((aggregate(&trials, &cfg.classes, lat), trials))
+    let of = |p: TrialProtocol| trials.iter().filter(|t| t.protocol == p).cloned().collect::<Vec<Trial>>();
+    let standard = aggregate(&of(TrialProtocol::Standard), &cfg.classes, lat);
+    let hard = cfg
+        .protocols
+        .contains(&TrialProtocol::Hard)
+        .then(|| aggregate(&of(TrialProtocol::Hard), &cfg.classes, hard_lat));
+    Ok(ClosedLoop { standard, hard, trials })
 }
 
 /// Aggregates per-trial records.
@@ -450,11 +513,57 @@ pub fn aggregate(trials: &[Trial], classes: &[String], mut latencies: Vec<f64>) 
 mod tests {
     use super::*;
 
+    /// Adding the hard protocol changes no standard trial, and hard trials rebuild their own
+    /// world (the report's maps) and count apart.
+    #[test]
+    fn hard_trials_come_beside_the_standard_ones() {
+        let mut cfg = EvalConfig::paper(Preset::Lab);
+        (cfg.trials_per_class, cfg.dtw_placements, cfg.distractor_placements) = (2, 0, 0);
+        cfg.classes.truncate(1);
+        let standard = evaluate_closed_loop(
+            &mut reference::StraightAhead,
+            Preset::Lab,
+            ExpertStyle::Human,
+            &cfg,
+            &mut |_, _, _| {},
+        )
+        .unwrap();
+        assert!(standard.hard.is_none());
+        cfg.protocols.push(TrialProtocol::Hard);
+        assert_eq!(trial_count(&cfg, Preset::Lab), 4);
+        let both = evaluate_closed_loop(
+            &mut reference::StraightAhead,
+            Preset::Lab,
+            ExpertStyle::Human,
+            &cfg,
+            &mut |_, _, _| {},
+        )
+        .unwrap();
+        let drove = |c: &ClosedLoop| {
+            c.trials
+                .iter()
+                .filter(|t| t.protocol == TrialProtocol::Standard)
+                .map(|t| (t.scenario_seed, t.path.clone(), t.outcome))
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(drove(&both), drove(&standard));
+        assert_eq!(both.standard.success, standard.standard.success);
+        assert_eq!(both.hard.as_ref().unwrap().success.trials, 2);
+        let hard: Vec<&Trial> = both.trials.iter().filter(|t| t.protocol == TrialProtocol::Hard).collect();
+        assert_eq!(hard.len(), 2);
+        for t in hard {
+            assert!(standard.trials.iter().all(|s| s.scenario_seed != t.scenario_seed));
+            let scn = trial_scenario(t).unwrap();
+            assert_eq!(scn.protocol, TrialProtocol::Hard);
+            assert_eq!((scn.start.x, scn.start.y), (t.path[0][0], t.path[0][1]));
+        }
+    }
+
     /// A recorded trial's world rebuilds from its seed and class: the same start, the same
     /// target and obstacle (what the report's maps draw).
     #[test]
     fn a_trial_rebuilds_the_world_it_drove_in() {
-        let spec = spec_for(Preset::Sim, "crate", false, ExpertStyle::Human).unwrap();
+        let spec = spec_for(Preset::Sim, "crate", false, ExpertStyle::Human, TrialProtocol::Standard).unwrap();
         let scn = Scenario::generate(Preset::Sim, 41, spec);
         let (start, obstacle) = (scn.start, scn.obstacle.unwrap().1.center());
         let (t, _) = run_trial(&mut reference::StraightAhead, scn, "crate", false, 0.1);

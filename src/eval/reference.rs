@@ -137,8 +137,7 @@ mod tests {
         let mut ok = 0;
         for (ci, kind) in ObstacleKind::ALL.into_iter().enumerate() {
             for i in 0..4 {
-                let spec =
-                    ScenarioSpec { target: None, obstacle: Some(kind), distractor: false, expert: ExpertStyle::Human };
+                let spec = ScenarioSpec { obstacle: Some(kind), expert: ExpertStyle::Human, ..Default::default() };
                 let mut env = Env::new(Scenario::generate(Preset::Sim, 1000 + 10 * ci as u64 + i, spec));
                 let mut outcome = None;
                 while outcome.is_none() {

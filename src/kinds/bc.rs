@@ -45,5 +45,5 @@ pub fn execute(run: &RunDir, cfg: &RunConfig, c: &TrunkRun) -> Result<Ended> {
 pub fn estimate_s(c: &TrunkRun) -> f64 {
     let t = &c.train;
     t.steps as f64 * t.batch as f64 * 0.00067
-        + super::trial_count(&c.eval, None) as f64 * super::DECISIONS_PER_TRIAL * 0.001
+        + crate::eval::trial_count(&c.eval, crate::sim::Preset::Lab) as f64 * super::DECISIONS_PER_TRIAL * 0.001
 }

@@ -116,5 +116,5 @@ pub fn estimate_s(c: &CriticRun) -> f64 {
     let t = &c.train;
     (t.cache_states * t.candidates) as f64 * 0.001
         + t.steps as f64 * (t.batch * t.candidates) as f64 * 0.001
-        + super::trial_count(&c.eval, None) as f64 * super::DECISIONS_PER_TRIAL * 0.02
+        + crate::eval::trial_count(&c.eval, crate::sim::Preset::Lab) as f64 * super::DECISIONS_PER_TRIAL * 0.02
 }

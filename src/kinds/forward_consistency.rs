@@ -39,5 +39,5 @@ pub fn execute(run: &RunDir, cfg: &RunConfig, c: &ForwardConsistencyRun) -> Resu
 pub fn estimate_s(c: &ForwardConsistencyRun) -> f64 {
     let t = &c.train;
     t.steps as f64 * t.batch as f64 * 0.0041
-        + super::trial_count(&c.eval, None) as f64 * super::DECISIONS_PER_TRIAL * 0.001
+        + crate::eval::trial_count(&c.eval, crate::sim::Preset::Lab) as f64 * super::DECISIONS_PER_TRIAL * 0.001
 }

@@ -17,7 +17,7 @@ mod reference;
 
 use crate::data::{Dataset, Split};
 use crate::eval::ranking::Ranking;
-use crate::eval::{evaluate_closed_loop, ClosedLoopResult, EvalConfig};
+use crate::eval::{evaluate_closed_loop, trial_count, ClosedLoop, ClosedLoopResult, EvalConfig};
 use crate::models::futures::{sample_states, CandidateDraw, CandidateSet, Futures};
 use crate::models::Policy;
 use crate::nn::params::ParamStore;
@@ -157,12 +157,6 @@ pub fn estimate_s(cfg: &RunConfig) -> f64 {
 /// Decisions a closed-loop trial takes on average, for estimates.
 const DECISIONS_PER_TRIAL: f64 = 20.0;
 
-/// Closed-loop trials an evaluation runs.
-fn trial_count(e: &EvalConfig, preset: Option<Preset>) -> usize {
-    let distractors = if preset.is_none_or(|p| p == Preset::Lab) { e.distractor_placements } else { 0 };
-    e.classes.len() * e.trials_per_class + distractors
-}
-
 /// Loads the dataset a run names and its preset.
 fn load_dataset(run: &RunDir, rel: &Path) -> Result<(Dataset, Preset)> {
     let p = run.resolve(rel);
@@ -269,38 +263,40 @@ fn drive_and_report(
     wrap: fn(PolicyResults) -> Measured,
 ) -> Result<Ended> {
     let t1 = Instant::now();
-    let closed_loop = drive(run, policy, preset, expert, ec)?;
+    let (closed_loop, hard) = drive(run, policy, preset, expert, ec)?;
     let Trained { model, params, train_s, ranking } = trained;
-    let measured =
-        PolicyResults { model, preset, params, closed_loop, ranking, train_s, eval_s: t1.elapsed().as_secs_f64() };
+    let eval_s = t1.elapsed().as_secs_f64();
+    let measured = PolicyResults { model, preset, params, closed_loop, hard, ranking, train_s, eval_s };
     run.write_results(&Results::new(&cfg.name, wrap(measured)))?;
     Ok(Ended::Finished)
 }
 
 /// The closed-loop stage every driving kind ends with: trials in held-out scenarios, one
-/// line per trial in trials.jsonl, progress in status.json.
+/// line per trial in trials.jsonl, progress in status.json. Returns the standard protocol's
+/// result and the hard one's where it ran.
 fn drive(
     run: &RunDir,
     policy: &mut dyn Policy,
     preset: Preset,
     expert: ExpertStyle,
     ec: &EvalConfig,
-) -> Result<ClosedLoopResult> {
-    run.begin_stage("evaluate", trial_count(ec, Some(preset)) as u64)?;
+) -> Result<(ClosedLoopResult, Option<ClosedLoopResult>)> {
+    run.begin_stage("evaluate", trial_count(ec, preset) as u64)?;
     let mut trial_lines = String::new();
     let mut successes = 0;
-    let (result, _trials) = evaluate_closed_loop(policy, preset, expert, ec, &mut |done, total, t| {
-        if t.outcome == Outcome::Success {
-            successes += 1;
-        }
-        trial_lines.push_str(&serde_json::to_string(t).expect("trials serialise"));
-        trial_lines.push('\n');
-        let _ = run.update_status(|st| {
-            st.step = done as u64;
-            st.total_steps = total as u64;
-            st.message = format!("{successes}/{done} successes");
-        });
-    })?;
+    let ClosedLoop { standard: result, hard, .. } =
+        evaluate_closed_loop(policy, preset, expert, ec, &mut |done, total, t| {
+            if t.outcome == Outcome::Success {
+                successes += 1;
+            }
+            trial_lines.push_str(&serde_json::to_string(t).expect("trials serialise"));
+            trial_lines.push('\n');
+            let _ = run.update_status(|st| {
+                st.step = done as u64;
+                st.total_steps = total as u64;
+                st.message = format!("{successes}/{done} successes");
+            });
+        })?;
     run.write_trials(&trial_lines)?;
     run.log(&format!(
         "success {}/{} ({:.0}%), DTW {:.2}, decision {:.1} ms median",
@@ -310,5 +306,13 @@ fn drive(
         result.dtw.mean,
         result.decision_ms_median
     ));
-    Ok(result)
+    if let Some(h) = &hard {
+        run.log(&format!(
+            "hard protocol: success {}/{} ({:.0}%)",
+            h.success.successes,
+            h.success.trials,
+            100.0 * h.success.rate
+        ));
+    }
+    Ok((result, hard))
 }

@@ -30,5 +30,5 @@ pub fn execute(run: &RunDir, cfg: &RunConfig, c: &ReferenceRun) -> Result<Ended>
 
 /// Rendering dominates: about a millisecond a step.
 pub fn estimate_s(c: &ReferenceRun) -> f64 {
-    super::trial_count(&c.eval, None) as f64 * super::DECISIONS_PER_TRIAL * 0.002
+    crate::eval::trial_count(&c.eval, crate::sim::Preset::Lab) as f64 * super::DECISIONS_PER_TRIAL * 0.002
 }

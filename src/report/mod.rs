@@ -10,7 +10,7 @@ mod quality;
 use crate::eval::{paper, MeanStd, Rate};
 use crate::rundir::results::{PolicyResults, PredictorResults};
 use crate::rundir::{Kind, RunState};
-use crate::sim::{ExpertStyle, TaskArea};
+use crate::sim::{ExpertStyle, TaskArea, TrialProtocol};
 use anyhow::{bail, Result};
 use collect::{collect, Record, Row};
 use serde_json::{json, Value};
@@ -585,35 +585,7 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
          over seeds.\n"
     );
     for d in lab_ds.iter().chain(sim_ds.iter()) {
-        let mut t = Table {
-            name: format!("outcomes_{d}"),
-            header: ["Model", "trials", "success", "collision", "out of bounds", "timeout"].map(String::from).to_vec(),
-            rows: vec![],
-        };
-        for m in models_of(&recs) {
-            let runs = row_runs(&recs, &m, d);
-            let mut counts = [0usize; 4];
-            for r in &runs {
-                for (o, n) in policy_of(r).map(|p| p.closed_loop.outcomes.clone()).unwrap_or_default() {
-                    let column = match o {
-                        crate::sim::Outcome::Success => 0,
-                        crate::sim::Outcome::Collision => 1,
-                        crate::sim::Outcome::OutOfBounds => 2,
-                        crate::sim::Outcome::Timeout => 3,
-                    };
-                    counts[column] += n;
-                }
-            }
-            let total: usize = counts.iter().sum();
-            let mut row = vec![m.label.clone()];
-            if total == 0 {
-                row.extend(std::iter::repeat_n(NO_DATA.to_string(), 5));
-            } else {
-                row.push(total.to_string());
-                row.extend(counts.iter().map(|&c| format!("{c} ({:.0}%)", 100.0 * c as f64 / total as f64)));
-            }
-            t.rows.push(row);
-        }
+        let t = outcome_table(format!("outcomes_{d}"), &recs, d, |p| Some(&p.closed_loop));
         let _ = writeln!(md, "`{d}`:\n\n{}", t.markdown());
         tables.push(t);
     }
@@ -631,7 +603,7 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
     );
     for d in lab_ds.iter().chain(sim_ds.iter()) {
         let rows = models_of(&recs);
-        let (t, sentences) = paired::table(d, &rows, |row| row_runs(&recs, row, d));
+        let (t, sentences) = paired::table(d, TrialProtocol::Standard, &rows, |row| row_runs(&recs, row, d));
         if t.rows.is_empty() {
             let _ = writeln!(md, "`{d}`: {NO_DATA} (no two models drove its trials)\n");
             continue;
@@ -643,6 +615,7 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
         let _ = writeln!(md);
         tables.push(t);
     }
+    hard_protocol_section(&mut md, &mut tables, &recs, lab_ds.iter().chain(&sim_ds));
     // Table 4: DTW, distractors, latency.
     let _ = writeln!(md, "## Trajectory similarity to the expert (paper Table 4)\n");
     let _ = writeln!(
@@ -740,6 +713,117 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
         .as_bytes(),
     )?;
     Ok(out.join("report.md"))
+}
+
+/// How the trials of each model on `dataset` ended (counts pooled over seeds), from the
+/// closed-loop result `of` picks.
+fn outcome_table(
+    name: String,
+    recs: &[Record],
+    dataset: &str,
+    of: impl Fn(&PolicyResults) -> Option<&crate::eval::ClosedLoopResult>,
+) -> Table {
+    let mut t = Table {
+        name,
+        header: ["Model", "trials", "success", "collision", "out of bounds", "timeout"].map(String::from).to_vec(),
+        rows: vec![],
+    };
+    for m in models_of(recs) {
+        let runs = row_runs(recs, &m, dataset);
+        let mut counts = [0usize; 4];
+        for r in &runs {
+            for (o, n) in policy_of(r).and_then(&of).map(|c| c.outcomes.clone()).unwrap_or_default() {
+                let column = match o {
+                    crate::sim::Outcome::Success => 0,
+                    crate::sim::Outcome::Collision => 1,
+                    crate::sim::Outcome::OutOfBounds => 2,
+                    crate::sim::Outcome::Timeout => 3,
+                };
+                counts[column] += n;
+            }
+        }
+        let total: usize = counts.iter().sum();
+        let mut row = vec![m.label.clone()];
+        if total == 0 {
+            row.extend(std::iter::repeat_n(NO_DATA.to_string(), 5));
+        } else {
+            row.push(total.to_string());
+            row.extend(counts.iter().map(|&c| format!("{c} ({:.0}%)", 100.0 * c as f64 / total as f64)));
+        }
+        t.rows.push(row);
+    }
+    t
+}
+
+/// The hard protocol's trials (a fisx extension), for the datasets where some run drove them:
+/// success beside the standard protocol's, how the trials ended, and the paper's orderings
+/// scenario by scenario.
+fn hard_protocol_section<'a>(
+    md: &mut String,
+    tables: &mut Vec<Table>,
+    recs: &[Record],
+    datasets: impl Iterator<Item = &'a String>,
+) {
+    let hard = |r: &Record| policy_of(r).and_then(|p| p.hard.clone());
+    let with: Vec<&String> = datasets.filter(|d| recs.iter().any(|r| r.dataset == **d && hard(r).is_some())).collect();
+    if with.is_empty() {
+        return;
+    }
+    let w = crate::sim::world::ActuationNoise::HARD;
+    let _ = writeln!(md, "## Hard protocol (fisx extension)\n");
+    let _ = writeln!(
+        md,
+        "The same models on harder held-out trials than the demonstrations show, to see which method generalises (the \
+         paper's claim for future similarity over BC): the target up to {:.0} degrees off the start heading (standard: \
+         lab 18, sim 10; still inside the 60 degree view), lab targets up to {:.1} m away (standard 3.2), lab clutter \
+         allowed within {:.1} m of the straight approach (standard: 1 m away), and every executed step perturbed (step \
+         length ±{:.0}%, heading ±{:.0} degrees, uniform, seeded by the scenario, so every model meets the same errors). The \
+         same trial counts and success rule as the standard tables; the scenarios are the same for every model and seed. \
+         Cells: rate [Wilson 95%] (successes/trials); the standard protocol's mean beside it.\n",
+        crate::sim::world::HARD_BEARING_DEG,
+        crate::sim::world::HARD_LAB_MAX_DIST_M,
+        crate::sim::world::HARD_CLUTTER_PATH_M,
+        100.0 * w.step_frac,
+        w.heading_deg,
+    );
+    for d in with {
+        let classes: Vec<String> = recs
+            .iter()
+            .find(|r| r.dataset == *d && r.kind.drives())
+            .and_then(|r| r.config.eval())
+            .map(|e| e.classes.clone())
+            .unwrap_or_default();
+        let mut t = Table { name: format!("success_hard_{d}"), header: vec!["Model".into()], rows: vec![] };
+        t.header.extend(classes.iter().cloned());
+        t.header.extend(["Mean (hard)".to_string(), "Mean (standard)".to_string()]);
+        for m in models_of(recs) {
+            let runs = row_runs(recs, &m, d);
+            let mut row = vec![m.label.clone()];
+            for c in &classes {
+                row.push(rate_cell(&runs, |r| {
+                    hard(r)?.per_class.iter().find(|(name, _)| name == c).map(|(_, x)| x.clone())
+                }));
+            }
+            row.push(rate_cell(&runs, |r| hard(r).map(|h| h.success)));
+            row.push(rate_cell(&runs, |r| policy_of(r).map(|p| p.closed_loop.success.clone())));
+            t.rows.push(row);
+        }
+        let _ = writeln!(md, "### Hard protocol: `{d}`\n\n{}", t.markdown());
+        tables.push(t);
+        let o = outcome_table(format!("outcomes_hard_{d}"), recs, d, |p| p.hard.as_ref());
+        let _ = writeln!(md, "How the hard trials ended:\n\n{}", o.markdown());
+        tables.push(o);
+        let rows = models_of(recs);
+        let (p, sentences) = paired::table(d, TrialProtocol::Hard, &rows, |row| row_runs(recs, row, d));
+        if !p.rows.is_empty() {
+            let _ = writeln!(md, "Paired comparisons on the hard trials (as above):\n\n{}", p.markdown());
+            for s in sentences {
+                let _ = writeln!(md, "- {s}.");
+            }
+            let _ = writeln!(md);
+            tables.push(p);
+        }
+    }
 }
 
 /// The ranking diagnostic split by whether the state's current frame shows the target, for the

@@ -6,7 +6,7 @@ use super::collect::{Record, Row};
 use super::Table;
 use crate::eval::metrics::paired_difference;
 use crate::eval::Trial;
-use crate::sim::Outcome;
+use crate::sim::{Outcome, TrialProtocol};
 use std::collections::HashMap;
 
 /// The paper's orderings, each as (better, worse) by model key: the future-similarity critics
@@ -23,12 +23,14 @@ pub const ORDERINGS: [(&str, &str, &str); 8] = [
     ("stoch-conv", "stoch-linear", "conv over linear state"),
 ];
 
-/// Success of each trial that counts towards the success rate, keyed by (run seed, scenario).
-fn outcomes(runs: &[&Record]) -> HashMap<(u64, u64), bool> {
+/// Success of each trial of `protocol` that counts towards its success rate, keyed by (run
+/// seed, scenario).
+fn outcomes(runs: &[&Record], protocol: TrialProtocol) -> HashMap<(u64, u64), bool> {
     let mut out = HashMap::new();
     for r in runs {
         let text = std::fs::read_to_string(r.dir.join(crate::rundir::TRIALS)).unwrap_or_default();
-        for t in text.lines().filter_map(|l| serde_json::from_str::<Trial>(l).ok()).filter(|t| !t.distractor) {
+        let trials = text.lines().filter_map(|l| serde_json::from_str::<Trial>(l).ok());
+        for t in trials.filter(|t| !t.distractor && t.protocol == protocol) {
             out.insert((r.seed, t.scenario_seed), t.outcome == Outcome::Success);
         }
     }
@@ -48,8 +50,8 @@ pub struct Paired {
     pub seeds: usize,
 }
 
-pub fn compare(a: &[&Record], b: &[&Record]) -> Option<Paired> {
-    let (oa, ob) = (outcomes(a), outcomes(b));
+pub fn compare(a: &[&Record], b: &[&Record], protocol: TrialProtocol) -> Option<Paired> {
+    let (oa, ob) = (outcomes(a, protocol), outcomes(b, protocol));
     let (mut both, mut only_a, mut only_b, mut neither) = (0, 0, 0, 0);
     let mut seeds: Vec<u64> = Vec::new();
     for (key, &sa) in &oa {
@@ -108,12 +110,21 @@ fn row_for<'a>(rows: &'a [Row], model: &str) -> Option<&'a Row> {
     of.iter().find(|r| r.variant.as_deref().is_none_or(|v| v == model)).or(of.first()).copied()
 }
 
-/// The paired comparisons of one dataset: the paper's orderings (also as sentences), then
-/// every critic and baseline against the straight-ahead floor. `runs_of` gives a row's
-/// finished runs.
-pub fn table<'a>(dataset: &str, rows: &[Row], runs_of: impl Fn(&Row) -> Vec<&'a Record>) -> (Table, Vec<String>) {
+/// The paired comparisons of one dataset's `protocol` trials: the paper's orderings (also as
+/// sentences), then every critic and baseline against the straight-ahead floor. `runs_of`
+/// gives a row's finished runs.
+pub fn table<'a>(
+    dataset: &str,
+    protocol: TrialProtocol,
+    rows: &[Row],
+    runs_of: impl Fn(&Row) -> Vec<&'a Record>,
+) -> (Table, Vec<String>) {
+    let name = match protocol {
+        TrialProtocol::Standard => format!("paired_{dataset}"),
+        TrialProtocol::Hard => format!("paired_hard_{dataset}"),
+    };
     let mut t = Table {
-        name: format!("paired_{dataset}"),
+        name,
         header: ["comparison", "claim", "pairs (training seeds)", "A only / B only", "A - B, points [95%]", "verdict"]
             .map(String::from)
             .to_vec(),
@@ -121,7 +132,7 @@ pub fn table<'a>(dataset: &str, rows: &[Row], runs_of: impl Fn(&Row) -> Vec<&'a 
     };
     let mut sentences = Vec::new();
     let mut push = |a: &Row, b: &Row, claim: &str, say: bool| {
-        let Some(p) = compare(&runs_of(a), &runs_of(b)) else { return };
+        let Some(p) = compare(&runs_of(a), &runs_of(b), protocol) else { return };
         t.rows.push(vec![
             format!("{} vs {}", a.label, b.label),
             claim.to_string(),

@@ -63,7 +63,11 @@ pub struct PolicyResults {
     pub model: String,
     pub preset: Preset,
     pub params: usize,
+    /// The standard protocol's trials (the paper's tables).
     pub closed_loop: ClosedLoopResult,
+    /// The hard protocol's trials, where `[eval] protocols` asked for them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hard: Option<ClosedLoopResult>,
     /// Learned policies: does the model prefer the expert's action (eval::ranking)?
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ranking: Option<Ranking>,
@@ -168,6 +172,9 @@ impl Results {
                 if let Some(d) = &c.distractor_success {
                     v.push(format!("with a distractor: success {}", pct(d)));
                 }
+                if let Some(h) = &p.hard {
+                    v.push(format!("hard protocol: success {}", pct(&h.success)));
+                }
                 if let Some(r) = &p.ranking {
                     let opt = |x: &Option<crate::eval::Rate>| x.as_ref().map_or("n/a".to_string(), pct);
                     v.push(format!(
@@ -240,6 +247,7 @@ mod tests {
                 decision_ms_median: 1.5,
                 decision_ms_p90: 2.25,
             },
+            hard: None,
             ranking: None,
             train_s: 1.0,
             eval_s: 2.0,

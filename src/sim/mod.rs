@@ -15,4 +15,6 @@ pub use env::Env;
 pub use expert::{demonstrate, Demonstration};
 pub use render::{Frame, Renderer};
 pub use task::Outcome;
-pub use world::{ExpertStyle, ObstacleKind, Pose, Preset, Scenario, ScenarioSpec, TargetKind, TaskArea, World};
+pub use world::{
+    ExpertStyle, ObstacleKind, Pose, Preset, Scenario, ScenarioSpec, TargetKind, TaskArea, TrialProtocol, World,
+};

@@ -331,6 +331,61 @@ pub struct ScenarioSpec {
     pub distractor: bool,
     /// How the scenario's expert drives (its world does not depend on it).
     pub expert: ExpertStyle,
+    /// How hard the placement and the robot's actuation are (datasets: always standard).
+    #[serde(default)]
+    pub protocol: TrialProtocol,
+}
+
+/// How hard a closed-loop trial is. `standard` is the placement the demonstrations come from
+/// (lab: the target 1.6-3.2 m away within 18 degrees of the start heading on a path kept
+/// clear of clutter; sim: 3.0-4.2 m within 10 degrees) with actions executed exactly. `hard`
+/// (a fisx extension) widens the bearing to [`HARD_BEARING_DEG`] (still inside the initial
+/// 60 degree view), lab distances to [`HARD_LAB_MAX_DIST_M`], lets lab clutter stand near
+/// the path, and perturbs every executed step ([`ActuationNoise::HARD`]): what a real robot
+/// meets and the demonstrations never showed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TrialProtocol {
+    #[default]
+    Standard,
+    Hard,
+}
+
+impl TrialProtocol {
+    pub const ALL: [TrialProtocol; 2] = [TrialProtocol::Standard, TrialProtocol::Hard];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            TrialProtocol::Standard => "standard",
+            TrialProtocol::Hard => "hard",
+        }
+    }
+
+    /// What each step of a trial under this protocol does to the commanded action.
+    pub fn actuation(self) -> Option<ActuationNoise> {
+        (self == TrialProtocol::Hard).then_some(ActuationNoise::HARD)
+    }
+}
+
+/// `hard`: the largest bearing from the start heading to the target.
+pub const HARD_BEARING_DEG: f32 = 27.0;
+/// `hard`: the farthest lab target.
+pub const HARD_LAB_MAX_DIST_M: f32 = 4.0;
+/// `hard`: lab clutter may stand this close to the straight approach (centre to the line; the
+/// robot's radius plus a target's half-width is about 0.36 m, so the approach stays passable).
+pub const HARD_CLUTTER_PATH_M: f32 = 0.5;
+
+/// Uniform, seeded errors of an executed step: the distance travelled scales by up to
+/// `step_frac` either way, the heading change gains up to `heading_deg` degrees.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ActuationNoise {
+    pub step_frac: f32,
+    pub heading_deg: f32,
+}
+
+impl ActuationNoise {
+    /// The `hard` protocol's: step length +-10%, heading +-3 degrees.
+    pub const HARD: ActuationNoise = ActuationNoise { step_frac: 0.1, heading_deg: 3.0 };
 }
 
 /// Where a trial may drive before it is out of bounds.
@@ -364,6 +419,8 @@ pub struct Scenario {
     pub arena: [f32; 4],
     /// How the expert demonstrates this scenario.
     pub expert: ExpertStyle,
+    /// How hard the placement is and whether steps execute exactly.
+    pub protocol: TrialProtocol,
 }
 
 fn jitter(rng: &mut StdRng, c: [f32; 3], bias: [f32; 3], amount: f32) -> [f32; 3] {
@@ -657,10 +714,20 @@ impl Scenario {
         if world.clearance(start.x, start.y, &[]) < 0.6 {
             return None;
         }
-        let (dist, bearing) = match preset {
-            Preset::Lab => (b.rng.gen_range(1.6..3.2), b.rng.gen_range(-18f32..18.0).to_radians()),
-            Preset::Sim => (b.rng.gen_range(3.0..4.2), b.rng.gen_range(-10f32..10.0).to_radians()),
+        let hard = spec.protocol == TrialProtocol::Hard;
+        let max_bearing = match (preset, hard) {
+            (_, true) => HARD_BEARING_DEG,
+            (Preset::Lab, false) => 18.0,
+            (Preset::Sim, false) => 10.0,
         };
+        let max_dist = match (preset, hard) {
+            (Preset::Lab, true) => HARD_LAB_MAX_DIST_M,
+            (Preset::Lab, false) => 3.2,
+            (Preset::Sim, _) => 4.2,
+        };
+        let min_dist = if preset == Preset::Lab { 1.6 } else { 3.0 };
+        let (dist, bearing) =
+            (b.rng.gen_range(min_dist..max_dist), b.rng.gen_range(-max_bearing..max_bearing).to_radians());
         let heading = start.theta + bearing;
         let (tx, ty) = (start.x + dist * heading.cos(), start.y + dist * heading.sin());
         if !world.inside(tx, ty) || world.clearance(tx, ty, &[]) < 0.9 {
@@ -730,14 +797,15 @@ impl Scenario {
                     world.solids.push((MaskId::Distractor, fp));
                     distractor = Some(fp);
                 }
-                // Clutter: other targets away from the approach.
-                for _ in 0..b.rng.gen_range(0..3) {
+                // Clutter: other targets away from the approach (hard: more of them, and near it).
+                let (count, path_gap) = if hard { (1..5, HARD_CLUTTER_PATH_M) } else { (0..3, 1.0) };
+                for _ in 0..b.rng.gen_range(count) {
                     let kind = TargetKind::LAB[b.rng.gen_range(0..7)];
                     if kind == target {
                         continue;
                     }
                     let (cx, cy) = (b.rng.gen_range(0.8..w - 0.8), b.rng.gen_range(0.8..d - 0.8));
-                    let far_from_path = point_segment_distance((cx, cy), (start.x, start.y), (tx, ty)) > 1.0;
+                    let far_from_path = point_segment_distance((cx, cy), (start.x, start.y), (tx, ty)) > path_gap;
                     if far_from_path && world.clearance(cx, cy, &[]) > 0.6 {
                         let yaw = b.rng.gen_range(-PI..PI);
                         let fp = b.target(kind, cx, cy, yaw, 1.0, MaskId::Clutter);
@@ -759,6 +827,7 @@ impl Scenario {
             distractor,
             arena,
             expert: spec.expert,
+            protocol: spec.protocol,
         })
     }
 }
@@ -793,6 +862,47 @@ mod tests {
         assert!((x1 - x0) * (y1 - y0) < w * d, "the fence encloses less than the room");
         let lab = Scenario::generate(Preset::Lab, 3, ScenarioSpec::default());
         assert_eq!(lab.clone().within(TaskArea::Fenced).arena, lab.arena, "lab trials keep the room");
+    }
+
+    /// `hard` widens what `standard` places (bearing, lab distance, clutter by the path) and
+    /// stays within its stated bounds; the standard placements are the datasets' own.
+    #[test]
+    fn the_hard_protocol_places_wider_farther_and_closer_to_clutter() {
+        let hard = ScenarioSpec { protocol: TrialProtocol::Hard, ..Default::default() };
+        let geometry = |scn: &Scenario| {
+            let (tx, ty) = scn.target_footprint.center();
+            let (dx, dy) = (tx - scn.start.x, ty - scn.start.y);
+            let bearing = super::super::geom::wrap_angle(dy.atan2(dx) - scn.start.theta).to_degrees().abs();
+            let near = scn
+                .world
+                .solids
+                .iter()
+                .filter(|(id, _)| *id == MaskId::Clutter)
+                .map(|(_, f)| point_segment_distance(f.center(), (scn.start.x, scn.start.y), (tx, ty)))
+                .fold(f32::MAX, f32::min);
+            (bearing, (dx * dx + dy * dy).sqrt(), near)
+        };
+        for preset in [Preset::Lab, Preset::Sim] {
+            let (mut wide, mut far, mut near) = (0, 0, 0);
+            for seed in 0..60 {
+                let (b, d, c) = geometry(&Scenario::generate(preset, seed, ScenarioSpec::default()));
+                let standard_max = if preset == Preset::Lab { 18.0 } else { 10.0 };
+                assert!(b <= standard_max + 0.01 && d <= 4.2 + 0.01, "standard {preset:?} {seed}: {b} deg, {d} m");
+                assert!(c > 1.0, "standard clutter keeps 1 m from the approach: {c}");
+                let scn = Scenario::generate(preset, seed, hard);
+                assert_eq!(scn.protocol, TrialProtocol::Hard);
+                let (b, d, c) = geometry(&scn);
+                assert!(b <= HARD_BEARING_DEG + 0.01 && d <= HARD_LAB_MAX_DIST_M.max(4.2) + 0.01, "{b} deg, {d} m");
+                assert!(c > HARD_CLUTTER_PATH_M, "{c}");
+                wide += usize::from(b > standard_max);
+                far += usize::from(d > 3.2);
+                near += usize::from(c < 1.0);
+            }
+            assert!(wide >= 10, "{preset:?}: {wide} of 60 hard placements beyond the standard bearing");
+            if preset == Preset::Lab {
+                assert!(far >= 5 && near >= 5, "lab: {far} farther than 3.2 m, {near} with clutter within 1 m");
+            }
+        }
     }
 
     #[test]

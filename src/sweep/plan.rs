@@ -113,6 +113,14 @@ pub fn resolve_all(spec: &SweepSpec, p: &Parser) -> Result<Vec<PlannedRun>, Spec
             let vp = |k: &'static str| vec!["variants", v.name.as_str(), k];
             let eval: EvalConfig =
                 p.resolve(&EvalConfig::paper(preset), &[(d("eval"), vec!["defaults", "eval"]), (&v.eval, vp("eval"))])?;
+            if !eval.protocols.contains(&crate::sim::TrialProtocol::Standard) {
+                let at = if v.eval.contains_key("protocols") { vp("eval") } else { vec!["defaults", "eval"] };
+                return Err(p.err(
+                    &[at.as_slice(), &["protocols"]].concat(),
+                    "`protocols` must include \"standard\" (the paper's placements, which every table reads); \
+                     add \"hard\" beside it, e.g. protocols = [\"standard\", \"hard\"]",
+                ));
+            }
             let trunk = || -> Result<TrunkConfig, SpecError> {
                 p.resolve(&TrunkConfig::default(), &[(d("trunk"), vec!["defaults", "trunk"]), (&v.trunk, vp("trunk"))])
             };
@@ -274,6 +282,17 @@ mod tests {
 
     fn plan_of(text: &str) -> Plan {
         plan(&SweepSpec::parse(Path::new("s.toml"), text).unwrap()).unwrap()
+    }
+
+    #[test]
+    fn trial_protocols_must_include_the_standard_one() {
+        let text = "name = \"z\"\n[datasets.lab]\npreset = \"lab\"\n[variants.bc]\nkind = \"bc\"\neval = { protocols = [\"hard\"] }\n";
+        let e = plan(&SweepSpec::parse(Path::new("s.toml"), text).unwrap()).unwrap_err().to_string();
+        assert!(e.contains("s.toml:6") && e.contains("must include \"standard\""), "{e}");
+        let both = plan_of(&text.replace("[\"hard\"]", "[\"standard\", \"hard\"]"));
+        let bc = both.runs.iter().find(|r| r.kind == Kind::Bc).unwrap();
+        let protocols = &bc.config.as_ref().unwrap().eval().unwrap().protocols;
+        assert_eq!(protocols, &[crate::sim::TrialProtocol::Standard, crate::sim::TrialProtocol::Hard]);
     }
 
     #[test]
