@@ -98,7 +98,88 @@ pub fn write_all(recs: &[Record], out: &Path) -> Result<Vec<(String, String)>> {
             ));
         }
     }
+    for study in super::efficiency::studies(recs) {
+        let name = format!("data_efficiency_{}.png", study.preset);
+        if data_efficiency(recs, &study, &out.join(&name))? {
+            figs.push((
+                name,
+                format!(
+                    "Closed-loop success on `{}` against the demonstrations per class trained on (standard protocol, \
+                     trials pooled over seeds; bars: Wilson 95% intervals, offset sideways so that they do not overlap)",
+                    study.preset
+                ),
+            ));
+        }
+    }
     Ok(figs)
+}
+
+/// Success against demonstrations, a line per model with its intervals; the legend in its own
+/// column.
+fn data_efficiency(recs: &[Record], study: &super::efficiency::Study, path: &Path) -> Result<bool> {
+    let rows = super::efficiency::rows_with_data(recs, study);
+    let lines: Vec<(String, Vec<super::efficiency::Point>)> = rows
+        .iter()
+        .map(|r| (r.label.clone(), super::efficiency::curve(recs, study, r)))
+        .filter(|(_, c)| !c.is_empty())
+        .collect();
+    if lines.is_empty() {
+        return Ok(false);
+    }
+    let xmax = study.points.iter().map(|p| p.0).max().unwrap_or(1) as f64;
+    let root = BitMapBackend::new(path, (940, 440)).into_drawing_area();
+    root.fill(&WHITE).map_err(e)?;
+    let (plot, legend) = root.split_horizontally(700);
+    let mut chart = ChartBuilder::on(&plot)
+        .caption(format!("success against demonstrations, {}", study.preset), (FONT, 16))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(52)
+        .build_cartesian_2d(0f64..xmax * 1.08, 0f64..1.0)
+        .map_err(e)?;
+    // The x axis is labelled at the study's counts only (drawn here: the mesh's own ticks fall elsewhere).
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_labels(0)
+        .x_desc("train demonstrations per class")
+        .y_desc("success (standard trials)")
+        .y_label_formatter(&|y| format!("{:.0}%", 100.0 * y))
+        .label_style((FONT, 12))
+        .draw()
+        .map_err(e)?;
+    let under = TextStyle::from((FONT, 12).into_font()).color(&BLACK).pos(Pos::new(HPos::Center, VPos::Top));
+    for t in study.points.iter().map(|p| p.0 as f64) {
+        chart.draw_series(LineSeries::new([(t, 0.0), (t, 1.0)], RGBColor(225, 225, 225))).map_err(e)?;
+        let (px, py) = chart.backend_coord(&(t, 0.0));
+        plot.draw(&PathElement::new([(px, py), (px, py + 4)], BLACK)).map_err(e)?;
+        plot.draw_text(&format!("{t:.0}"), &under, (px, py + 6)).map_err(e)?;
+    }
+    let text = (FONT, 12).into_font().color(&BLACK);
+    let spread = xmax * 0.012;
+    let mut y = 40;
+    for (i, (label, c)) in lines.iter().enumerate() {
+        let color = COLORS[i % COLORS.len()];
+        let dx = (i as f64 - (lines.len() as f64 - 1.0) / 2.0) * spread;
+        let pts: Vec<(f64, f64)> = c.iter().map(|p| (p.demos as f64 + dx, p.rate)).collect();
+        chart.draw_series(LineSeries::new(pts.iter().cloned(), color.stroke_width(2))).map_err(e)?;
+        chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, color.filled()))).map_err(e)?;
+        chart
+            .draw_series(
+                c.iter()
+                    .map(|p| ErrorBar::new_vertical(p.demos as f64 + dx, p.lo, p.rate, p.hi, color.stroke_width(1), 8)),
+            )
+            .map_err(e)?;
+        legend.draw(&PathElement::new([(4, y), (28, y)], color.stroke_width(2))).map_err(e)?;
+        legend.draw(&Circle::new((16, y), 4, color.filled())).map_err(e)?;
+        let wrapped = wrap_words(label, 36);
+        for (j, line) in wrapped.iter().enumerate() {
+            legend.draw_text(line, &text, (34, y - 7 + 14 * j as i32)).map_err(e)?;
+        }
+        y += 8 + 14 * wrapped.len() as i32;
+    }
+    root.present().map_err(e)?;
+    Ok(true)
 }
 
 fn curves(recs: &[&Record], path: &Path) -> Result<bool> {

@@ -3,6 +3,7 @@
 //! Every number comes from a run's results; a cell without data says so.
 
 pub mod collect;
+mod efficiency;
 pub mod figures;
 pub mod paired;
 mod quality;
@@ -576,6 +577,7 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
             tables.push(t);
         }
     }
+    efficiency::section(&mut md, &mut tables, &recs);
     // How the trials that failed ended.
     let _ = writeln!(md, "## How trials end\n");
     let _ = writeln!(
