@@ -94,12 +94,12 @@ fn fixture(root: &Path) {
         (
             "c1",
             config(Kind::Critic, "lab/stoch-conv/seed1", Some(pc.clone())),
-            json!({"format_version": 2, "name": "lab/stoch-conv/seed1", "kind": "critic", "model": "stoch-conv", "preset": "lab", "params": 100, "closed_loop": closed_loop(7, 10, 12.5), "ranking": ranking(), "train_s": 50.0, "eval_s": 20.0}),
+            json!({"format_version": 2, "name": "lab/stoch-conv/seed1", "kind": "critic", "model": "stoch-conv", "preset": "lab", "params": 100, "closed_loop": closed_loop(7, 10, 12.5), "hard": closed_loop(2, 6, 0.0), "ranking": ranking(), "train_s": 50.0, "eval_s": 20.0}),
         ),
         (
             "b1",
             config(Kind::Bc, "lab/bc/seed1", None),
-            json!({"format_version": 2, "name": "lab/bc/seed1", "kind": "bc", "model": "bc", "preset": "lab", "params": 100, "closed_loop": closed_loop(4, 10, 30.75), "train_s": 10.0, "eval_s": 2.0}),
+            json!({"format_version": 2, "name": "lab/bc/seed1", "kind": "bc", "model": "bc", "preset": "lab", "params": 100, "closed_loop": closed_loop(4, 10, 30.75), "hard": closed_loop(5, 6, 0.0), "train_s": 10.0, "eval_s": 2.0}),
         ),
     ];
     for (id, cfg, res) in runs {
@@ -125,7 +125,19 @@ fn fixture(root: &Path) {
                     format!("{trial}\n")
                 })
                 .collect();
-            fs::write(dir.join("trials.jsonl"), lines).unwrap();
+            // Six hard-protocol scenarios of their own: the critic succeeds in the first 2, BC in
+            // the first 5. They must not enter the standard comparison.
+            let hard_wins = if id == "c1" { 2 } else { 5 };
+            let hard: String = (101..=106u64)
+                .map(|seed| {
+                    let outcome = if seed - 100 <= hard_wins { "success" } else { "collision" };
+                    let trial = json!({"preset": "lab", "class": "cone", "scenario_seed": seed, "distractor": false, "protocol": "hard",
+                        "outcome": outcome, "steps": 3, "path": [[0.0, 0.0, 0.0], [0.2, 0.05, 0.1]], "expert_path": null,
+                        "target": [0.8, 0.1], "dtw": null, "decision_ms_median": 20.0});
+                    format!("{trial}\n")
+                })
+                .collect();
+            fs::write(dir.join("trials.jsonl"), lines + &hard).unwrap();
         }
     }
 }
@@ -196,6 +208,15 @@ fn report_cells_hold_the_fixture_numbers_and_figures_are_real() {
     assert!(paired.contains("| 10 (1) | 3 / 0 |") && paired.contains(&cell), "{paired} {cell}");
     let verdict = if lo > 0.0 { "as the paper" } else { "not separated" };
     assert!(paired.ends_with(&format!("| {verdict} |")), "{paired}");
+    // The hard protocol's own table, outcomes and paired rows (its six scenarios only).
+    let hard = &md[md.find("## Hard protocol").expect("a hard protocol section")..];
+    let sc = hard.lines().find(|l| l.starts_with("| Stoch. Conv State |")).unwrap();
+    assert!(sc.ends_with("| 33% [10–70] (2/6) | 70% [40–89] (7/10) |"), "{sc}");
+    assert!(hard.contains("| Behavioral Cloning | 6 | 5 (83%) | 1 (17%) |"), "{hard}");
+    let (diff, lo, hi) = fisx::eval::metrics::paired_difference(2, 0, 3, 1);
+    let cell = format!("| {:+.0} [{:+.0}, {:+.0}] |", 100.0 * diff, 100.0 * lo, 100.0 * hi);
+    let hp = hard.lines().find(|l| l.starts_with("| Stoch. Conv State vs Behavioral Cloning |")).unwrap();
+    assert!(hp.contains("| 6 (1) | 0 / 3 |") && hp.contains(&cell), "{hp} {cell}");
     // CSV and JSON.
     let csv = fs::read_to_string(d.path().join("rep/ssim.csv")).unwrap();
     assert!(csv.lines().next().unwrap().starts_with("Model,fisx lab"));
