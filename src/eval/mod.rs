@@ -51,8 +51,10 @@ pub struct EvalConfig {
     pub task_area: TaskArea,
     /// Which trial protocols are run, each with `trials_per_class` trials per class: `standard`
     /// (the demonstrations' placements, always) and optionally `hard` (wider bearings, farther
-    /// targets, clutter near the path, actuation noise; see `sim::TrialProtocol`).
-    #[serde(default = "standard_only")]
+    /// targets, clutter near the path, actuation noise; see `sim::TrialProtocol`). Written only
+    /// when it is not the paper's standard alone, so that the ids of runs without hard trials
+    /// stay what they were before protocols existed.
+    #[serde(default = "standard_only", skip_serializing_if = "is_standard_only")]
     pub protocols: Vec<TrialProtocol>,
 }
 
@@ -60,7 +62,14 @@ fn standard_only() -> Vec<TrialProtocol> {
     vec![TrialProtocol::Standard]
 }
 
+fn is_standard_only(p: &[TrialProtocol]) -> bool {
+    p == [TrialProtocol::Standard]
+}
+
 impl EvalConfig {
+    /// Keys a config writes only when they are not the default (see `protocols`).
+    pub const OPTIONAL_KEYS: &'static [&'static str] = &["protocols"];
+
     pub fn paper(preset: Preset) -> Self {
         let (trials, classes) = match preset {
             Preset::Lab => (18, vec!["trash-can".into(), "cone".into(), "volleyball".into()]),

@@ -135,8 +135,20 @@ impl<'t> Parser<'t> {
         base: &T,
         layers: &[(&toml::Table, Vec<&str>)],
     ) -> Result<T, SpecError> {
+        self.resolve_with(base, layers, &[])
+    }
+
+    /// [`Self::resolve`] for a struct with `optional` fields that it writes only when they
+    /// differ from their default (so `base` does not show them as keys).
+    pub fn resolve_with<T: Serialize + DeserializeOwned>(
+        &self,
+        base: &T,
+        layers: &[(&toml::Table, Vec<&str>)],
+        optional: &[&str],
+    ) -> Result<T, SpecError> {
         let keys = keys_of(base);
-        let valid: Vec<&str> = keys.iter().map(String::as_str).collect();
+        let mut valid: Vec<&str> = keys.iter().map(String::as_str).collect();
+        valid.extend(optional.iter().filter(|k| !keys.iter().any(|have| have == *k)));
         let mut merged = toml::Table::try_from(base).map_err(|e| self.err(&[], format!("internal: {e}")))?;
         for (layer, path) in layers {
             self.check_keys(layer, path, &valid)?;

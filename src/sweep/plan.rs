@@ -111,8 +111,11 @@ pub fn resolve_all(spec: &SweepSpec, p: &Parser) -> Result<Vec<PlannedRun>, Spec
                 continue;
             }
             let vp = |k: &'static str| vec!["variants", v.name.as_str(), k];
-            let eval: EvalConfig =
-                p.resolve(&EvalConfig::paper(preset), &[(d("eval"), vec!["defaults", "eval"]), (&v.eval, vp("eval"))])?;
+            let eval: EvalConfig = p.resolve_with(
+                &EvalConfig::paper(preset),
+                &[(d("eval"), vec!["defaults", "eval"]), (&v.eval, vp("eval"))],
+                EvalConfig::OPTIONAL_KEYS,
+            )?;
             if !eval.protocols.contains(&crate::sim::TrialProtocol::Standard) {
                 let at = if v.eval.contains_key("protocols") { vp("eval") } else { vec!["defaults", "eval"] };
                 return Err(p.err(
@@ -293,6 +296,11 @@ mod tests {
         let bc = both.runs.iter().find(|r| r.kind == Kind::Bc).unwrap();
         let protocols = &bc.config.as_ref().unwrap().eval().unwrap().protocols;
         assert_eq!(protocols, &[crate::sim::TrialProtocol::Standard, crate::sim::TrialProtocol::Hard]);
+        assert!(bc.config.as_ref().unwrap().to_toml().contains("protocols"));
+        // Standard alone is not written, so runs planned before protocols existed keep their ids.
+        let standard = plan_of(&text.replace("eval = { protocols = [\"hard\"] }\n", ""));
+        let bc = standard.runs.iter().find(|r| r.kind == Kind::Bc).unwrap();
+        assert!(!bc.config.as_ref().unwrap().to_toml().contains("protocols"));
     }
 
     #[test]
