@@ -529,25 +529,15 @@ mod tests {
         let mut cfg = EvalConfig::paper(Preset::Lab);
         (cfg.trials_per_class, cfg.dtw_placements, cfg.distractor_placements) = (2, 0, 0);
         cfg.classes.truncate(1);
-        let standard = evaluate_closed_loop(
-            &mut reference::StraightAhead,
-            Preset::Lab,
-            ExpertStyle::Human,
-            &cfg,
-            &mut |_, _, _| {},
-        )
-        .unwrap();
+        let drive = |cfg: &EvalConfig| {
+            evaluate_closed_loop(&mut reference::StraightAhead, Preset::Lab, ExpertStyle::Human, cfg, &mut |_, _, _| {})
+                .unwrap()
+        };
+        let standard = drive(&cfg);
         assert!(standard.hard.is_none());
         cfg.protocols.push(TrialProtocol::Hard);
         assert_eq!(trial_count(&cfg, Preset::Lab), 4);
-        let both = evaluate_closed_loop(
-            &mut reference::StraightAhead,
-            Preset::Lab,
-            ExpertStyle::Human,
-            &cfg,
-            &mut |_, _, _| {},
-        )
-        .unwrap();
+        let both = drive(&cfg);
         let drove = |c: &ClosedLoop| {
             c.trials
                 .iter()

@@ -119,8 +119,7 @@ pub fn section(md: &mut String, tables: &mut Vec<Table>, recs: &[Record]) {
         // Each future-similarity critic against BC at each count, on the same scenarios.
         let bc = rows.iter().find(|r| r.model == "bc");
         let critics = rows.iter().filter(|r| paired::ORDERINGS.iter().any(|(a, b, _)| *a == r.model && *b == "bc"));
-        for c in critics {
-            let Some(bc) = bc else { break };
+        for (c, bc) in critics.filter_map(|c| bc.map(|bc| (c, bc))) {
             for (n, d) in &study.points {
                 let said = paired::compare(&row_runs(recs, c, d), &row_runs(recs, bc, d), TrialProtocol::Standard)
                     .map(|p| format!("{} ({} pairs)", p.sentence(&c.label, &bc.label), p.pairs))

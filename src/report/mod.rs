@@ -520,7 +520,7 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
     ] {
         for d in dsets.iter() {
             let _ = writeln!(md, "## {title}: `{d}`\n");
-            let eval = recs.iter().find(|r| r.dataset == *d && r.kind.drives()).and_then(|r| r.config.eval());
+            let eval = trial_config(&recs, d);
             let classes: Vec<String> = eval.map(|e| e.classes.clone()).unwrap_or_default();
             let area = match eval.map(|e| e.task_area) {
                 Some(TaskArea::Fenced) if preset == "sim" => format!(
@@ -717,6 +717,12 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
     Ok(out.join("report.md"))
 }
 
+/// The evaluation settings the closed-loop runs on `dataset` drove with (the first one's; a
+/// sweep gives every driving run of a dataset the same classes and task area).
+fn trial_config<'a>(recs: &'a [Record], dataset: &str) -> Option<&'a crate::eval::EvalConfig> {
+    recs.iter().find(|r| r.dataset == dataset && r.kind.drives()).and_then(|r| r.config.eval())
+}
+
 /// How the trials of each model on `dataset` ended (counts pooled over seeds), from the
 /// closed-loop result `of` picks.
 fn outcome_table(
@@ -789,12 +795,7 @@ fn hard_protocol_section<'a>(
         w.heading_deg,
     );
     for d in with {
-        let classes: Vec<String> = recs
-            .iter()
-            .find(|r| r.dataset == *d && r.kind.drives())
-            .and_then(|r| r.config.eval())
-            .map(|e| e.classes.clone())
-            .unwrap_or_default();
+        let classes: Vec<String> = trial_config(recs, d).map(|e| e.classes.clone()).unwrap_or_default();
         let mut t = Table { name: format!("success_hard_{d}"), header: vec!["Model".into()], rows: vec![] };
         t.header.extend(classes.iter().cloned());
         t.header.extend(["Mean (hard)".to_string(), "Mean (standard)".to_string()]);
