@@ -419,7 +419,7 @@ pub const KEYS: &[(&str, &str)] = &[
     ("o", "the selected run's whole log and folder"),
     ("g", "group by dataset, kind, seed, state"),
     ("f", "filter: all, running, failed, done, waiting"),
-    ("/", "show runs whose name, model, kind or dataset contains a text (Enter keeps it, Esc clears)"),
+    ("/", "filter by text in name, model, kind, dataset; Esc clears"),
     ("l", "log scale of the loss charts"),
     ("Esc", "back to the runs view"),
     ("?", "this help"),
