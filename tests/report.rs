@@ -58,6 +58,16 @@ fn closed_loop(k: u64, n: u64, dtw: f64) -> serde_json::Value {
     })
 }
 
+/// A closed-loop result whose decisions were compared with the privileged policy's: 30
+/// decisions, 20 of them with the target in view.
+fn closed_loop_steering(k: u64, n: u64, dtw: f64) -> serde_json::Value {
+    let part = |d: u64, mean: f64, on: u64| json!({"decisions": d, "mean_abs_deg": mean, "on_course": rate(on, d)});
+    let mut c = closed_loop(k, n, dtw);
+    c["steering"] =
+        json!({"all": part(30, 6.5, 18), "target_in_view": part(20, 4.0, 15), "target_out_of_view": part(10, 11.5, 3)});
+    c
+}
+
 fn ranking() -> serde_json::Value {
     json!({
         "split": "test", "states": 256, "candidates": 16, "candidate_mode": "uniform", "max_deg": 30.0,
@@ -94,7 +104,7 @@ fn fixture(root: &Path) {
         (
             "c1",
             config(Kind::Critic, "lab/stoch-conv/seed1", Some(pc.clone())),
-            json!({"format_version": 2, "name": "lab/stoch-conv/seed1", "kind": "critic", "model": "stoch-conv", "preset": "lab", "params": 100, "closed_loop": closed_loop(7, 10, 12.5), "hard": closed_loop(2, 6, 0.0), "ranking": ranking(), "train_s": 50.0, "eval_s": 20.0}),
+            json!({"format_version": 2, "name": "lab/stoch-conv/seed1", "kind": "critic", "model": "stoch-conv", "preset": "lab", "params": 100, "closed_loop": closed_loop_steering(7, 10, 12.5), "hard": closed_loop(2, 6, 0.0), "ranking": ranking(), "train_s": 50.0, "eval_s": 20.0}),
         ),
         (
             "b1",
@@ -119,9 +129,14 @@ fn fixture(root: &Path) {
             let lines: String = (1..=10u64)
                 .map(|seed| {
                     let outcome = if seed <= wins { "success" } else { "timeout" };
-                    let trial = json!({"preset": "lab", "class": "cone", "scenario_seed": seed, "distractor": false, "outcome": outcome, "steps": 3,
+                    let mut trial = json!({"preset": "lab", "class": "cone", "scenario_seed": seed, "distractor": false, "outcome": outcome, "steps": 3,
                         "path": [[0.0, 0.0, 0.0], [0.2, 0.05, 0.1], [0.4, 0.1, 0.1]], "expert_path": [[0.0, 0.0], [0.2, 0.0], [0.45, 0.05]],
                         "target": [0.8, 0.1], "dtw": 0.3, "decision_ms_median": 20.0});
+                    if id == "c1" {
+                        // The critic's decisions: the first trial loses the target at its second decision.
+                        let seen = |v: bool| json!({"aim_deg": 1.0, "chosen_deg": 2.0, "target_in_view": v});
+                        trial["decisions"] = json!([seen(true), seen(seed != 1), seen(true)]);
+                    }
                     format!("{trial}\n")
                 })
                 .collect();
@@ -217,6 +232,21 @@ fn report_cells_hold_the_fixture_numbers_and_figures_are_real() {
     let cell = format!("| {:+.0} [{:+.0}, {:+.0}] |", 100.0 * diff, 100.0 * lo, 100.0 * hi);
     let hp = hard.lines().find(|l| l.starts_with("| Stoch. Conv State vs Behavioral Cloning |")).unwrap();
     assert!(hp.contains("| 6 (1) | 0 / 3 |") && hp.contains(&cell), "{hp} {cell}");
+    // Steering on the models' own states: the critic's decisions pooled, beside its error on the
+    // expert's states; BC recorded none.
+    let steer = &md[md.find("## Steering on the model's own states").expect("a steering section")..];
+    let sc = steer.lines().find(|l| l.starts_with("| Stoch. Conv State |")).unwrap();
+    let on = fisx::eval::Rate::of(18, 30).cell();
+    // Lost the target: one trial of ten, at decision 1, 0.60 m from the target's centre (from trials.jsonl).
+    let lost = fisx::eval::Rate::of(1, 10).cell();
+    assert_eq!(
+        sc,
+        format!(
+            "| Stoch. Conv State | 70% [40–89] (7/10) | 12.5 ± 3.0 | 6.5 (30) | {on} | 4.0 (20) | 11.5 (10) | {lost} | 0.60 ± 0.00 | 1.0 ± 0.0 |"
+        )
+    );
+    let bc = steer.lines().find(|l| l.starts_with("| Behavioral Cloning |")).unwrap();
+    assert!(bc.ends_with("| no data | no data | no data | no data | no data | no data | no data |"), "{bc}");
     // CSV and JSON.
     let csv = fs::read_to_string(d.path().join("rep/ssim.csv")).unwrap();
     assert!(csv.lines().next().unwrap().starts_with("Model,fisx lab"));

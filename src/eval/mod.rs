@@ -7,13 +7,16 @@ pub mod metrics;
 pub mod paper;
 pub mod ranking;
 pub mod reference;
+pub mod steering;
 
 use crate::data::{Dataset, SequenceSampler, Split};
 use crate::models::{CandidateConfig, Policy, Predictor};
 use crate::nn::layers::Mode;
 use crate::nn::params::ParamStore;
 use crate::nn::tensor::*;
+use crate::sim::geom::wrap_angle;
 use crate::sim::seeds::{scenario_seed, SeedPurpose};
+use crate::sim::task::target_in_view;
 use crate::sim::{
     Env, ExpertStyle, ObstacleKind, Outcome, Preset, Scenario, ScenarioSpec, TargetKind, TaskArea, TrialProtocol,
 };
@@ -265,6 +268,10 @@ pub struct Trial {
     pub dtw: Option<f64>,
     /// Median wall time of one decision in this trial, milliseconds.
     pub decision_ms_median: f64,
+    /// Every decision against the privileged policy's from the same pose (empty in trials
+    /// recorded before it was measured).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub decisions: Vec<steering::Decision>,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -312,6 +319,10 @@ pub struct ClosedLoopResult {
     pub decision_ms_median: f64,
     #[serde(with = "nan_as_null")]
     pub decision_ms_p90: f64,
+    /// Heading changes against the privileged policy's on the states this policy reached
+    /// (none in results written before it was measured).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steering: Option<steering::Steering>,
 }
 
 fn spec_for(
@@ -364,8 +375,11 @@ fn run_trial(policy: &mut dyn Policy, scn: Scenario, class: &str, with_dtw: bool
     let expert = with_dtw.then(|| scn.expert_rollout().poses.iter().map(|p| [p.x, p.y]).collect::<Vec<[f32; 2]>>());
     let (preset, seed, distractor, protocol) = (scn.preset, scn.seed, scn.distractor.is_some(), scn.protocol);
     let target = scn.target_footprint.center();
+    let route = scn.expert_route();
+    let mut passed = false;
     let mut env = Env::new(scn);
     let mut lat = Vec::new();
+    let mut decisions = Vec::new();
     let mut outcome = None;
     while outcome.is_none() {
         // Observing is part of deciding: a critic on true futures renders them here.
@@ -373,6 +387,15 @@ fn run_trial(policy: &mut dyn Policy, scn: Scenario, class: &str, with_dtw: bool
         policy.observe_state(&env);
         let a = policy.act(&env.observe().rgb, Some(&goal.rgb));
         lat.push(t.elapsed().as_secs_f64() * 1e3);
+        // Where the privileged policy would steer from here (outside the timed decision).
+        let p = env.pose();
+        let aim = route.aim(p, &mut passed);
+        let bearing = wrap_angle((aim.1 - p.y).atan2(aim.0 - p.x) - p.theta);
+        decisions.push(steering::Decision {
+            aim_deg: bearing.to_degrees(),
+            chosen_deg: a[2].to_degrees(),
+            target_in_view: target_in_view(env.observe()),
+        });
         outcome = env.step(a);
     }
     let path: Vec<[f32; 3]> = env.path().iter().map(|p| [p.x, p.y, p.theta]).collect();
@@ -397,6 +420,7 @@ fn run_trial(policy: &mut dyn Policy, scn: Scenario, class: &str, with_dtw: bool
         target: [target.0, target.1],
         dtw: dtw_v,
         decision_ms_median: sorted[sorted.len() / 2],
+        decisions,
     };
     (trial, lat)
 }
@@ -478,16 +502,16 @@ pub fn evaluate_closed_loop(
         }
     }
     let of = |p: TrialProtocol| trials.iter().filter(|t| t.protocol == p).cloned().collect::<Vec<Trial>>();
-    let standard = aggregate(&of(TrialProtocol::Standard), &cfg.classes, lat);
+    let standard = aggregate(&of(TrialProtocol::Standard), &cfg.classes, cfg.candidates.max_deg, lat);
     let hard = cfg
         .protocols
         .contains(&TrialProtocol::Hard)
-        .then(|| aggregate(&of(TrialProtocol::Hard), &cfg.classes, hard_lat));
+        .then(|| aggregate(&of(TrialProtocol::Hard), &cfg.classes, cfg.candidates.max_deg, hard_lat));
     Ok(ClosedLoop { standard, hard, trials })
 }
 
 /// Aggregates per-trial records.
-pub fn aggregate(trials: &[Trial], classes: &[String], mut latencies: Vec<f64>) -> ClosedLoopResult {
+pub fn aggregate(trials: &[Trial], classes: &[String], max_deg: f32, mut latencies: Vec<f64>) -> ClosedLoopResult {
     let main: Vec<&Trial> = trials.iter().filter(|t| !t.distractor).collect();
     let dis: Vec<&Trial> = trials.iter().filter(|t| t.distractor).collect();
     let ok = |v: &[&Trial]| v.iter().filter(|t| t.outcome == Outcome::Success).count();
@@ -515,6 +539,10 @@ pub fn aggregate(trials: &[Trial], classes: &[String], mut latencies: Vec<f64>) 
         distractor_dtw: (!dis.is_empty()).then(|| MeanStd::of(&dis.iter().filter_map(|t| t.dtw).collect::<Vec<_>>())),
         decision_ms_median: q(0.5),
         decision_ms_p90: q(0.9),
+        steering: main
+            .iter()
+            .any(|t| !t.decisions.is_empty())
+            .then(|| steering::Steering::of(main.iter().flat_map(|t| &t.decisions), max_deg)),
     }
 }
 
@@ -555,6 +583,39 @@ mod tests {
             let scn = trial_scenario(t).unwrap();
             assert_eq!(scn.protocol, TrialProtocol::Hard);
             assert_eq!((scn.start.x, scn.start.y), (t.path[0][0], t.path[0][1]));
+        }
+    }
+
+    /// The steering diagnostic measures against the privileged policy: that policy itself is
+    /// on course at every decision (within half the candidates' spacing), on both presets,
+    /// while straight ahead is off by the clamped aim.
+    #[test]
+    fn the_privileged_policy_steers_with_no_error() {
+        for preset in [Preset::Lab, Preset::Sim] {
+            let mut cfg = EvalConfig::paper(preset);
+            (cfg.trials_per_class, cfg.dtw_placements, cfg.distractor_placements) = (2, 0, 0);
+            let mut privileged = reference::ReferencePolicy::PrivilegedHeading.build(cfg.candidates, 1);
+            let c =
+                evaluate_closed_loop(privileged.as_mut(), preset, ExpertStyle::Human, &cfg, &mut |_, _, _| {}).unwrap();
+            let s = c.standard.steering.expect("decisions recorded");
+            assert_eq!(s.all.decisions, c.trials.iter().map(|t| t.steps).sum::<usize>());
+            let half_spacing = 2.0 * cfg.candidates.max_deg as f64 / (cfg.candidates.count - 1) as f64 / 2.0;
+            assert!(s.all.mean_abs_deg <= half_spacing + 1e-4, "{preset:?}: {}", s.all.mean_abs_deg);
+            assert_eq!(s.all.on_course.successes, s.all.decisions);
+            let straight = evaluate_closed_loop(
+                &mut reference::StraightAhead,
+                preset,
+                ExpertStyle::Human,
+                &cfg,
+                &mut |_, _, _| {},
+            )
+            .unwrap();
+            for t in &straight.trials {
+                for d in &t.decisions {
+                    assert_eq!(d.chosen_deg, 0.0);
+                    assert_eq!(d.error_deg(30.0), d.aim_deg.abs().min(30.0) as f64);
+                }
+            }
         }
     }
 

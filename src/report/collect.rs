@@ -115,6 +115,18 @@ pub struct Record {
     pub status: Option<Status>,
 }
 
+impl Record {
+    /// The run's closed-loop trials of `protocol` that count towards its success rate (not the
+    /// distractor placements), from trials.jsonl; none where it has not written them.
+    pub fn trials(&self, protocol: crate::sim::TrialProtocol) -> Vec<crate::eval::Trial> {
+        let text = std::fs::read_to_string(self.dir.join(crate::rundir::TRIALS)).unwrap_or_default();
+        text.lines()
+            .filter_map(|l| serde_json::from_str::<crate::eval::Trial>(l).ok())
+            .filter(|t| !t.distractor && t.protocol == protocol)
+            .collect()
+    }
+}
+
 /// Every run of the folder with its results, where it has written readable ones; a
 /// results.json that cannot be read is reported as a warning and counts as no data.
 pub fn collect(root: &Path) -> Vec<Record> {

@@ -591,6 +591,7 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
         let _ = writeln!(md, "`{d}`:\n\n{}", t.markdown());
         tables.push(t);
     }
+    steering_section(&mut md, &mut tables, &recs, lab_ds.iter().chain(sim_ds.iter()));
     // The paper's orderings, scenario by scenario.
     let _ = writeln!(md, "## Paired comparisons: the paper's orderings\n");
     let _ = writeln!(
@@ -761,6 +762,104 @@ fn outcome_table(
         t.rows.push(row);
     }
     t
+}
+
+/// Every closed-loop decision against the privileged policy's from the same pose, for the
+/// datasets where some run recorded its decisions: whether a model that ranks the expert's
+/// action well on the expert's states also steers well on the states it reaches itself.
+fn steering_section<'a>(
+    md: &mut String,
+    tables: &mut Vec<Table>,
+    recs: &[Record],
+    datasets: impl Iterator<Item = &'a String>,
+) {
+    use crate::eval::steering::{LostTarget, Steering, SteeringError, ON_COURSE_DEG};
+    let steering = |r: &Record| policy_of(r).and_then(|p| p.closed_loop.steering.clone());
+    let with: Vec<&String> =
+        datasets.filter(|d| recs.iter().any(|r| r.dataset == **d && steering(r).is_some())).collect();
+    if with.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        md,
+        "## Steering on the model's own states
+"
+    );
+    let _ = writeln!(
+        md,
+        "The ranking diagnostic scores a model on the expert's states; in the closed loop it decides on the states it \
+         reaches itself. Here every decision of the standard trials is compared with the privileged policy's from the same \
+         pose (the candidate nearest the bearing of where the expert steers, the ceiling's rule): error = |heading change \
+         chosen - privileged choice| in degrees, pooled over the trials' decisions (and seeds); on course: within {ON_COURSE_DEG:.0} \
+         degrees [Wilson 95%]; split by whether the decision's frame showed the target. Beside it, the heading error on the \
+         expert's held-out states from the ranking table (against the expert's own noisy action, so it includes the \
+         expert's noise, about the command row's). A model whose error grows from the expert's states to its own drifts \
+         off the demonstrations' distribution; one that is off on both has not learned where to steer. Lost the target: \
+         the trials whose frames stopped showing the target after a decision that showed it (of those that showed it at \
+         all), and at the first such decision the robot's distance to the target's centre and which decision it was (0: \
+         the first), mean ± std: far and early is a wrong turn, close and late is driving past it. Read it against the \
+         privileged row: on `sim` the expert's route passes behind the obstacle, which hides the target, so there \
+         losing it is part of the task.\n"
+    );
+    let pooled = |runs: &[&Record], part: fn(&Steering) -> &SteeringError| -> Option<SteeringError> {
+        let parts: Vec<Steering> = runs.iter().filter_map(|r| steering(r)).collect();
+        (!parts.is_empty()).then(|| SteeringError::pool(parts.iter().map(part)))
+    };
+    let degrees = |e: &Option<SteeringError>| match e {
+        Some(e) if e.decisions > 0 => format!("{:.1} ({})", e.mean_abs_deg, e.decisions),
+        Some(_) => "no decisions".to_string(),
+        None => NO_DATA.to_string(),
+    };
+    for d in with {
+        let mut t = Table {
+            name: format!("steering_{d}"),
+            header: [
+                "Model",
+                "success",
+                "error on expert states",
+                "error on own states (decisions)",
+                "on course",
+                "target in view: error (decisions)",
+                "target out of view: error (decisions)",
+                "lost the target",
+                "where: distance (m)",
+                "where: decision",
+            ]
+            .map(String::from)
+            .to_vec(),
+            rows: vec![],
+        };
+        for m in models_of(recs) {
+            let runs = row_runs(recs, &m, d);
+            let all = pooled(&runs, |s| &s.all);
+            let mut row = vec![
+                m.label.clone(),
+                rate_cell(&runs, |r| policy_of(r).map(|p| p.closed_loop.success.clone())),
+                cell_mean(&runs, |r| policy_of(r)?.ranking.as_ref().map(|k| pair(&k.heading_error_deg.model)), 1),
+                degrees(&all),
+                all.as_ref().map_or(NO_DATA.to_string(), |e| e.on_course.cell()),
+                degrees(&pooled(&runs, |s| &s.target_in_view)),
+                degrees(&pooled(&runs, |s| &s.target_out_of_view)),
+            ];
+            let trials: Vec<crate::eval::Trial> = runs.iter().flat_map(|r| r.trials(TrialProtocol::Standard)).collect();
+            if all.is_none() || trials.iter().all(|t| t.decisions.is_empty()) {
+                row.extend(std::iter::repeat_n(NO_DATA.to_string(), 3));
+            } else {
+                let lost = LostTarget::of(trials.iter().map(|t| (&t.decisions[..], &t.path[..], t.target)));
+                let ms = |m: &crate::eval::MeanStd, digits: usize| {
+                    if m.n == 0 {
+                        "-".to_string()
+                    } else {
+                        format!("{:.digits$} ± {:.digits$}", m.mean, m.std)
+                    }
+                };
+                row.extend([lost.trials.cell(), ms(&lost.distance_m, 2), ms(&lost.decision, 1)]);
+            }
+            t.rows.push(row);
+        }
+        let _ = writeln!(md, "`{d}`:\n\n{}", t.markdown());
+        tables.push(t);
+    }
 }
 
 /// The hard protocol's trials (a fisx extension), for the datasets where some run drove them:

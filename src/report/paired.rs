@@ -5,7 +5,6 @@
 use super::collect::{Record, Row};
 use super::Table;
 use crate::eval::metrics::paired_difference;
-use crate::eval::Trial;
 use crate::sim::{Outcome, TrialProtocol};
 use std::collections::HashMap;
 
@@ -28,9 +27,7 @@ pub const ORDERINGS: [(&str, &str, &str); 8] = [
 fn outcomes(runs: &[&Record], protocol: TrialProtocol) -> HashMap<(u64, u64), bool> {
     let mut out = HashMap::new();
     for r in runs {
-        let text = std::fs::read_to_string(r.dir.join(crate::rundir::TRIALS)).unwrap_or_default();
-        let trials = text.lines().filter_map(|l| serde_json::from_str::<Trial>(l).ok());
-        for t in trials.filter(|t| !t.distractor && t.protocol == protocol) {
+        for t in r.trials(protocol) {
             out.insert((r.seed, t.scenario_seed), t.outcome == Outcome::Success);
         }
     }

@@ -246,6 +246,11 @@ mod tests {
                 distractor_dtw: None,
                 decision_ms_median: 1.5,
                 decision_ms_p90: 2.25,
+                // Every decision saw the target: the out-of-view split is empty (null mean).
+                steering: Some(crate::eval::steering::Steering::of(
+                    &[crate::eval::steering::Decision { aim_deg: 3.0, chosen_deg: -1.0, target_in_view: true }],
+                    30.0,
+                )),
             },
             hard: None,
             ranking: None,
