@@ -136,6 +136,10 @@ fn fixture(root: &Path) {
                         // The critic's decisions: the first trial loses the target at its second decision.
                         let seen = |v: bool| json!({"aim_deg": 1.0, "chosen_deg": 2.0, "target_in_view": v});
                         trial["decisions"] = json!([seen(true), seen(seed != 1), seen(true)]);
+                        if seed == 2 {
+                            // ... and the second turns to the candidates' edge, 30 degrees off.
+                            trial["decisions"][0] = json!({"aim_deg": 0.0, "chosen_deg": 30.0, "target_in_view": true});
+                        }
                     }
                     format!("{trial}\n")
                 })
@@ -237,16 +241,17 @@ fn report_cells_hold_the_fixture_numbers_and_figures_are_real() {
     let steer = &md[md.find("## Steering on the model's own states").expect("a steering section")..];
     let sc = steer.lines().find(|l| l.starts_with("| Stoch. Conv State |")).unwrap();
     let on = fisx::eval::Rate::of(18, 30).cell();
-    // Lost the target: one trial of ten, at decision 1, 0.60 m from the target's centre (from trials.jsonl).
-    let lost = fisx::eval::Rate::of(1, 10).cell();
+    // Lost the target: one trial of ten, at decision 1, 0.60 m from the target's centre; one wrong
+    // turn to the edge (both from trials.jsonl).
+    let (lost, edge) = (fisx::eval::Rate::of(1, 10).cell(), fisx::eval::Rate::of(1, 10).cell());
     assert_eq!(
         sc,
         format!(
-            "| Stoch. Conv State | 70% [40–89] (7/10) | 12.5 ± 3.0 | 6.5 (30) | {on} | 4.0 (20) | 11.5 (10) | {lost} | 0.60 ± 0.00 | 1.0 ± 0.0 |"
+            "| Stoch. Conv State | 70% [40–89] (7/10) | 12.5 ± 3.0 | 6.5 (30) | {on} | 4.0 (20) | 11.5 (10) | {lost} | 0.60 ± 0.00 | 1.0 ± 0.0 | {edge} |"
         )
     );
     let bc = steer.lines().find(|l| l.starts_with("| Behavioral Cloning |")).unwrap();
-    assert!(bc.ends_with("| no data | no data | no data | no data | no data | no data | no data |"), "{bc}");
+    assert!(bc.ends_with(&format!("{}|", "| no data ".repeat(8))), "{bc}");
     // CSV and JSON.
     let csv = fs::read_to_string(d.path().join("rep/ssim.csv")).unwrap();
     assert!(csv.lines().next().unwrap().starts_with("Model,fisx lab"));

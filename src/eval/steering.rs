@@ -125,6 +125,27 @@ impl Steering {
     }
 }
 
+/// A turn to the edge of the candidates' range (within [`EDGE_DEG`] of +-max) that is more
+/// than [`WRONG_DEG`] from the privileged choice, with the target in view: how a critic whose
+/// scores are least reliable at the range's extremes picks one of them and turns away.
+pub const EDGE_DEG: f32 = 1.0;
+pub const WRONG_DEG: f64 = 20.0;
+
+/// Trials with at least one wrong turn to the edge, of the trials given.
+pub fn wrong_edge_turns<'a>(trials: impl IntoIterator<Item = &'a [Decision]>, max_deg: f32) -> Rate {
+    let (mut n, mut k) = (0, 0);
+    for decisions in trials {
+        n += 1;
+        let wrong = |d: &Decision| {
+            d.target_in_view && d.chosen_deg.abs() >= max_deg - EDGE_DEG && d.error_deg(max_deg) > WRONG_DEG
+        };
+        if decisions.iter().any(wrong) {
+            k += 1;
+        }
+    }
+    Rate::of(k, n)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -163,6 +184,18 @@ mod tests {
         ]);
         assert_eq!((l.trials.successes, l.trials.trials), (1, 2));
         assert_eq!((l.distance_m.mean, l.decision.mean), (3.0, 2.0));
+    }
+
+    /// Only a turn to the range's edge, far from the privileged choice, with the target in
+    /// view, counts; a trial counts once.
+    #[test]
+    fn wrong_turns_to_the_edge_are_counted_per_trial() {
+        let edge_wrong = [d(0.0, 30.0, true), d(-5.0, -29.5, true)];
+        let edge_right = [d(35.0, 30.0, true)];
+        let unseen = [d(0.0, -30.0, false)];
+        let inside = [d(0.0, 25.0, true)];
+        let r = wrong_edge_turns([&edge_wrong[..], &edge_right[..], &unseen[..], &inside[..]], 30.0);
+        assert_eq!((r.successes, r.trials), (1, 4));
     }
 
     /// Pooling weighs each part by its decisions, and an empty part changes nothing.

@@ -773,18 +773,16 @@ fn steering_section<'a>(
     recs: &[Record],
     datasets: impl Iterator<Item = &'a String>,
 ) {
-    use crate::eval::steering::{LostTarget, Steering, SteeringError, ON_COURSE_DEG};
+    use crate::eval::steering::{
+        wrong_edge_turns, LostTarget, Steering, SteeringError, EDGE_DEG, ON_COURSE_DEG, WRONG_DEG,
+    };
     let steering = |r: &Record| policy_of(r).and_then(|p| p.closed_loop.steering.clone());
     let with: Vec<&String> =
         datasets.filter(|d| recs.iter().any(|r| r.dataset == **d && steering(r).is_some())).collect();
     if with.is_empty() {
         return;
     }
-    let _ = writeln!(
-        md,
-        "## Steering on the model's own states
-"
-    );
+    let _ = writeln!(md, "## Steering on the model's own states\n");
     let _ = writeln!(
         md,
         "The ranking diagnostic scores a model on the expert's states; in the closed loop it decides on the states it \
@@ -799,7 +797,11 @@ fn steering_section<'a>(
          all), and at the first such decision the robot's distance to the target's centre and which decision it was (0: \
          the first), mean ± std: far and early is a wrong turn, close and late is driving past it. Read it against the \
          privileged row: on `sim` the expert's route passes behind the obstacle, which hides the target, so there \
-         losing it is part of the task.\n"
+         losing it is part of the task. Wrong turns to the edge: trials with a decision, the target in view, that chose \
+         a candidate within {edge:.0} degree of the range's edge more than {wrong:.0} degrees from the privileged choice (a \
+         critic's scores are least reliable at the extremes of its candidates).\n",
+        edge = EDGE_DEG,
+        wrong = WRONG_DEG,
     );
     let pooled = |runs: &[&Record], part: fn(&Steering) -> &SteeringError| -> Option<SteeringError> {
         let parts: Vec<Steering> = runs.iter().filter_map(|r| steering(r)).collect();
@@ -811,6 +813,8 @@ fn steering_section<'a>(
         None => NO_DATA.to_string(),
     };
     for d in with {
+        let max_deg =
+            trial_config(recs, d).map_or(crate::models::CandidateConfig::default().max_deg, |e| e.candidates.max_deg);
         let mut t = Table {
             name: format!("steering_{d}"),
             header: [
@@ -824,6 +828,7 @@ fn steering_section<'a>(
                 "lost the target",
                 "where: distance (m)",
                 "where: decision",
+                "wrong turns to the edge",
             ]
             .map(String::from)
             .to_vec(),
@@ -843,7 +848,7 @@ fn steering_section<'a>(
             ];
             let trials: Vec<crate::eval::Trial> = runs.iter().flat_map(|r| r.trials(TrialProtocol::Standard)).collect();
             if all.is_none() || trials.iter().all(|t| t.decisions.is_empty()) {
-                row.extend(std::iter::repeat_n(NO_DATA.to_string(), 3));
+                row.extend(std::iter::repeat_n(NO_DATA.to_string(), 4));
             } else {
                 let lost = LostTarget::of(trials.iter().map(|t| (&t.decisions[..], &t.path[..], t.target)));
                 let ms = |m: &crate::eval::MeanStd, digits: usize| {
@@ -853,7 +858,8 @@ fn steering_section<'a>(
                         format!("{:.digits$} ± {:.digits$}", m.mean, m.std)
                     }
                 };
-                row.extend([lost.trials.cell(), ms(&lost.distance_m, 2), ms(&lost.decision, 1)]);
+                let edge = wrong_edge_turns(trials.iter().map(|t| &t.decisions[..]), max_deg);
+                row.extend([lost.trials.cell(), ms(&lost.distance_m, 2), ms(&lost.decision, 1), edge.cell()]);
             }
             t.rows.push(row);
         }
