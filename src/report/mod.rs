@@ -840,7 +840,12 @@ fn steering_section<'a>(
             let mut row = vec![
                 m.label.clone(),
                 rate_cell(&runs, |r| policy_of(r).map(|p| p.closed_loop.success.clone())),
-                cell_mean(&runs, |r| policy_of(r)?.ranking.as_ref().map(|k| pair(&k.heading_error_deg.model)), 1),
+                if all.is_some() && runs.iter().all(|r| policy_of(r).is_none_or(|p| p.ranking.is_none())) {
+                    // Forward consistency and the reference policies have no ranking diagnostic.
+                    "n/a (not ranked)".to_string()
+                } else {
+                    cell_mean(&runs, |r| policy_of(r)?.ranking.as_ref().map(|k| pair(&k.heading_error_deg.model)), 1)
+                },
                 degrees(&all),
                 all.as_ref().map_or(NO_DATA.to_string(), |e| e.on_course.cell()),
                 degrees(&pooled(&runs, |s| &s.target_in_view)),
