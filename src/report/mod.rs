@@ -803,9 +803,9 @@ fn steering_section<'a>(
         edge = EDGE_DEG,
         wrong = WRONG_DEG,
     );
-    let pooled = |runs: &[&Record], part: fn(&Steering) -> &SteeringError| -> Option<SteeringError> {
-        let parts: Vec<Steering> = runs.iter().filter_map(|r| steering(r)).collect();
-        (!parts.is_empty()).then(|| SteeringError::pool(parts.iter().map(part)))
+    // One split of a row's runs pooled, None when no run recorded steering.
+    let pool = |parts: &[Steering], split: fn(&Steering) -> &SteeringError| -> Option<SteeringError> {
+        (!parts.is_empty()).then(|| SteeringError::pool(parts.iter().map(split)))
     };
     let degrees = |e: &Option<SteeringError>| match e {
         Some(e) if e.decisions > 0 => format!("{:.1} ({})", e.mean_abs_deg, e.decisions),
@@ -836,7 +836,8 @@ fn steering_section<'a>(
         };
         for m in models_of(recs) {
             let runs = row_runs(recs, &m, d);
-            let all = pooled(&runs, |s| &s.all);
+            let parts: Vec<Steering> = runs.iter().filter_map(|r| steering(r)).collect();
+            let all = pool(&parts, |s| &s.all);
             let mut row = vec![
                 m.label.clone(),
                 rate_cell(&runs, |r| policy_of(r).map(|p| p.closed_loop.success.clone())),
@@ -848,8 +849,8 @@ fn steering_section<'a>(
                 },
                 degrees(&all),
                 all.as_ref().map_or(NO_DATA.to_string(), |e| e.on_course.cell()),
-                degrees(&pooled(&runs, |s| &s.target_in_view)),
-                degrees(&pooled(&runs, |s| &s.target_out_of_view)),
+                degrees(&pool(&parts, |s| &s.target_in_view)),
+                degrees(&pool(&parts, |s| &s.target_out_of_view)),
             ];
             let trials: Vec<crate::eval::Trial> = runs.iter().flat_map(|r| r.trials(TrialProtocol::Standard)).collect();
             if all.is_none() || trials.iter().all(|t| t.decisions.is_empty()) {
