@@ -57,8 +57,7 @@ impl Replay {
 
     /// The heading change (radians) that faces the expert's aim from frame `i`.
     pub fn aim_heading(&self, pose: Pose, i: usize) -> f32 {
-        let (ax, ay) = self.aims[i];
-        crate::sim::geom::wrap_angle((ay - pose.y).atan2(ax - pose.x) - pose.theta)
+        pose.bearing_to(self.aims[i])
     }
 
     /// The view after `action` from `pose`, with the sensor noise of frame `frame_index`.

@@ -14,7 +14,6 @@ use crate::models::{CandidateConfig, Policy, Predictor};
 use crate::nn::layers::Mode;
 use crate::nn::params::ParamStore;
 use crate::nn::tensor::*;
-use crate::sim::geom::wrap_angle;
 use crate::sim::seeds::{scenario_seed, SeedPurpose};
 use crate::sim::task::target_in_view;
 use crate::sim::{
@@ -389,10 +388,8 @@ fn run_trial(policy: &mut dyn Policy, scn: Scenario, class: &str, with_dtw: bool
         lat.push(t.elapsed().as_secs_f64() * 1e3);
         // Where the privileged policy would steer from here (outside the timed decision).
         let p = env.pose();
-        let aim = route.aim(p, &mut passed);
-        let bearing = wrap_angle((aim.1 - p.y).atan2(aim.0 - p.x) - p.theta);
         decisions.push(steering::Decision {
-            aim_deg: bearing.to_degrees(),
+            aim_deg: p.bearing_to(route.aim(p, &mut passed)).to_degrees(),
             chosen_deg: a[2].to_degrees(),
             target_in_view: target_in_view(env.observe()),
         });

@@ -9,7 +9,6 @@
 
 use crate::models::{CandidateConfig, Policy};
 use crate::sim::expert::Route;
-use crate::sim::geom::wrap_angle;
 use crate::sim::Env;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
@@ -83,12 +82,6 @@ pub struct PrivilegedHeading {
     route: Option<(Route, bool)>,
 }
 
-impl PrivilegedHeading {
-    fn set_bearing(&mut self, pose: [f32; 3], target: [f32; 2]) {
-        self.bearing = wrap_angle((target[1] - pose[1]).atan2(target[0] - pose[0]) - pose[2]);
-    }
-}
-
 impl Policy for PrivilegedHeading {
     fn observe_state(&mut self, env: &Env) {
         if env.steps() == 0 || self.route.is_none() {
@@ -96,8 +89,7 @@ impl Policy for PrivilegedHeading {
         }
         let (route, passed) = self.route.as_mut().expect("set above");
         let p = env.pose();
-        let aim = route.aim(p, passed);
-        self.set_bearing([p.x, p.y, p.theta], [aim.0, aim.1]);
+        self.bearing = p.bearing_to(route.aim(p, passed));
     }
 
     fn act(&mut self, _frame: &[u8], _goal: Option<&[u8]>) -> [f32; 3] {
@@ -116,17 +108,18 @@ impl Policy for PrivilegedHeading {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sim::Pose;
 
     #[test]
     fn the_privileged_policy_turns_towards_the_target_within_the_candidates() {
         let c = CandidateConfig::default();
         let mut p = PrivilegedHeading { actions: c.actions(), bearing: 0.0, route: None };
         // Target 45 degrees to the left: the widest left candidate (+30 degrees).
-        p.set_bearing([0.0, 0.0, 0.0], [1.0, 1.0]);
+        p.bearing = Pose::new(0.0, 0.0, 0.0).bearing_to((1.0, 1.0));
         let a = p.act(&[], None);
         assert!((a[2] - 30f32.to_radians()).abs() < 1e-6, "{a:?}");
         // Straight ahead: the candidate nearest 0 (60 candidates over +-30 have none at 0).
-        p.set_bearing([0.0, 0.0, 0.5], [0.5f32.cos(), 0.5f32.sin()]);
+        p.bearing = Pose::new(0.0, 0.0, 0.5).bearing_to((0.5f32.cos(), 0.5f32.sin()));
         let a = p.act(&[], None);
         assert!(a[2].abs() < 1.1f32.to_radians(), "{a:?}");
     }
@@ -161,7 +154,7 @@ mod tests {
         impl Policy for AtTarget {
             fn observe_state(&mut self, env: &Env) {
                 let (p, t) = (env.pose(), env.scenario.target_footprint.center());
-                self.0.set_bearing([p.x, p.y, p.theta], [t.0, t.1]);
+                self.0.bearing = p.bearing_to(t);
             }
             fn act(&mut self, frame: &[u8], goal: Option<&[u8]>) -> [f32; 3] {
                 self.0.act(frame, goal)

@@ -181,7 +181,7 @@ pub fn demonstrate(scn: &Scenario, seed: u64, render: bool) -> Demonstration {
         let (gx, gy) = route.aim(pose, &mut passed);
         aims.push((gx, gy));
         let gap = target_gap(scn, pose);
-        let to_target = wrap_angle((ty - pose.y).atan2(tx - pose.x) - pose.theta);
+        let to_target = pose.bearing_to((tx, ty));
         let (v, w);
         if aligning || gap <= stop_gap {
             aligning = true;
@@ -200,7 +200,7 @@ pub fn demonstrate(scn: &Scenario, seed: u64, render: bool) -> Demonstration {
         } else {
             // Swerves fade out near the goal, where a person concentrates on stopping.
             let focus = ((gap - stop_gap) / 0.8).clamp(0.0, 1.0);
-            let e = wrap_angle((gy - pose.y).atan2(gx - pose.x) - pose.theta) + noise + swerve * focus;
+            let e = pose.bearing_to((gx, gy)) + noise + swerve * focus;
             w = (cfg.steer_gain * gain * e).clamp(-cfg.max_turn_rate, cfg.max_turn_rate);
             let slow = ((gap - stop_gap) / 0.5 + 0.3).min(1.0);
             v = cfg.speed * (1.0 + speed_f).clamp(0.6, 1.4) * e.cos().max(0.15) * slow;
@@ -288,7 +288,7 @@ mod tests {
             // The last fifth is the stop and the turn to face the target.
             let driving = demo.poses.len() * 4 / 5;
             for (p, &(ax, ay)) in demo.poses.iter().zip(&demo.aims).take(driving) {
-                sum += wrap_angle((ay - p.y).atan2(ax - p.x) - p.theta).abs().to_degrees();
+                sum += p.bearing_to((ax, ay)).abs().to_degrees();
                 n += 1;
             }
         }

@@ -25,6 +25,12 @@ impl Pose {
         Pose { x, y, theta }
     }
 
+    /// The heading change (radians, wrapped to +-pi) that faces `point` from this pose: where
+    /// the expert, the privileged policy and the steering diagnostic steer.
+    pub fn bearing_to(self, point: (f32, f32)) -> f32 {
+        super::geom::wrap_angle((point.1 - self.y).atan2(point.0 - self.x) - self.theta)
+    }
+
     /// The pose after an action (dx forward, dy left, dtheta) expressed in this pose's frame.
     pub fn apply(self, a: [f32; 3]) -> Pose {
         let (s, c) = self.theta.sin_cos();
