@@ -139,8 +139,13 @@ fn models_overfit_a_handful_of_samples() {
     let model = Predictor::new(&mut ps.scope("pred"), &cfg);
     let mut tc = fisx::kinds::train_defaults(Kind::Predictor, Preset::Lab);
     tc.seq_len = 2;
-    let mut pred =
-        PredictorObjective { model, batches: Batches::new(&ds, 2, 8, 4).unwrap(), cfg: tc, counterfactual: None };
+    let mut pred = PredictorObjective {
+        model,
+        batches: Batches::new(&ds, 2, 8, 4).unwrap(),
+        cfg: tc,
+        counterfactual: None,
+        probe: None,
+    };
     let (a, b) = overfit(&mut pred, &mut ps, &ds, 80, 3e-3);
     println!("predictor overfit: {a} -> {b}");
     assert!(b < a / 2.5, "predictor: {a} -> {b}");
@@ -308,8 +313,13 @@ fn after_brief_training_the_critic_scores_follow_the_true_distance() {
     let model = Predictor::new(&mut pps.scope("pred"), &cfg);
     let mut tc = fisx::kinds::train_defaults(Kind::Predictor, Preset::Lab);
     tc.seq_len = 2;
-    let mut pred =
-        PredictorObjective { model, batches: Batches::new(&ds, 2, skip, 16).unwrap(), cfg: tc, counterfactual: None };
+    let mut pred = PredictorObjective {
+        model,
+        batches: Batches::new(&ds, 2, skip, 16).unwrap(),
+        cfg: tc,
+        counterfactual: None,
+        probe: None,
+    };
     train(&mut pred, &mut pps, &ds, 800, 2e-3);
 
     let mut tc = fisx::kinds::train_defaults(Kind::Critic, Preset::Lab);

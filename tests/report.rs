@@ -118,9 +118,15 @@ fn fixture(root: &Path) {
         fs::write(dir.join("config.toml"), cfg.to_toml()).unwrap();
         fs::write(dir.join("results.json"), res.to_string()).unwrap();
         done(&dir);
-        let metrics: String = (1..=20)
+        let mut metrics: String = (1..=20)
             .map(|s| format!("{{\"step\":{},\"split\":\"train\",\"loss\":{}}}\n", s * 10, 1.0 / s as f64))
             .collect();
+        if id == "p1" {
+            // The predictor's counterfactual curve at two test evaluations; the second has no
+            // slope (left out where undefined).
+            metrics += "{\"step\":100,\"split\":\"test\",\"loss\":0.2,\"time_s\":60.0,\"cf_ssim\":0.35,\"cf_pan_slope\":0.05,\"cf_sensitivity\":0.1}\n";
+            metrics += "{\"step\":200,\"split\":\"test\",\"loss\":0.1,\"time_s\":150.0,\"cf_ssim\":0.41,\"cf_sensitivity\":0.25}\n";
+        }
         fs::write(dir.join("metrics.jsonl"), metrics).unwrap();
         if id != "p1" {
             // The same ten scenarios for both models: the critic succeeds in the first 7, BC in
@@ -193,6 +199,10 @@ fn report_cells_hold_the_fixture_numbers_and_figures_are_real() {
     assert!(cf.ends_with("| 0.600 | 4.0 / 18.0 | 0.22 | 0.0100 / 0.0500 (20%) |"), "{cf}");
     let cf_copy = md.lines().find(|l| l.starts_with("| Copy the current frame (baseline) | 0.400 |")).unwrap();
     assert!(cf_copy.contains("| 0.400 | 0 / 18.0 | 0 |"), "{cf_copy}");
+    // ... and over training, at each test evaluation, with its figure against minutes.
+    let curve = md.lines().find(|l| l.starts_with("| Stoch Conv State | lab |")).unwrap_or_else(|| panic!("{md}"));
+    assert_eq!(curve, "| Stoch Conv State | lab | 100 → 200 | 1.0 → 2.5 | 10% → 25% | 0.05 → n/a | 0.350 → 0.410 |");
+    assert!(d.path().join("rep/counterfactual_curve_lab.png").exists());
     let offsets = fs::read_to_string(d.path().join("rep/counterfactual_offsets.csv")).unwrap();
     assert_eq!(offsets.lines().count(), 1 + fisx::eval::counterfactual::OFFSETS_DEG.len(), "{offsets}");
     // Table 2: per-target cells, the mean with its Wilson interval and count, the paper beside.

@@ -14,8 +14,12 @@
 use super::metrics::{ssim, SsimConvention};
 use super::MeanStd;
 use crate::data::{Dataset, Split};
-use crate::models::futures::{expert_actions, hwc_into_planes, sample_states, CandidateSet, Candidates, Futures};
+use crate::models::futures::{
+    expert_actions, hwc_into_planes, predicted_images, sample_states, CandidateSet, Candidates, Futures,
+};
 use crate::models::policy::{action_at, Geometry};
+use crate::models::Predictor;
+use crate::nn::params::ParamStore;
 use anyhow::{bail, Result};
 use rand::rngs::StdRng;
 use rand::SeedableRng;
@@ -85,93 +89,134 @@ impl Counterfactual {
 /// Scores `futures` against the simulator's rendering on `states` held-out states (generated
 /// datasets only: the simulator must rebuild each state's world).
 pub fn evaluate(futures: &mut Futures, ds: &Dataset, skip: usize, states: usize) -> Result<Counterfactual> {
-    let split = if ds.test.is_empty() { Split::Train } else { Split::Test };
-    let picked = sample_states(ds, split, skip, states, SEED);
-    if picked.is_empty() {
-        bail!("{}: no {} state has a frame {skip} later", ds.root.display(), split.name());
-    }
-    let k = OFFSETS_DEG.len();
-    let actions: Vec<f32> = expert_actions(ds, split, &picked, skip)
-        .into_iter()
-        .flat_map(|e| {
-            let r = (e[0] * e[0] + e[1] * e[1]).sqrt();
-            OFFSETS_DEG.iter().flat_map(move |d| action_at(r, d.to_radians(), Geometry::Heading))
-        })
-        .collect();
-    let given = |actions: Vec<f32>| Candidates { k, expert_first: false, actions };
+    let probe = Probe::new(ds, skip, states)?;
     let mut rng = StdRng::seed_from_u64(SEED ^ 0x2);
+    let given = Candidates { k: probe.k, expert_first: false, actions: probe.truth.actions.clone() };
     let pred = CandidateSet::with_candidates(
         Some(futures),
         ds,
-        split,
-        picked.clone(),
+        probe.split,
+        probe.truth.states.clone(),
         skip,
-        given(actions.clone()),
+        given,
         &mut rng,
         &mut |_, _| {},
     )?;
-    let truth = CandidateSet::with_candidates(
-        Some(&mut Futures::Simulated),
-        ds,
-        split,
-        picked.clone(),
-        skip,
-        given(actions),
-        &mut rng,
-        &mut |_, _| {},
-    )?;
-    let size = ds.image_size();
-    let px = size * size;
-    fn img(set: &CandidateSet, i: usize, j: usize) -> &[u8] {
-        let (k, px) = (set.k, set.size * set.size);
-        &set.images[(i * k + j) * 3 * px..(i * k + j + 1) * 3 * px]
+    Ok(probe.score(&pred.images))
+}
+
+/// The held-out states, their candidates' rendered truths and current frames, fixed once so
+/// that a predictor can be scored against them again and again (between training steps).
+pub struct Probe {
+    split: Split,
+    k: usize,
+    truth: CandidateSet,
+    current: Vec<Vec<u8>>,
+}
+
+impl Probe {
+    /// Samples `states` held-out states (the test split, else train) and renders the truth of
+    /// every heading change of [`OFFSETS_DEG`] at the expert's step length from each.
+    pub fn new(ds: &Dataset, skip: usize, states: usize) -> Result<Probe> {
+        let split = if ds.test.is_empty() { Split::Train } else { Split::Test };
+        let picked = sample_states(ds, split, skip, states, SEED);
+        if picked.is_empty() {
+            bail!("{}: no {} state has a frame {skip} later", ds.root.display(), split.name());
+        }
+        let k = OFFSETS_DEG.len();
+        let actions: Vec<f32> = expert_actions(ds, split, &picked, skip)
+            .into_iter()
+            .flat_map(|e| {
+                let r = (e[0] * e[0] + e[1] * e[1]).sqrt();
+                OFFSETS_DEG.iter().flat_map(move |d| action_at(r, d.to_radians(), Geometry::Heading))
+            })
+            .collect();
+        // The simulator draws nothing from the generator.
+        let mut rng = StdRng::seed_from_u64(SEED ^ 0x2);
+        let truth = CandidateSet::with_candidates(
+            Some(&mut Futures::Simulated),
+            ds,
+            split,
+            picked.clone(),
+            skip,
+            Candidates { k, expert_first: false, actions },
+            &mut rng,
+            &mut |_, _| {},
+        )?;
+        let px = ds.image_size() * ds.image_size();
+        let current = picked
+            .iter()
+            .map(|&(ti, s)| {
+                let mut planes = vec![0u8; 3 * px];
+                hwc_into_planes(ds.split(split)[ti].frame(s, ds.image_size()), &mut planes, px);
+                planes
+            })
+            .collect();
+        Ok(Probe { split, k, truth, current })
     }
-    let current: Vec<Vec<u8>> = picked
-        .iter()
-        .map(|&(ti, s)| {
-            let mut planes = vec![0u8; 3 * px];
-            hwc_into_planes(ds.split(split)[ti].frame(s, size), &mut planes, px);
-            planes
-        })
-        .collect();
-    // Per (state, offset): ssim, l1, copy ssim, predicted shift, true shift.
-    let cells: Vec<[f64; 5]> = (0..picked.len() * k)
-        .into_par_iter()
-        .map(|c| {
-            let (i, j) = (c / k, c % k);
-            let (p, t, cur) = (img(&pred, i, j), img(&truth, i, j), &current[i]);
-            [
-                ssim_u8(p, t, size),
-                mean_abs(p, t),
-                ssim_u8(cur, t, size),
-                horizontal_shift(cur, p, size) as f64,
-                horizontal_shift(cur, t, size) as f64,
-            ]
-        })
-        .collect();
-    let column = |j: usize, m: usize| MeanStd::of(&(0..picked.len()).map(|i| cells[i * k + j][m]).collect::<Vec<_>>());
-    let offsets = (0..k)
-        .map(|j| OffsetQuality {
-            offset_deg: OFFSETS_DEG[j],
-            ssim: column(j, 0),
-            l1: column(j, 1),
-            copy_ssim: column(j, 2),
-            shift_px: column(j, 3),
-            true_shift_px: column(j, 4),
-        })
-        .collect();
-    let at = |d: f32| OFFSETS_DEG.iter().position(|&o| o == d).expect("+-15 is an offset");
-    let (l, r) = (at(-15.0), at(15.0));
-    let sens = |set: &CandidateSet| {
-        MeanStd::of(&(0..picked.len()).map(|i| mean_abs(img(set, i, l), img(set, i, r))).collect::<Vec<_>>())
-    };
-    Ok(Counterfactual {
-        split: split.name().into(),
-        states: picked.len(),
-        offsets,
-        sensitivity: sens(&pred),
-        true_sensitivity: sens(&truth),
-    })
+
+    /// `predictor`'s counterfactual quality now; `seed` draws the stochastic models' z.
+    pub fn measure(&self, predictor: &Predictor, ps: &mut ParamStore, ds: &Dataset, seed: u64) -> Counterfactual {
+        let mut rng = StdRng::seed_from_u64(seed);
+        let t = &self.truth;
+        let images =
+            predicted_images(predictor, ps, ds, self.split, &t.states, &t.actions, self.k, &mut rng, &mut |_, _| {});
+        self.score(&images)
+    }
+
+    /// Scores predicted images laid out as a [`CandidateSet`]'s against the truth.
+    fn score(&self, pred: &[u8]) -> Counterfactual {
+        let (k, size) = (self.k, self.truth.size);
+        let states = self.truth.len();
+        let px = size * size;
+        let one = 3 * px;
+        fn cut(images: &[u8], at: usize, one: usize) -> &[u8] {
+            &images[at * one..(at + 1) * one]
+        }
+        let truth = &self.truth.images;
+        // Per (state, offset): ssim, l1, copy ssim, predicted shift, true shift.
+        let cells: Vec<[f64; 5]> = (0..states * k)
+            .into_par_iter()
+            .map(|c| {
+                let i = c / k;
+                let (p, t, cur) = (cut(pred, c, one), cut(truth, c, one), &self.current[i]);
+                [
+                    ssim_u8(p, t, size),
+                    mean_abs(p, t),
+                    ssim_u8(cur, t, size),
+                    horizontal_shift(cur, p, size) as f64,
+                    horizontal_shift(cur, t, size) as f64,
+                ]
+            })
+            .collect();
+        let column = |j: usize, m: usize| MeanStd::of(&(0..states).map(|i| cells[i * k + j][m]).collect::<Vec<_>>());
+        let offsets = (0..k)
+            .map(|j| OffsetQuality {
+                offset_deg: OFFSETS_DEG[j],
+                ssim: column(j, 0),
+                l1: column(j, 1),
+                copy_ssim: column(j, 2),
+                shift_px: column(j, 3),
+                true_shift_px: column(j, 4),
+            })
+            .collect();
+        let at = |d: f32| OFFSETS_DEG.iter().position(|&o| o == d).expect("+-15 is an offset");
+        let (l, r) = (at(-15.0), at(15.0));
+        let sens = |images: &[u8]| {
+            MeanStd::of(
+                &(0..states)
+                    .map(|i| mean_abs(cut(images, i * k + l, one), cut(images, i * k + r, one)))
+                    .collect::<Vec<_>>(),
+            )
+        };
+        Counterfactual {
+            split: self.split.name().into(),
+            states,
+            offsets,
+            sensitivity: sens(pred),
+            true_sensitivity: sens(truth),
+        }
+    }
 }
 
 fn to_unit(planes: &[u8]) -> Vec<f64> {
@@ -252,6 +297,24 @@ mod tests {
         (o.per_class, o.test_per_class, o.out) = (2, 1, dir.join("ds"));
         generate(&o, Progress::quiet()).unwrap();
         Dataset::load(&o.out).unwrap()
+    }
+
+    /// A probe scores a borrowed predictor exactly as the evaluation scores the same one owned,
+    /// and measuring it leaves it unchanged (training calls it between steps).
+    #[test]
+    fn a_probe_measures_a_predictor_as_the_evaluation_does() {
+        use crate::models::{Predictor, PredictorConfig, StateKind};
+        let d = tempfile::tempdir().unwrap();
+        let ds = lab(d.path());
+        let cfg = PredictorConfig::variant(StateKind::Conv, true);
+        let mut ps = ParamStore::new(7);
+        let predictor = Predictor::new(&mut ps.scope("pred"), &cfg);
+        let probe = Probe::new(&ds, 8, 6).unwrap();
+        let first = probe.measure(&predictor, &mut ps, &ds, SEED ^ 0x2);
+        assert_eq!(probe.measure(&predictor, &mut ps, &ds, SEED ^ 0x2), first);
+        let owned = evaluate(&mut Futures::Predicted { predictor, ps }, &ds, 8, 6).unwrap();
+        assert_eq!(owned, first);
+        assert!(first.true_sensitivity.mean > 0.05 && first.states == 6, "{first:?}");
     }
 
     /// The simulator as its own predictor matches the truth exactly, and its turns pan the

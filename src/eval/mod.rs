@@ -58,6 +58,21 @@ pub struct EvalConfig {
     /// stay what they were before protocols existed.
     #[serde(default = "standard_only", skip_serializing_if = "is_standard_only")]
     pub protocols: Vec<TrialProtocol>,
+    /// Held-out states whose counterfactual quality (mean SSIM over turns, pan slope, action
+    /// sensitivity against the truth's) a predictor measures at each of its test evaluations,
+    /// so that its curve shows whether it is still learning turns when training stops (generated
+    /// data only; 0: off). It changes no other number; written only when not the default, so
+    /// that the ids of runs planned before it existed stay what they were.
+    #[serde(default = "curve_states", skip_serializing_if = "is_curve_states")]
+    pub counterfactual_curve_states: usize,
+}
+
+fn curve_states() -> usize {
+    16
+}
+
+fn is_curve_states(n: &usize) -> bool {
+    *n == curve_states()
 }
 
 fn standard_only() -> Vec<TrialProtocol> {
@@ -70,7 +85,7 @@ fn is_standard_only(p: &[TrialProtocol]) -> bool {
 
 impl EvalConfig {
     /// Keys a config writes only when they are not the default (see `protocols`).
-    pub const OPTIONAL_KEYS: &'static [&'static str] = &["protocols"];
+    pub const OPTIONAL_KEYS: &'static [&'static str] = &["protocols", "counterfactual_curve_states"];
 
     pub fn paper(preset: Preset) -> Self {
         let (trials, classes) = match preset {
@@ -89,6 +104,7 @@ impl EvalConfig {
             dtw_spacing_m: 0.1,
             task_area: TaskArea::Room,
             protocols: standard_only(),
+            counterfactual_curve_states: curve_states(),
         }
     }
 }

@@ -13,7 +13,7 @@ use crate::rundir::results::PredictorResults;
 use crate::rundir::{Measured, Results, RunConfig, RunDir};
 use crate::sim::seeds::mix64;
 use crate::sim::Preset;
-use crate::train::objectives::{Batches, PredictorObjective};
+use crate::train::objectives::{Batches, PredictorObjective, PredictorProbe};
 use crate::train::{Ended, Sink, TrainConfig};
 use anyhow::{Context, Result};
 use std::time::Instant;
@@ -30,7 +30,8 @@ pub fn execute(run: &RunDir, cfg: &RunConfig, c: &PredictorRun) -> Result<Ended>
     let model = Predictor::new(&mut ps.scope("pred"), pc);
     let batches = Batches::new(&ds, tc.seq_len, tc.skip, tc.batch)?;
     let counterfactual = counterfactual_pool(run, &ds, tc, ec, cfg.seed)?;
-    let mut obj = PredictorObjective { model, batches, cfg: tc.clone(), counterfactual };
+    let probe = curve_probe(run, &ds, tc.skip, ec.counterfactual_curve_states);
+    let mut obj = PredictorObjective { model, batches, cfg: tc.clone(), counterfactual, probe };
     let Some(train_s) = super::train(run, tc, cfg.seed, &mut ps, &ds, &mut obj)? else {
         return Ok(Ended::Stopped);
     };
@@ -77,6 +78,33 @@ pub fn execute(run: &RunDir, cfg: &RunConfig, c: &PredictorRun) -> Result<Ended>
     };
     run.write_results(&Results::new(&cfg.name, Measured::Predictor(measured)))?;
     Ok(Ended::Finished)
+}
+
+/// The counterfactual curve: quality on `states` held-out states at each test evaluation, as
+/// the terms `cf_ssim` (mean over turns), `cf_pan_slope` and `cf_sensitivity` (predicted over
+/// true). None when it is off or the data has no world to render (logged).
+fn curve_probe(run: &RunDir, ds: &Dataset, skip: usize, states: usize) -> Option<PredictorProbe> {
+    if states == 0 {
+        return None;
+    }
+    let probe = match counterfactual::Probe::new(ds, skip, states) {
+        Ok(p) => p,
+        Err(e) => {
+            run.log(&format!("no counterfactual curve: {e:#}"));
+            return None;
+        }
+    };
+    Some(Box::new(move |model, ps, ds| {
+        // The same z at every evaluation, so that the curve compares like with like.
+        let c = probe.measure(model, ps, ds, counterfactual::SEED ^ 0x3);
+        let terms = [
+            ("cf_ssim", c.mean_ssim().0),
+            ("cf_pan_slope", c.shift_slope()),
+            ("cf_sensitivity", c.sensitivity.mean / c.true_sensitivity.mean),
+        ];
+        // A metrics row holds numbers (JSON has no NaN): an undefined slope is left out.
+        terms.into_iter().filter(|t| t.1.is_finite()).collect()
+    }))
 }
 
 /// The extension's rendered pairs (see [`TrainConfig::counterfactual_pairs`]): one turn of

@@ -162,6 +162,47 @@ pub fn state_frames(ds: &Dataset, split: Split, states: &[(usize, usize)], dev: 
     tensor(dev, x, [3, n, size, size])
 }
 
+/// A frozen predictor's futures of `k` candidates per state (`actions`: `k` rows of 3 per
+/// state) as u8 planes, state after state; `rng` draws the stochastic predictors' z. A borrowed
+/// predictor, so that training can measure its model between steps.
+#[allow(clippy::too_many_arguments)]
+pub fn predicted_images(
+    predictor: &Predictor,
+    ps: &mut ParamStore,
+    ds: &Dataset,
+    split: Split,
+    states: &[(usize, usize)],
+    actions: &[f32],
+    k: usize,
+    rng: &mut StdRng,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Vec<u8> {
+    let px = ds.image_size() * ds.image_size();
+    let mut images = vec![0u8; states.len() * k * 3 * px];
+    let dev = ps.device().clone();
+    let chunk = 8;
+    for (c, idx) in states.chunks(chunk).enumerate() {
+        let n = idx.len();
+        let x = state_frames(ds, split, idx, &dev);
+        let from = c * chunk;
+        let a = &actions[from * k * 3..(from + n) * k * 3];
+        let pred = predictor.predict_candidates(ps, x, a, k, rng, Mode::Eval);
+        let p = data(&pred);
+        let m = n * k;
+        for i in 0..m {
+            let out = &mut images[(from * k + i) * 3 * px..(from * k + i + 1) * 3 * px];
+            for ch in 0..3 {
+                let src = &p[(ch * m + i) * px..(ch * m + i + 1) * px];
+                for (o, &v) in out[ch * px..(ch + 1) * px].iter_mut().zip(src) {
+                    *o = (v.clamp(0.0, 1.0) * 255.0).round() as u8;
+                }
+            }
+        }
+        progress(from + n, states.len());
+    }
+    images
+}
+
 impl CandidateSet {
     /// Draws the candidates of `states` and predicts (or renders) their futures; without
     /// `futures` only the candidates (for policies that score actions, not images).
@@ -237,7 +278,6 @@ impl CandidateSet {
             });
         };
         let mut images = vec![0u8; states.len() * k * 3 * px];
-        let chunk = 8;
         match futures {
             Futures::Simulated => {
                 for (_, r) in &replays {
@@ -259,26 +299,7 @@ impl CandidateSet {
                 progress(states.len(), states.len());
             }
             Futures::Predicted { predictor, ps } => {
-                let dev = ps.device().clone();
-                for (c, idx) in states.chunks(chunk).enumerate() {
-                    let n = idx.len();
-                    let x = state_frames(ds, split, idx, &dev);
-                    let from = c * chunk;
-                    let a = &actions[from * k * 3..(from + n) * k * 3];
-                    let pred = predictor.predict_candidates(ps, x, a, k, rng, Mode::Eval);
-                    let p = data(&pred);
-                    let m = n * k;
-                    for i in 0..m {
-                        let out = &mut images[(from * k + i) * 3 * px..(from * k + i + 1) * 3 * px];
-                        for ch in 0..3 {
-                            let src = &p[(ch * m + i) * px..(ch * m + i + 1) * px];
-                            for (o, &v) in out[ch * px..(ch + 1) * px].iter_mut().zip(src) {
-                                *o = (v.clamp(0.0, 1.0) * 255.0).round() as u8;
-                            }
-                        }
-                    }
-                    progress(from + n, states.len());
-                }
+                images = predicted_images(predictor, ps, ds, split, &states, &actions, k, rng, progress);
             }
         }
         let n_img = states.len() * k;

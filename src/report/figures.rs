@@ -64,6 +64,17 @@ pub fn write_all(recs: &[Record], out: &Path) -> Result<Vec<(String, String)>> {
                 ),
             ));
         }
+        let name = format!("counterfactual_curve_{d}.png");
+        if counterfactual_curves(&here, &out.join(&name))? {
+            figs.push((
+                name,
+                format!(
+                    "Counterfactual quality over training on `{d}`: each predictor's action sensitivity, |I(+15 deg) - \
+                     I(-15 deg)| as a share of the rendered truth's, at its test evaluations against training minutes \
+                     (dashed: half the truth's)"
+                ),
+            ));
+        }
         let name = format!("success_{d}.png");
         if success_bars(&here, &out.join(&name))? {
             figs.push((name, format!("Success rates on `{d}` with Wilson 95% intervals")));
@@ -293,8 +304,65 @@ fn ranking_curves(recs: &[&Record], path: &Path) -> Result<bool> {
         return Ok(false);
     }
     let ranking = |r: &Record| r.results.as_ref().and_then(|x| x.policy()).and_then(|p| p.ranking.clone());
-    let xmax = runs.iter().flat_map(|(_, c)| c.iter().map(|p| p.0)).fold(1.0, f64::max);
-    // The legend gets its own column beside the plot, so no label covers a curve.
+    let mut levels = Vec::new();
+    if let Some(k) = runs.iter().find_map(|(r, _)| ranking(r)) {
+        levels.push(Level { y: k.chance, dash: (6, 4) });
+        if let Some(c) = &k.command {
+            levels.push(Level { y: c.rate, dash: (2, 3) });
+        }
+    }
+    let series: Vec<(String, Vec<(f64, f64)>)> = runs.into_iter().map(|(r, c)| (variant_name(r), c)).collect();
+    line_panel(path, ("step", "expert in top 3"), 1.0, &levels, &series)?;
+    Ok(true)
+}
+
+/// Each predictor's action sensitivity (share of the rendered truth's) at its test
+/// evaluations against its training minutes, with the predictor issue's target of half.
+fn counterfactual_curves(recs: &[&Record], path: &Path) -> Result<bool> {
+    let series: Vec<(String, Vec<(f64, f64)>)> = recs
+        .iter()
+        .filter(|r| r.kind == Kind::Predictor)
+        .map(|r| {
+            let points = super::quality::curve_of(r).iter().map(|p| (p.minutes, p.sensitivity)).collect();
+            (variant_name(r), points)
+        })
+        .filter(|(_, c): &(String, Vec<(f64, f64)>)| !c.is_empty())
+        .collect();
+    if series.is_empty() {
+        return Ok(false);
+    }
+    let ymax = series.iter().flat_map(|(_, c)| c.iter().map(|p| p.1)).fold(1.0, f64::max);
+    line_panel(
+        path,
+        ("training minutes", "action sensitivity / true"),
+        ymax,
+        &[Level { y: 0.5, dash: (6, 4) }],
+        &series,
+    )?;
+    Ok(true)
+}
+
+/// The variant part of a run's name (`<dataset>/<variant>/seed<n>`).
+fn variant_name(r: &Record) -> String {
+    r.config.name.split('/').nth(1).unwrap_or(&r.config.name).to_string()
+}
+
+/// A horizontal reference line, dashed (dash, gap) in pixels.
+struct Level {
+    y: f64,
+    dash: (u32, u32),
+}
+
+/// Curves on one panel from x = 0 and y in [0, ymax], a mark at each point, reference lines,
+/// and the legend in its own column beside the plot, so that no label covers a curve.
+fn line_panel(
+    path: &Path,
+    (x_desc, y_desc): (&str, &str),
+    ymax: f64,
+    levels: &[Level],
+    series: &[(String, Vec<(f64, f64)>)],
+) -> Result<()> {
+    let xmax = series.iter().flat_map(|(_, c)| c.iter().map(|p| p.0)).fold(f64::MIN_POSITIVE, f64::max);
     let root = BitMapBackend::new(path, (1100, 440)).into_drawing_area();
     root.fill(&WHITE).map_err(e)?;
     let (plot, legend) = root.split_horizontally(860);
@@ -302,28 +370,27 @@ fn ranking_curves(recs: &[&Record], path: &Path) -> Result<bool> {
         .margin(10)
         .x_label_area_size(30)
         .y_label_area_size(44)
-        .build_cartesian_2d(0f64..xmax, 0f64..1f64)
+        .build_cartesian_2d(0f64..xmax, 0f64..ymax)
         .map_err(e)?;
+    let whole = xmax >= 10.0;
     chart
         .configure_mesh()
-        .x_desc("step")
-        .y_desc("expert in top 3")
-        .x_label_formatter(&|x| format!("{x:.0}"))
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .x_label_formatter(&|x| if whole { format!("{x:.0}") } else { format!("{x:.1}") })
         .label_style((FONT, 11))
         .draw()
         .map_err(e)?;
-    if let Some(k) = runs.iter().find_map(|(r, _)| ranking(r)) {
-        chart.draw_series(DashedLineSeries::new([(0.0, k.chance), (xmax, k.chance)], 6, 4, BLACK.into())).map_err(e)?;
-        if let Some(c) = &k.command {
-            chart.draw_series(DashedLineSeries::new([(0.0, c.rate), (xmax, c.rate)], 2, 3, BLACK.into())).map_err(e)?;
-        }
+    for l in levels {
+        chart
+            .draw_series(DashedLineSeries::new([(0.0, l.y), (xmax, l.y)], l.dash.0, l.dash.1, BLACK.into()))
+            .map_err(e)?;
     }
     let text = (FONT, 11).into_font().color(&BLACK);
-    for (i, (r, c)) in runs.iter().enumerate() {
+    for (i, (name, c)) in series.iter().enumerate() {
         // Past the palette's ten colours, curves are dashed with square marks.
         let (color, second) = (COLORS[i % COLORS.len()], i / COLORS.len() % 2 == 1);
         let style = color.stroke_width(2);
-        let name = r.config.name.split('/').nth(1).unwrap_or(&r.config.name);
         let y = 16 + 18 * i as i32;
         if second {
             chart.draw_series(DashedLineSeries::new(c.iter().cloned(), 8, 4, style)).map_err(e)?;
@@ -338,7 +405,7 @@ fn ranking_curves(recs: &[&Record], path: &Path) -> Result<bool> {
             legend.draw(&Rectangle::new([(11, y - 3), (17, y + 3)], color.filled())).map_err(e)?;
         } else {
             chart.draw_series(LineSeries::new(c.iter().cloned(), style)).map_err(e)?;
-            // A mark at each held-out evaluation: a short run has only a few.
+            // A mark at each evaluation: a short run has only a few.
             chart.draw_series(c.iter().map(|&p| Circle::new(p, 3, color.filled()))).map_err(e)?;
             legend.draw(&PathElement::new([(4, y), (28, y)], style)).map_err(e)?;
             legend.draw(&Circle::new((16, y), 3, color.filled())).map_err(e)?;
@@ -346,7 +413,7 @@ fn ranking_curves(recs: &[&Record], path: &Path) -> Result<bool> {
         legend.draw_text(name, &text, (34, y - 6)).map_err(e)?;
     }
     root.present().map_err(e)?;
-    Ok(true)
+    Ok(())
 }
 
 fn success_bars(recs: &[&Record], path: &Path) -> Result<bool> {

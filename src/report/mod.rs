@@ -402,6 +402,7 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
     tables.push(quality::ssim_section(&recs, &mut md));
     tables.extend(quality::settings_section(&recs, &mut md));
     tables.extend(quality::counterfactual_section(&recs, &mut md));
+    tables.extend(quality::curve_section(&recs, &mut md));
     let lab_ds = datasets_of(&recs, "lab");
     let sim_ds = datasets_of(&recs, "sim");
     // Does each model prefer the expert's action? Read against chance, the oracle and the noise-free command.

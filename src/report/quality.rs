@@ -6,7 +6,8 @@ use super::collect::{predictor_rows, Record, Row};
 use super::{cell_mean, datasets_of, pair, predictor_of, runs_of, Table, NO_DATA};
 use crate::eval::counterfactual::{Counterfactual, OFFSETS_DEG};
 use crate::eval::{paper, MeanStd, SsimResult};
-use crate::rundir::{Kind, RunState};
+use crate::rundir::{self, Kind, RunState};
+use crate::train::MetricSplit;
 use std::fmt::Write as _;
 
 /// The finished predictor runs of `row` on `dataset`.
@@ -202,6 +203,87 @@ pub fn counterfactual_section(recs: &[Record], md: &mut String) -> Vec<Table> {
     debug_assert!(OFFSETS_DEG.iter().all(|o| SHOWN_DEG.contains(o) || o.abs() == 5.0 || o.abs() == 15.0));
     tables.push(all);
     tables
+}
+
+/// One test evaluation of a predictor's counterfactual curve (see
+/// `EvalConfig::counterfactual_curve_states`).
+pub struct CurvePoint {
+    pub step: u64,
+    pub minutes: f64,
+    pub ssim: f64,
+    /// None where the slope was undefined (no turn moved the truth).
+    pub slope: Option<f64>,
+    /// Predicted sensitivity as a share of the rendered truth's.
+    pub sensitivity: f64,
+}
+
+/// A predictor run's counterfactual curve from its metrics; empty where it measured none.
+pub fn curve_of(r: &Record) -> Vec<CurvePoint> {
+    rundir::read_metrics(&r.dir)
+        .into_iter()
+        .filter(|m| m.split == MetricSplit::Test)
+        .filter_map(|m| {
+            Some(CurvePoint {
+                step: m.step,
+                minutes: m.time_s / 60.0,
+                ssim: *m.terms.get("cf_ssim")?,
+                slope: m.terms.get("cf_pan_slope").copied(),
+                sensitivity: *m.terms.get("cf_sensitivity")?,
+            })
+        })
+        .collect()
+}
+
+/// The counterfactual measures at each test evaluation of every predictor with a curve, a
+/// row per predictor and dataset (one run per row: the first seed's); None when no run has one.
+pub fn curve_section(recs: &[Record], md: &mut String) -> Option<Table> {
+    let curves: Vec<(&Record, Vec<CurvePoint>)> = recs
+        .iter()
+        .filter(|r| r.kind == Kind::Predictor)
+        .map(|r| (r, curve_of(r)))
+        .filter(|(_, c)| !c.is_empty())
+        .collect();
+    if curves.is_empty() {
+        return None;
+    }
+    let states = curves.iter().find_map(|(r, _)| r.config.eval().map(|e| e.counterfactual_curve_states)).unwrap_or(0);
+    let _ = writeln!(
+        md,
+        "### Counterfactual quality over training\n\nAt each of a predictor's test evaluations, the measures above on \
+         {states} held-out states of the same draw (fewer than the table's, so its last point differs from the table by \
+         sampling): action sensitivity as a share of the truth's, the pan slope and the mean SSIM over turns, with the \
+         minutes of training at each. A curve still rising at the last evaluation is stopped by the budget, not by what \
+         the model can learn.\n"
+    );
+    let mut t = Table {
+        name: "counterfactual_curve".into(),
+        header: ["Model", "dataset", "steps", "minutes", "sensitivity / true", "pan slope", "mean SSIM"]
+            .map(String::from)
+            .to_vec(),
+        rows: vec![],
+    };
+    let rows = predictor_rows(&recs.iter().collect::<Vec<_>>());
+    let ds: Vec<String> = datasets_of(recs, "lab").into_iter().chain(datasets_of(recs, "sim")).collect();
+    let seq = |c: &[CurvePoint], f: &dyn Fn(&CurvePoint) -> String| c.iter().map(f).collect::<Vec<_>>().join(" → ");
+    for d in &ds {
+        for row in &rows {
+            let mut here: Vec<&(&Record, Vec<CurvePoint>)> =
+                curves.iter().filter(|(r, _)| &r.dataset == d && row.holds(r)).collect();
+            here.sort_by_key(|(r, _)| r.seed);
+            let Some((_, c)) = here.first() else { continue };
+            t.rows.push(vec![
+                row.label.clone(),
+                d.clone(),
+                seq(c, &|p| p.step.to_string()),
+                seq(c, &|p| format!("{:.1}", p.minutes)),
+                seq(c, &|p| format!("{:.0}%", 100.0 * p.sensitivity)),
+                seq(c, &|p| p.slope.map_or("n/a".into(), |x| format!("{x:.2}"))),
+                seq(c, &|p| format!("{:.3}", p.ssim)),
+            ]);
+        }
+    }
+    let _ = writeln!(md, "{}", t.markdown());
+    Some(t)
 }
 
 /// `key = value` for each predictor setting of `r` that differs from architecture.md's

@@ -304,6 +304,24 @@ mod tests {
     }
 
     #[test]
+    fn the_counterfactual_curve_is_written_only_off_its_default() {
+        let text = "name = \"z\"\n[datasets.lab]\npreset = \"lab\"\n[variants.p]\nkind = \"predictor\"\n";
+        let toml_of = |text: &str| {
+            let p = plan_of(text);
+            let run = p.runs.iter().find(|r| r.kind == Kind::Predictor).unwrap().config.clone().unwrap();
+            (run.eval().unwrap().counterfactual_curve_states, run.to_toml())
+        };
+        // The default is not written, so runs planned before the curve existed keep their ids.
+        let (n, toml) = toml_of(text);
+        assert!(n == 16 && !toml.contains("counterfactual_curve_states"), "{toml}");
+        let (n, toml) = toml_of(&format!("{text}eval = {{ counterfactual_curve_states = 0 }}\n"));
+        assert!(n == 0 && toml.contains("counterfactual_curve_states = 0"), "{toml}");
+        let bad = format!("{text}eval = {{ counterfactual_curve_states = \"many\" }}\n");
+        let e = plan(&SweepSpec::parse(Path::new("s.toml"), &bad).unwrap()).unwrap_err().to_string();
+        assert!(e.contains("s.toml:6") && e.contains("counterfactual_curve_states"), "{e}");
+    }
+
+    #[test]
     fn critics_whose_predictors_differ_get_predictors_of_different_names() {
         let p = plan_of(
             r#"name = "z"

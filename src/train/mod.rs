@@ -180,6 +180,11 @@ pub trait Objective {
     ) -> (Scalar<Taped>, Vec<(&'static str, f32)>);
     /// Samples per batch (for throughput).
     fn samples(&self) -> usize;
+    /// Measurements of the model beyond its loss, taken once per test evaluation and logged
+    /// in its row (a predictor's counterfactual quality); they must leave the model unchanged.
+    fn probe(&mut self, _ps: &mut ParamStore, _ds: &Dataset) -> Vec<(&'static str, f64)> {
+        Vec::new()
+    }
 }
 
 /// How a training loop ended.
@@ -291,6 +296,7 @@ pub fn train_loop(
             }
             let k = cfg.eval_batches.max(1) as f64;
             let test_loss = total_test / k;
+            let probed = obj.probe(ps, ds);
             run.metric(&MetricRow {
                 step: done,
                 split: MetricSplit::Test,
@@ -298,7 +304,11 @@ pub fn train_loop(
                 lr: None,
                 samples_per_s: None,
                 time_s: elapsed(),
-                terms: sums.iter().map(|(n, v)| (n.to_string(), v / k)).collect(),
+                terms: sums
+                    .iter()
+                    .map(|(n, v)| (n.to_string(), v / k))
+                    .chain(probed.into_iter().map(|(n, v)| (n.to_string(), v)))
+                    .collect(),
             })?;
             if test_loss < best {
                 best = test_loss;

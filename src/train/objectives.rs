@@ -66,7 +66,12 @@ pub struct PredictorObjective {
     pub batches: Batches,
     pub cfg: TrainConfig,
     pub counterfactual: Option<CandidateSet>,
+    /// Measures the model at each test evaluation (see [`Objective::probe`]).
+    pub probe: Option<PredictorProbe>,
 }
+
+/// A measurement of a predictor between training steps, named terms for its metrics row.
+pub type PredictorProbe = Box<dyn FnMut(&Predictor, &mut ParamStore, &Dataset) -> Vec<(&'static str, f64)>>;
 
 impl Objective for PredictorObjective {
     fn loss(
@@ -98,6 +103,12 @@ impl Objective for PredictorObjective {
     }
     fn samples(&self) -> usize {
         self.batches.batch
+    }
+    fn probe(&mut self, ps: &mut ParamStore, ds: &Dataset) -> Vec<(&'static str, f64)> {
+        match &mut self.probe {
+            Some(probe) => probe(&self.model, ps, ds),
+            None => Vec::new(),
+        }
     }
 }
 
