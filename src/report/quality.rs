@@ -252,7 +252,8 @@ pub fn curve_section(recs: &[Record], md: &mut String) -> Option<Table> {
         "### Counterfactual quality over training\n\nAt each of a predictor's test evaluations, the measures above on \
          {states} held-out states of the same draw (fewer than the table's, so its last point differs from the table by \
          sampling): action sensitivity as a share of the truth's, the pan slope and the mean SSIM over turns, with the \
-         minutes of training at each. A curve still rising at the last evaluation is stopped by the budget, not by what \
+         minutes of training at each (the run's own clock: a sweep gives a run one core while others are ready and \
+         every free core when it runs alone, so compare minutes between runs that ran side by side). A curve still rising at the last evaluation is stopped by the budget, not by what \
          the model can learn.\n"
     );
     let mut t = Table {
