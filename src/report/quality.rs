@@ -355,12 +355,21 @@ pub fn settings_section(recs: &[Record], md: &mut String) -> Option<Table> {
     if t.rows.is_empty() {
         return None;
     }
+    // The reason for the init and scale extensions, where a row uses them.
+    let why_init = if t.rows.iter().any(|r| r.iter().any(|c| c.contains("init = ") || c.contains("action_scale"))) {
+        " PyTorch's init and the action scale: under the paper code's N(0, 0.02) on metres and radians a predictor \
+         starts to use the action late on `lab` and not at all on `sim` within 3,000 steps \
+         (`experiments/predictor-budget.toml`, `experiments/predictor-action.toml`)."
+    } else {
+        ""
+    };
     let _ = writeln!(
         md,
         "### Predictor settings\n\nAs resolved in each predictor run's config. Reference: architecture.md's widths (nf 16, cs 32, \
          g 128, ac 8, zc 8, hid 32 conv / 128 linear) and the paper's KL weight beta = 1e-4; anything else is a fisx \
          extension, named here. `experiments/predictor-latent.toml` measures the stochastic conv-state predictor's \
-         latent size and KL weight against its action sensitivity.\n\n{}",
+         latent size and KL weight against its action sensitivity.{}\n\n{}",
+        why_init,
         t.markdown()
     );
     Some(t)
