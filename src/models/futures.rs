@@ -277,9 +277,9 @@ impl CandidateSet {
                 to_expert: none,
             });
         };
-        let mut images = vec![0u8; states.len() * k * 3 * px];
-        match futures {
+        let images = match futures {
             Futures::Simulated => {
+                let mut images = vec![0u8; states.len() * k * 3 * px];
                 for (_, r) in &replays {
                     if let Err(e) = r {
                         anyhow::bail!("true futures: {e:#}");
@@ -297,11 +297,12 @@ impl CandidateSet {
                     },
                 );
                 progress(states.len(), states.len());
+                images
             }
             Futures::Predicted { predictor, ps } => {
-                images = predicted_images(predictor, ps, ds, split, &states, &actions, k, rng, progress);
+                predicted_images(predictor, ps, ds, split, &states, &actions, k, rng, progress)
             }
-        }
+        };
         let n_img = states.len() * k;
         let to_next: Vec<f32> = (0..n_img)
             .into_par_iter()

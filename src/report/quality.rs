@@ -253,8 +253,8 @@ pub fn curve_section(recs: &[Record], md: &mut String) -> Option<Table> {
          {states} held-out states of the same draw (fewer than the table's, so its last point differs from the table by \
          sampling): action sensitivity as a share of the truth's, the pan slope and the mean SSIM over turns, with the \
          minutes of training at each (the run's own clock: a sweep gives a run one core while others are ready and \
-         every free core when it runs alone, so compare minutes between runs that ran side by side). A curve still rising at the last evaluation is stopped by the budget, not by what \
-         the model can learn.\n"
+         every free core when it runs alone, so compare minutes between runs that ran side by side). A curve still \
+         rising at the last evaluation is stopped by the budget, not by what the model can learn.\n"
     );
     let mut t = Table {
         name: "counterfactual_curve".into(),
@@ -332,6 +332,7 @@ fn deviations(r: &Record) -> Vec<String> {
 /// Which settings each predictor row trained with, deviations from the reference named.
 pub fn settings_section(recs: &[Record], md: &mut String) -> Option<Table> {
     let mut t = Table { name: "predictor_settings".into(), header: vec![], rows: vec![] };
+    let mut pytorch_init_or_scale = false;
     t.header =
         ["Model", "latent z", "beta", "deviations from architecture.md and the paper"].map(String::from).to_vec();
     for row in predictor_rows(&recs.iter().collect::<Vec<_>>()) {
@@ -345,6 +346,7 @@ pub fn settings_section(recs: &[Record], md: &mut String) -> Option<Table> {
             (true, _, crate::models::StateKind::Linear) => format!("{} values", p.zc),
         };
         let dev = deviations(r);
+        pytorch_init_or_scale |= p.init != crate::nn::params::WeightInit::Paper || p.action_scale != [1.0; 3];
         t.rows.push(vec![
             row.label.clone(),
             latent,
@@ -356,7 +358,7 @@ pub fn settings_section(recs: &[Record], md: &mut String) -> Option<Table> {
         return None;
     }
     // The reason for the init and scale extensions, where a row uses them.
-    let why_init = if t.rows.iter().any(|r| r.iter().any(|c| c.contains("init = ") || c.contains("action_scale"))) {
+    let why_init = if pytorch_init_or_scale {
         " PyTorch's init and the action scale: under the paper code's N(0, 0.02) on metres and radians a predictor \
          starts to use the action late on `lab` and not at all on `sim` within 3,000 steps \
          (`experiments/predictor-budget.toml`, `experiments/predictor-action.toml`)."
