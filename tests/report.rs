@@ -75,7 +75,13 @@ fn ranking() -> serde_json::Value {
         "model": rate(64, 256), "oracle": rate(200, 256), "command": rate(110, 256),
         "heading_error_deg": {"model": {"mean": 12.5, "std": 3.0, "n": 256}, "oracle": null, "command": null,
             "random": {"mean": 15.9, "std": 1.0, "n": 256}},
-        "within_state_correlation": {"mean": 0.25, "std": 0.5, "n": 256}
+        "within_state_correlation": {"mean": 0.25, "std": 0.5, "n": 256},
+        "cues": {"distance_between_states": 0.794, "score_between_states": 0.981,
+            "distance_vs_sharpness_across_states": 0.834,
+            "score_vs_sharpness": {"mean": -0.302, "std": 0.57, "n": 256},
+            "distance_vs_sharpness": {"mean": 0.425, "std": 0.54, "n": 256},
+            "sharpness_vs_offset": {"mean": 0.49, "std": 0.35, "n": 256},
+            "blurriest_first": rate(120, 256)}
     })
 }
 
@@ -219,6 +225,9 @@ fn report_cells_hold_the_fixture_numbers_and_figures_are_real() {
         rk.contains("| 25% [20–31] (64/256) | 78% [73–83] (200/256) | 43% [37–49] (110/256) | 26% | 12.5 ± 3.0 [15.9] | 0.25 ± 0.50 |"),
         "{rk}"
     );
+    // What the scores follow: shares between states, the sharpness correlations, the blur ranking.
+    let cues = md.lines().find(|l| l.starts_with("| Stoch. Conv State | 79% |")).unwrap_or_else(|| panic!("{md}"));
+    assert_eq!(cues, "| Stoch. Conv State | 79% | 98% | 0.83 | 0.49 ± 0.35 | -0.30 ± 0.57 | 47% [41–53] (120/256) |");
     // DTW, distractor and latency.
     let dtw_row = md.lines().find(|l| l.starts_with("| Stoch. Conv State |") && l.contains("12.50 ± 1.25")).unwrap();
     assert!(dtw_row.contains("9.50 ± 0.50") && dtw_row.contains("5.98 (FutureSim-Stoch)"), "{dtw_row}");

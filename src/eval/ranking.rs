@@ -13,7 +13,8 @@
 //!   shows in the view (a robot already turned aside keeps turning), which BC can learn.
 //!
 //! Beside the rates, the heading error of each ranking's choice against the expert's heading
-//! change, and per state the correlation of the scores with the true distance.
+//! change, and per state the correlation of the scores with the true distance; and, for a
+//! critic that ranks below chance, what its scores follow instead ([`ScoreCues`]).
 
 use super::{MeanStd, Rate};
 use crate::data::Split;
@@ -58,6 +59,43 @@ pub struct Ranking {
     /// little to tell it where the expert steers.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub by_target_view: Option<ByTargetView>,
+    /// What the scores follow besides the true distance (policies with futures).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cues: Option<ScoreCues>,
+}
+
+/// The control for a critic that ranks the expert's future below chance. V_hat sees one image
+/// and regresses its distance to a frame it does not see. If most of that distance's variance
+/// lies between states (some views are harder to predict than others), the regression is won
+/// by reading a view's difficulty, and what orders a state's candidates is whatever else the
+/// futures carry. One such cue is blur: a predictor's futures of different actions can differ
+/// in sharpness where the rendered ones do not. Each correlation is taken within a state and
+/// averaged over states; sharpness is an image's mean absolute difference between adjacent
+/// pixels.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ScoreCues {
+    /// Share of the true distance's variance over all candidates that lies between the
+    /// states' means.
+    #[serde(with = "super::nan_as_null")]
+    pub distance_between_states: f64,
+    /// The same for the scores.
+    #[serde(with = "super::nan_as_null")]
+    pub score_between_states: f64,
+    /// Across states, corr(the expert's future's true distance, its sharpness): positive
+    /// when detailed views are harder to predict.
+    #[serde(with = "super::nan_as_null")]
+    pub distance_vs_sharpness_across_states: f64,
+    /// corr(score, sharpness) within a state.
+    pub score_vs_sharpness: MeanStd,
+    /// corr(true distance, sharpness) within a state.
+    pub distance_vs_sharpness: MeanStd,
+    /// corr(sharpness, |heading change - the expert's|) within a state: nonzero when the
+    /// predictor's futures of actions far from the expert's are blurrier or sharper than its
+    /// futures of familiar ones (rendered futures are all alike in this).
+    pub sharpness_vs_offset: MeanStd,
+    /// The ranking rate of the blurriest future first: how much blur alone tells which
+    /// future is the expert's (chance on rendered futures).
+    pub blurriest_first: Rate,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -177,7 +215,66 @@ pub fn diagnose(set: &CandidateSet, split: Split, mode: CandidateMode, max_deg: 
         },
         within_state_correlation: corr,
         by_target_view,
+        cues: has_futures.then(|| score_cues(set, scores)).flatten(),
     }
+}
+
+/// Mean absolute difference between horizontally and vertically adjacent pixels of an image
+/// of 3 planes of `size * size` bytes, in [0, 1].
+pub fn sharpness(img: &[u8], size: usize) -> f32 {
+    let mut sum = 0u64;
+    for plane in img.chunks_exact(size * size) {
+        for y in 0..size {
+            let row = &plane[y * size..(y + 1) * size];
+            sum += row.windows(2).map(|w| w[0].abs_diff(w[1]) as u64).sum::<u64>();
+            if y + 1 < size {
+                let below = &plane[(y + 1) * size..(y + 2) * size];
+                sum += row.iter().zip(below).map(|(a, b)| a.abs_diff(*b) as u64).sum::<u64>();
+            }
+        }
+    }
+    let pairs = 3 * 2 * size * size.saturating_sub(1);
+    sum as f32 / (255.0 * pairs.max(1) as f32)
+}
+
+/// Share of the variance of `v` (states of `k` values) that lies between the states' means.
+fn between_state_share(v: &[f32], k: usize) -> f64 {
+    let n = v.len() as f64;
+    let mean = v.iter().map(|&x| x as f64).sum::<f64>() / n;
+    let total: f64 = v.iter().map(|&x| (x as f64 - mean).powi(2)).sum();
+    let between: f64 = v
+        .chunks_exact(k)
+        .map(|s| (s.iter().map(|&x| x as f64).sum::<f64>() / k as f64 - mean).powi(2) * k as f64)
+        .sum();
+    if total > 0.0 {
+        between / total
+    } else {
+        f64::NAN
+    }
+}
+
+/// [`ScoreCues`] of `scores` on `set`; None when the set keeps no images.
+fn score_cues(set: &CandidateSet, scores: &[f32]) -> Option<ScoreCues> {
+    let (k, px) = (set.k, 3 * set.size * set.size);
+    if set.images.len() != set.len() * k * px || set.is_empty() {
+        return None;
+    }
+    let sharp: Vec<f32> = set.images.chunks_exact(px).map(|img| sharpness(img, set.size)).collect();
+    let offset: Vec<f32> = (0..set.len() * k).map(|i| (set.actions[i * 3 + 2] - set.expert[i / k][2]).abs()).collect();
+    let within = |a: &[f32], b: &[f32]| {
+        let c: Vec<f64> = (0..set.len()).map(|s| correlation(&a[s * k..(s + 1) * k], &b[s * k..(s + 1) * k])).collect();
+        MeanStd::of(&c)
+    };
+    let expert_of = |v: &[f32]| -> Vec<f32> { v.iter().step_by(k).copied().collect() };
+    Some(ScoreCues {
+        distance_between_states: between_state_share(&set.to_next, k),
+        score_between_states: between_state_share(scores, k),
+        distance_vs_sharpness_across_states: correlation(&expert_of(&set.to_next), &expert_of(&sharp)),
+        score_vs_sharpness: within(scores, &sharp),
+        distance_vs_sharpness: within(&set.to_next, &sharp),
+        sharpness_vs_offset: within(&sharp, &offset),
+        blurriest_first: rate_of(set, &sharp),
+    })
 }
 
 /// Mean |predicted - expert| heading change in degrees, for a policy that outputs actions.
@@ -238,13 +335,14 @@ mod tests {
         assert!(!in_top(&[0.4, 0.1, 0.2, 0.3], 3));
     }
 
-    /// Golden values on a hand-made set: two states of four candidates.
-    #[test]
-    fn diagnosis_of_a_known_set() {
+    /// Two states of four candidates, each future a 2 x 2 image of vertical stripes whose
+    /// contrast `a` gives it sharpness a / 510: rising in state 0, falling in state 1.
+    fn known_set() -> CandidateSet {
         let deg = |d: f32| d.to_radians();
-        let set = CandidateSet {
+        let contrast = [10u8, 20, 30, 40, 40, 30, 20, 10];
+        CandidateSet {
             k: 4,
-            size: 1,
+            size: 2,
             expert_first: true,
             states: vec![(0, 0), (0, 1)],
             expert: vec![[0.2, 0.0, deg(0.0)], [0.2, 0.0, deg(10.0)]],
@@ -254,10 +352,23 @@ mod tests {
                 .iter()
                 .flat_map(|&d| [0.2, 0.0, deg(d)])
                 .collect(),
-            images: vec![],
+            images: contrast.iter().flat_map(|&a| [0, a, 0, a].repeat(3)).collect(),
             to_next: vec![0.0, 0.1, 0.1, 0.2, 0.0, 0.1, 0.1, 0.3],
             to_expert: vec![f32::NAN; 8],
-        };
+        }
+    }
+
+    #[test]
+    fn sharpness_of_stripes() {
+        let stripes = [0, 255, 0, 255].repeat(3);
+        assert!((sharpness(&stripes, 2) - 0.5).abs() < 1e-6);
+        assert_eq!(sharpness(&[7; 12], 2), 0.0);
+    }
+
+    /// Golden values on the hand-made set.
+    #[test]
+    fn diagnosis_of_a_known_set() {
+        let set = known_set();
         // The model prefers the expert in state 0 and the last candidate in state 1.
         let scores = [0.1, 0.2, 0.3, 0.4, 0.5, 0.4, 0.3, 0.0];
         let r = diagnose(&set, Split::Test, CandidateMode::Uniform, 30.0, &scores);
@@ -281,5 +392,29 @@ mod tests {
         let flat = diagnose(&set, Split::Test, CandidateMode::Uniform, 30.0, &[0.5; 8]);
         assert_eq!(flat.model.successes, 0);
         assert!((flat.heading_error_deg.model.mean - h.random.mean).abs() < 1e-4);
+    }
+
+    /// The cues of the hand-made set's scores, worked by hand.
+    #[test]
+    fn cues_of_a_known_set() {
+        let set = known_set();
+        let scores = [0.1, 0.2, 0.3, 0.4, 0.5, 0.4, 0.3, 0.0];
+        let c = diagnose(&set, Split::Test, CandidateMode::Uniform, 30.0, &scores).cues.unwrap();
+        // State means 0.1 and 0.125 about 0.1125: 4 * 2 * 0.0125^2 of a total 0.06875.
+        assert!((c.distance_between_states - 0.00125 / 0.06875).abs() < 1e-6, "{c:?}");
+        // Scores: state means 0.25 and 0.3 about 0.275, 4 * 2 * 0.025^2 of a total 0.195.
+        assert!((c.score_between_states - 0.005 / 0.195).abs() < 1e-6, "{c:?}");
+        // Both experts' futures are 0 from the truth: a constant has no correlation.
+        assert_eq!(c.distance_vs_sharpness_across_states, 0.0);
+        // Sharpness rises with the scores in both states: +1 in state 0, and +0.956 in state 1,
+        // whose scores 0.5, 0.4, 0.3, 0.0 meet contrasts 40, 30, 20, 10.
+        assert!((c.score_vs_sharpness.mean - (1.0 + 0.9562) / 2.0).abs() < 1e-3, "{c:?}");
+        // Against |offset| 0, 10, 10, 20 (+0.949) and 0, 10, 10, 30 (-0.923).
+        assert!((c.sharpness_vs_offset.mean - (0.9487 - 0.9234) / 2.0).abs() < 1e-3, "{c:?}");
+        // The blurriest future is the expert's in state 0 and its sharpest in state 1.
+        assert_eq!((c.blurriest_first.successes, c.blurriest_first.trials), (1, 2));
+        // Without images there is nothing to read.
+        let bare = CandidateSet { images: vec![], ..known_set() };
+        assert!(diagnose(&bare, Split::Test, CandidateMode::Uniform, 30.0, &scores).cues.is_none());
     }
 }

@@ -111,6 +111,20 @@ fn cell_mean(runs: &[&Record], get: impl Fn(&Record) -> Option<(f64, f64)>, digi
     }
 }
 
+/// One value per run, as `show` writes it; with several seeds the mean, its spread across
+/// seeds (in `show`'s units) and their count.
+fn value_cell(runs: &[&Record], get: impl Fn(&Record) -> Option<f64>, show: impl Fn(f64) -> String) -> String {
+    let vals: Vec<f64> = runs.iter().filter_map(|r| get(r)).filter(|v| v.is_finite()).collect();
+    match vals.len() {
+        0 => NO_DATA.into(),
+        1 => show(vals[0]),
+        n => {
+            let (m, s) = mean_std(&vals);
+            format!("{} ± {} ({n} seeds)", show(m), show(s).trim_end_matches('%'))
+        }
+    }
+}
+
 /// Successes and trials pooled over seeds, or `None` without data.
 fn pooled(runs: &[&Record], get: &impl Fn(&Record) -> Option<Rate>) -> Option<(usize, usize, Vec<Rate>)> {
     let rates: Vec<Rate> = runs.iter().filter_map(|r| get(r)).collect();
@@ -466,6 +480,7 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
     let _ = writeln!(md, "{}", tr.markdown());
     tables.push(tr);
     ranking_by_target_view(&mut md, &mut tables, &recs, lab_ds.iter().chain(&sim_ds));
+    ranking_cues(&mut md, &mut tables, &recs, lab_ds.iter().chain(&sim_ds));
     // Which settings each critic row trained with.
     let _ = writeln!(md, "### Critic training settings\n");
     let _ = writeln!(
@@ -988,6 +1003,72 @@ fn ranking_by_target_view<'a>(
                 row.push(needs_futures(&runs, rate_cell(&runs, |r| side(r).and_then(|v| v.oracle))));
                 row.push(rate_cell(&runs, |r| side(r).and_then(|v| v.command)));
             }
+        }
+        t.rows.push(row);
+    }
+    let _ = writeln!(md, "{}", t.markdown());
+    tables.push(t);
+}
+
+/// What the critics' scores follow besides the true distance (`eval::ranking::ScoreCues`):
+/// the control that says why an L1 critic can rank below chance.
+fn ranking_cues<'a>(
+    md: &mut String,
+    tables: &mut Vec<Table>,
+    recs: &[Record],
+    datasets: impl Iterator<Item = &'a String>,
+) {
+    let cues = |r: &Record| policy_of(r).and_then(|p| p.ranking.clone()).and_then(|k| k.cues);
+    let datasets: Vec<&String> = datasets.collect();
+    let rows: Vec<Row> = models_of(recs)
+        .into_iter()
+        .filter(|m| datasets.iter().any(|d| row_runs(recs, m, d).iter().any(|r| cues(r).is_some())))
+        .collect();
+    if rows.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        md,
+        "### What the critic's scores follow
+"
+    );
+    let _ = writeln!(
+        md,
+        "On the same states and candidates. Distance between states: the share of the true distance's variance (what an \
+         L1 critic regresses) that lies between the states' means, so that a regression can be won by telling hard views from \
+         easy ones without telling the actions apart; scores between states: the same share of the critic's scores. \
+         Sharpness is a future's mean absolute difference between adjacent pixels; distance ~ sharpness across states: \
+         the correlation of the expert's future's distance with its sharpness over states (positive: detailed views are \
+         harder to predict); sharpness ~ offset: its correlation \
+         within a state with |heading change - the expert's| (rendered futures are alike in this, so a value away from 0 is \
+         the predictor's, a cue in the futures that is not the task); score ~ sharpness: the critic's scores against it \
+         (positive: sharper futures scored as farther); blurriest first: the ranking rate of the blurriest future first \
+         (chance {:.0}%). Correlations are mean ± std over states.\n",
+        100.0 * crate::eval::ranking::TOP as f64 / crate::eval::ranking::CANDIDATES as f64,
+    );
+    let mut t = Table { name: "critic_ranking_cues".into(), header: vec!["Model".into()], rows: vec![] };
+    for d in &datasets {
+        t.header.extend([
+            format!("distance between states {d}"),
+            format!("scores between states {d}"),
+            format!("distance ~ sharpness across states {d}"),
+            format!("sharpness ~ offset {d}"),
+            format!("score ~ sharpness {d}"),
+            format!("blurriest first {d}"),
+        ]);
+    }
+    let percent = |x: f64| format!("{:.0}%", 100.0 * x);
+    let plain = |x: f64| format!("{x:.2}");
+    for m in rows {
+        let mut row = vec![m.label.clone()];
+        for d in &datasets {
+            let runs = row_runs(recs, &m, d);
+            row.push(value_cell(&runs, |r| cues(r).map(|c| c.distance_between_states), percent));
+            row.push(value_cell(&runs, |r| cues(r).map(|c| c.score_between_states), percent));
+            row.push(value_cell(&runs, |r| cues(r).map(|c| c.distance_vs_sharpness_across_states), plain));
+            row.push(cell_mean(&runs, |r| cues(r).map(|c| pair(&c.sharpness_vs_offset)), 2));
+            row.push(cell_mean(&runs, |r| cues(r).map(|c| pair(&c.score_vs_sharpness)), 2));
+            row.push(rate_cell(&runs, |r| cues(r).map(|c| c.blurriest_first)));
         }
         t.rows.push(row);
     }
