@@ -76,7 +76,7 @@ fn ranking() -> serde_json::Value {
         "heading_error_deg": {"model": {"mean": 12.5, "std": 3.0, "n": 256}, "oracle": null, "command": null,
             "random": {"mean": 15.9, "std": 1.0, "n": 256}},
         "within_state_correlation": {"mean": 0.25, "std": 0.5, "n": 256},
-        "cues": {"distance_between_states": 0.794, "score_between_states": 0.981,
+        "cues": {"distance_between_states": 0.794, "score_between_states": 0.981, "score_vs_distance_across_states": 0.912,
             "distance_vs_sharpness_across_states": 0.834,
             "score_vs_sharpness": {"mean": -0.302, "std": 0.57, "n": 256},
             "distance_vs_sharpness": {"mean": 0.425, "std": 0.54, "n": 256},
@@ -227,7 +227,10 @@ fn report_cells_hold_the_fixture_numbers_and_figures_are_real() {
     );
     // What the scores follow: shares between states, the sharpness correlations, the blur ranking.
     let cues = md.lines().find(|l| l.starts_with("| Stoch. Conv State | 79% |")).unwrap_or_else(|| panic!("{md}"));
-    assert_eq!(cues, "| Stoch. Conv State | 79% | 98% | 0.83 | 0.49 ± 0.35 | -0.30 ± 0.57 | 47% [41–53] (120/256) |");
+    assert_eq!(
+        cues,
+        "| Stoch. Conv State | 79% | 98% | 0.91 | 0.83 | 0.49 ± 0.35 | -0.30 ± 0.57 | 47% [41–53] (120/256) |"
+    );
     // DTW, distractor and latency.
     let dtw_row = md.lines().find(|l| l.starts_with("| Stoch. Conv State |") && l.contains("12.50 ± 1.25")).unwrap();
     assert!(dtw_row.contains("9.50 ± 0.50") && dtw_row.contains("5.98 (FutureSim-Stoch)"), "{dtw_row}");

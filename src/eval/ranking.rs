@@ -81,6 +81,11 @@ pub struct ScoreCues {
     /// The same for the scores.
     #[serde(with = "super::nan_as_null")]
     pub score_between_states: f64,
+    /// Across states, corr(a state's mean score, its mean true distance): how closely the
+    /// critic follows its target where most of the target's variance lies (NaN in results
+    /// from before it was measured).
+    #[serde(default = "f64_nan", with = "super::nan_as_null")]
+    pub score_vs_distance_across_states: f64,
     /// Across states, corr(the expert's future's true distance, its sharpness): positive
     /// when detailed views are harder to predict.
     #[serde(with = "super::nan_as_null")]
@@ -253,6 +258,15 @@ fn between_state_share(v: &[f32], k: usize) -> f64 {
     }
 }
 
+fn f64_nan() -> f64 {
+    f64::NAN
+}
+
+/// Per state, the mean of its `k` values.
+fn state_means(v: &[f32], k: usize) -> Vec<f32> {
+    v.chunks_exact(k).map(|s| s.iter().sum::<f32>() / k as f32).collect()
+}
+
 /// [`ScoreCues`] of `scores` on `set`; None when the set keeps no images.
 fn score_cues(set: &CandidateSet, scores: &[f32]) -> Option<ScoreCues> {
     let (k, px) = (set.k, 3 * set.size * set.size);
@@ -269,6 +283,7 @@ fn score_cues(set: &CandidateSet, scores: &[f32]) -> Option<ScoreCues> {
     Some(ScoreCues {
         distance_between_states: between_state_share(&set.to_next, k),
         score_between_states: between_state_share(scores, k),
+        score_vs_distance_across_states: correlation(&state_means(scores, k), &state_means(&set.to_next, k)),
         distance_vs_sharpness_across_states: correlation(&expert_of(&set.to_next), &expert_of(&sharp)),
         score_vs_sharpness: within(scores, &sharp),
         distance_vs_sharpness: within(&set.to_next, &sharp),
@@ -404,6 +419,8 @@ mod tests {
         assert!((c.distance_between_states - 0.00125 / 0.06875).abs() < 1e-6, "{c:?}");
         // Scores: state means 0.25 and 0.3 about 0.275, 4 * 2 * 0.025^2 of a total 0.195.
         assert!((c.score_between_states - 0.005 / 0.195).abs() < 1e-6, "{c:?}");
+        // Two states: their mean scores (0.25, 0.3) and distances (0.1, 0.125) rise together.
+        assert!((c.score_vs_distance_across_states - 1.0).abs() < 1e-6, "{c:?}");
         // Both experts' futures are 0 from the truth: a constant has no correlation.
         assert_eq!(c.distance_vs_sharpness_across_states, 0.0);
         // Sharpness rises with the scores in both states: +1 in state 0, and +0.956 in state 1,

@@ -1036,7 +1036,10 @@ fn ranking_cues<'a>(
         md,
         "On the same states and candidates. Distance between states: the share of the true distance's variance (what an \
          L1 critic regresses) that lies between the states' means, so that a regression can be won by telling hard views from \
-         easy ones without telling the actions apart; scores between states: the same share of the critic's scores. \
+         easy ones without telling the actions apart; scores between states: the same share of the critic's scores; \
+         score ~ distance across states: the correlation of a state's mean score with its mean true distance (how \
+         closely the critic follows its target between states; a centred critic's level in each state is free, so for \
+         it these two say nothing). \
          Sharpness is a future's mean absolute difference between adjacent pixels; distance ~ sharpness across states: \
          the correlation of the expert's future's distance with its sharpness over states (positive: detailed views are \
          harder to predict); sharpness ~ offset: its correlation \
@@ -1051,6 +1054,7 @@ fn ranking_cues<'a>(
         t.header.extend([
             format!("distance between states {d}"),
             format!("scores between states {d}"),
+            format!("score ~ distance across states {d}"),
             format!("distance ~ sharpness across states {d}"),
             format!("sharpness ~ offset {d}"),
             format!("score ~ sharpness {d}"),
@@ -1065,6 +1069,7 @@ fn ranking_cues<'a>(
             let runs = row_runs(recs, &m, d);
             row.push(value_cell(&runs, |r| cues(r).map(|c| c.distance_between_states), percent));
             row.push(value_cell(&runs, |r| cues(r).map(|c| c.score_between_states), percent));
+            row.push(value_cell(&runs, |r| cues(r).map(|c| c.score_vs_distance_across_states), plain));
             row.push(value_cell(&runs, |r| cues(r).map(|c| c.distance_vs_sharpness_across_states), plain));
             row.push(cell_mean(&runs, |r| cues(r).map(|c| pair(&c.sharpness_vs_offset)), 2));
             row.push(cell_mean(&runs, |r| cues(r).map(|c| pair(&c.score_vs_sharpness)), 2));
