@@ -311,7 +311,8 @@ fn ranking_curves(recs: &[&Record], path: &Path) -> Result<bool> {
             levels.push(Level { y: c.rate, dash: (2, 3) });
         }
     }
-    let series: Vec<(String, Vec<(f64, f64)>)> = runs.into_iter().map(|(r, c)| (variant_name(r), c)).collect();
+    let names = series_names(&runs.iter().map(|(r, _)| *r).collect::<Vec<_>>());
+    let series: Vec<(String, Vec<(f64, f64)>)> = names.into_iter().zip(runs).map(|(n, (_, c))| (n, c)).collect();
     line_panel(path, ("step", "expert in top 3"), 1.0, &levels, &series)?;
     Ok(true)
 }
@@ -319,15 +320,14 @@ fn ranking_curves(recs: &[&Record], path: &Path) -> Result<bool> {
 /// Each predictor's action sensitivity (share of the rendered truth's) at its test
 /// evaluations against its training minutes, with the predictor issue's target of half.
 fn counterfactual_curves(recs: &[&Record], path: &Path) -> Result<bool> {
-    let series: Vec<(String, Vec<(f64, f64)>)> = recs
+    let runs: Vec<(&Record, Vec<(f64, f64)>)> = recs
         .iter()
         .filter(|r| r.kind == Kind::Predictor)
-        .map(|r| {
-            let points = super::quality::curve_of(r).iter().map(|p| (p.minutes, p.sensitivity)).collect();
-            (variant_name(r), points)
-        })
-        .filter(|(_, c): &(String, Vec<(f64, f64)>)| !c.is_empty())
+        .map(|r| (*r, super::quality::curve_of(r).iter().map(|p| (p.minutes, p.sensitivity)).collect::<Vec<_>>()))
+        .filter(|(_, c)| !c.is_empty())
         .collect();
+    let names = series_names(&runs.iter().map(|(r, _)| *r).collect::<Vec<_>>());
+    let series: Vec<(String, Vec<(f64, f64)>)> = names.into_iter().zip(runs).map(|(n, (_, c))| (n, c)).collect();
     if series.is_empty() {
         return Ok(false);
     }
@@ -342,9 +342,23 @@ fn counterfactual_curves(recs: &[&Record], path: &Path) -> Result<bool> {
     Ok(true)
 }
 
-/// The variant part of a run's name (`<dataset>/<variant>/seed<n>`).
-fn variant_name(r: &Record) -> String {
-    r.config.name.split('/').nth(1).unwrap_or(&r.config.name).to_string()
+/// A legend label per run: its variant, and its seed where several runs share the variant.
+fn series_names(runs: &[&Record]) -> Vec<String> {
+    legend_labels(&runs.iter().map(|r| r.config.name.as_str()).collect::<Vec<_>>())
+}
+
+/// [`series_names`] of run names `<dataset>/<variant>/seed<n>`.
+fn legend_labels(names: &[&str]) -> Vec<String> {
+    let variant = |n: &str| n.split('/').nth(1).unwrap_or(n).to_string();
+    names
+        .iter()
+        .map(|n| match n.split('/').nth(2) {
+            Some(seed) if names.iter().filter(|m| variant(m) == variant(n)).count() > 1 => {
+                format!("{} {seed}", variant(n))
+            }
+            _ => variant(n),
+        })
+        .collect()
 }
 
 /// A horizontal reference line, dashed (dash, gap) in pixels.
@@ -796,7 +810,13 @@ fn side_by_side(recs: &[&Record], path: &Path) -> Result<bool> {
 
 #[cfg(test)]
 mod tests {
-    use super::{log_ticks, two_digits, wrap_words};
+    use super::{legend_labels, log_ticks, two_digits, wrap_words};
+
+    #[test]
+    fn legend_labels_name_the_seed_only_where_a_variant_repeats() {
+        let names = ["lab/det-conv/seed1", "lab/det-conv/seed2", "lab/bc/seed1", "odd"];
+        assert_eq!(legend_labels(&names), ["det-conv seed1", "det-conv seed2", "bc", "odd"]);
+    }
 
     #[test]
     fn a_log_axis_gets_labelled_ticks_in_any_range() {
