@@ -1043,8 +1043,9 @@ fn ranking_cues<'a>(
          Sharpness is a future's mean absolute difference between adjacent pixels; distance ~ sharpness across states: \
          the correlation of the expert's future's distance with its sharpness over states (positive: detailed views are \
          harder to predict); sharpness ~ offset: its correlation \
-         within a state with |heading change - the expert's| (rendered futures are alike in this, so a value away from 0 is \
-         the predictor's, a cue in the futures that is not the task); score ~ sharpness: the critic's scores against it \
+         within a state with |heading change - the expert's| (where a critic on true futures is in the table, its row is \
+         the rendered futures' own: a predictor's value beyond it is a cue in its futures that is not the task); \
+         score ~ sharpness: the critic's scores against it \
          (positive: sharper futures scored as farther); blurriest first: the ranking rate of the blurriest future first \
          (chance {:.0}%). Correlations are mean ± std over states.\n",
         100.0 * crate::eval::ranking::TOP as f64 / crate::eval::ranking::CANDIDATES as f64,
