@@ -69,7 +69,7 @@ pub struct Ranking {
 /// lies between states (some views are harder to predict than others), the regression is won
 /// by reading a view's difficulty, and what orders a state's candidates is whatever else the
 /// futures carry. One such cue is blur: a predictor's futures of different actions can differ
-/// in sharpness where the rendered ones do not. Each correlation is taken within a state and
+/// in sharpness far more than the rendered ones do. Each correlation is taken within a state and
 /// averaged over states; sharpness is an image's mean absolute difference between adjacent
 /// pixels.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -96,10 +96,12 @@ pub struct ScoreCues {
     pub distance_vs_sharpness: MeanStd,
     /// corr(sharpness, |heading change - the expert's|) within a state: nonzero when the
     /// predictor's futures of actions far from the expert's are blurrier or sharper than its
-    /// futures of familiar ones (rendered futures are all alike in this).
+    /// futures of familiar ones (rendered futures show a little of it: read it against a
+    /// critic on true futures).
     pub sharpness_vs_offset: MeanStd,
     /// The ranking rate of the blurriest future first: how much blur alone tells which
-    /// future is the expert's (chance on rendered futures).
+    /// future is the expert's (below chance on the presets' rendered futures, whose far turns
+    /// are slightly blurrier).
     pub blurriest_first: Rate,
 }
 
