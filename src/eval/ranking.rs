@@ -185,12 +185,7 @@ pub fn diagnose(set: &CandidateSet, split: Split, mode: CandidateMode, max_deg: 
                 / k as f64
         })
         .collect();
-    let corr = has_futures.then(|| {
-        let c: Vec<f64> = (0..set.len())
-            .map(|s| correlation(&scores[s * k..(s + 1) * k], &set.to_next[s * k..(s + 1) * k]))
-            .collect();
-        MeanStd::of(&c)
-    });
+    let corr = has_futures.then(|| within_state_correlation(scores, &set.to_next, k));
     let by_target_view = set.target_in_view.as_ref().map(|seen| {
         let rates = |want: bool| {
             let keep = |s: usize| seen[s] == want;
@@ -277,10 +272,7 @@ fn score_cues(set: &CandidateSet, scores: &[f32]) -> Option<ScoreCues> {
     }
     let sharp: Vec<f32> = set.images.chunks_exact(px).map(|img| sharpness(img, set.size)).collect();
     let offset: Vec<f32> = (0..set.len() * k).map(|i| (set.actions[i * 3 + 2] - set.expert[i / k][2]).abs()).collect();
-    let within = |a: &[f32], b: &[f32]| {
-        let c: Vec<f64> = (0..set.len()).map(|s| correlation(&a[s * k..(s + 1) * k], &b[s * k..(s + 1) * k])).collect();
-        MeanStd::of(&c)
-    };
+    let within = |a: &[f32], b: &[f32]| within_state_correlation(a, b, k);
     let expert_of = |v: &[f32]| -> Vec<f32> { v.iter().step_by(k).copied().collect() };
     Some(ScoreCues {
         distance_between_states: between_state_share(&set.to_next, k),
@@ -313,6 +305,12 @@ pub fn batch_terms(set: &CandidateSet, picks: &[usize], v: &[f32]) -> (f32, f32)
     }
     let n = picks.len().max(1) as f64;
     (hits as f32 / n as f32, (corr / n) as f32)
+}
+
+/// Per state (runs of `k` values), the correlation of `a` with `b`, over states.
+fn within_state_correlation(a: &[f32], b: &[f32], k: usize) -> MeanStd {
+    let c: Vec<f64> = a.chunks_exact(k).zip(b.chunks_exact(k)).map(|(x, y)| correlation(x, y)).collect();
+    MeanStd::of(&c)
 }
 
 /// Pearson correlation; 0 when either side is constant.

@@ -1027,11 +1027,7 @@ fn ranking_cues<'a>(
     if rows.is_empty() {
         return;
     }
-    let _ = writeln!(
-        md,
-        "### What the critic's scores follow
-"
-    );
+    let _ = writeln!(md, "### What the critic's scores follow\n");
     let _ = writeln!(
         md,
         "On the same states and candidates. Distance between states: the share of the true distance's variance (what an \
