@@ -75,7 +75,8 @@ fn is_curve_states(n: &usize) -> bool {
     *n == curve_states()
 }
 
-fn standard_only() -> Vec<TrialProtocol> {
+/// The standard protocol alone: the default, and what runs without closed-loop trials carry.
+pub fn standard_only() -> Vec<TrialProtocol> {
     vec![TrialProtocol::Standard]
 }
 

@@ -207,11 +207,14 @@ pub fn resolve_all(spec: &SweepSpec, p: &Parser) -> Result<Vec<PlannedRun>, Spec
                             (_, false) => format!("predictor-{}", pc.name()),
                         };
                         let model = pc.name();
+                        // A predictor drives no trials, so the trial protocols are not part of
+                        // its identity: a sweep that adds the hard protocol shares its predictors.
+                        let predictor_eval = EvalConfig { protocols: crate::eval::standard_only(), ..eval.clone() };
                         let body = KindConfig::Predictor(PredictorRun {
                             dataset: dataset.clone(),
                             predictor: pc,
                             train: pt,
-                            eval: eval.clone(),
+                            eval: predictor_eval,
                         });
                         let pcfg =
                             RunConfig::new(format!("{}/{pname}/seed{seed}", ds.name), seed, &ds.name, &model, body);
@@ -301,6 +304,21 @@ mod tests {
         let standard = plan_of(&text.replace("eval = { protocols = [\"hard\"] }\n", ""));
         let bc = standard.runs.iter().find(|r| r.kind == Kind::Bc).unwrap();
         assert!(!bc.config.as_ref().unwrap().to_toml().contains("protocols"));
+    }
+
+    #[test]
+    fn trial_protocols_leave_the_predictors_ids_alone() {
+        let text =
+            "name = \"z\"\n[datasets.lab]\npreset = \"lab\"\n[defaults.eval]\nprotocols = [\"standard\", \"hard\"]\n\
+                    [variants.c]\nkind = \"critic\"\npredictor = { state = \"conv\", stochastic = false }\n";
+        let ids = |p: &Plan, kind: Kind| -> Vec<String> {
+            p.runs.iter().filter(|r| r.kind == kind).map(|r| r.id.clone()).collect()
+        };
+        let (both, standard) = (plan_of(text), plan_of(&text.replace(", \"hard\"", "")));
+        assert_eq!(ids(&both, Kind::Predictor), ids(&standard, Kind::Predictor));
+        assert_eq!(ids(&both, Kind::Predictor).len(), 1);
+        // The critic drives the trials: its id changes with them.
+        assert_ne!(ids(&both, Kind::Critic), ids(&standard, Kind::Critic));
     }
 
     #[test]
