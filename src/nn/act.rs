@@ -81,25 +81,56 @@ pub const PAR_MIN: usize = 1 << 14;
 
 /// y[c, :] = act(y[c, :] + b[c]) over planes of `plane` elements.
 pub fn bias_act(y: &mut [f32], bias: Option<&[f32]>, plane: usize, act: Act) {
-    if bias.is_none() && act == Act::Identity {
+    bias_affine_act(y, bias, None, plane, act)
+}
+
+/// A per-channel affine map z -> z * scale[c] + shift[c]: an eval-mode BatchNorm.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChannelAffine {
+    pub scale: Vec<f32>,
+    pub shift: Vec<f32>,
+}
+
+/// y[c, :] = act((y[c, :] + b[c]) * scale[c] + shift[c]) over planes of `plane` elements (the
+/// affine skipped where `affine` is None): the arithmetic of a bias pass and then a BatchNorm
+/// pass, in one pass. Each case has its own loop, so that each vectorises and none computes
+/// more than the separate passes did (the results are theirs bit for bit).
+pub fn bias_affine_act(y: &mut [f32], bias: Option<&[f32]>, affine: Option<&ChannelAffine>, plane: usize, act: Act) {
+    if bias.is_none() && affine.is_none() && act == Act::Identity {
         return;
     }
     let f = |(c, row): (usize, &mut [f32])| {
         let b = bias.map_or(0.0, |b| b[c]);
-        match act {
-            Act::Identity => row.iter_mut().for_each(|v| *v += b),
-            Act::LeakyRelu(a) => row.iter_mut().for_each(|v| {
-                let z = *v + b;
-                *v = if z > 0.0 { z } else { a * z }
-            }),
-            Act::Tanh => row.iter_mut().for_each(|v| *v = tanh(*v + b)),
-            Act::Sigmoid => row.iter_mut().for_each(|v| *v = sigmoid(*v + b)),
+        match (affine, bias.is_some()) {
+            (None, _) => apply_in_place(row, act, |v| v + b),
+            (Some(af), true) => {
+                let (s, t) = (af.scale[c], af.shift[c]);
+                apply_in_place(row, act, |v| (v + b) * s + t)
+            }
+            (Some(af), false) => {
+                let (s, t) = (af.scale[c], af.shift[c]);
+                apply_in_place(row, act, |v| v * s + t)
+            }
         }
     };
     if y.len() >= PAR_MIN {
         y.par_chunks_mut(plane).enumerate().for_each(f);
     } else {
         y.chunks_mut(plane).enumerate().for_each(f);
+    }
+}
+
+/// row[i] = act(pre(row[i])), one loop per activation.
+#[inline(always)]
+fn apply_in_place(row: &mut [f32], act: Act, pre: impl Fn(f32) -> f32) {
+    match act {
+        Act::Identity => row.iter_mut().for_each(|v| *v = pre(*v)),
+        Act::LeakyRelu(a) => row.iter_mut().for_each(|v| {
+            let z = pre(*v);
+            *v = if z > 0.0 { z } else { a * z }
+        }),
+        Act::Tanh => row.iter_mut().for_each(|v| *v = tanh(pre(*v))),
+        Act::Sigmoid => row.iter_mut().for_each(|v| *v = sigmoid(pre(*v))),
     }
 }
 

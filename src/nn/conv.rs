@@ -11,7 +11,7 @@
 //! Weight gradients sum over a task's chunks into the task's own buffer, and the tasks' sums
 //! are added in a fixed order. Bias and activation are fused into the output pass.
 
-use super::act::{act_backward, bias_act, bias_grad, Act};
+use super::act::{act_backward, bias_act, bias_affine_act, bias_grad, Act, ChannelAffine};
 use super::gemm::{matmul, matmul_abt_into, matmul_new, matmul_serial, Strided};
 use super::shared::SharedMut;
 use super::tensor::*;
@@ -377,33 +377,59 @@ fn output_grad(grads: &mut Grads, y: &T4, b: &T4, act: Act, plane: usize) -> Vec
     dz
 }
 
-/// y = act(conv(x, w) + b). `x` is (Cin, N, H, W), `w` (Cout, Cin, K, K) as PyTorch stores it,
-/// `b` (Cout, 1, 1, 1). With `input_grad` false the backward skips dL/dx (first layers,
-/// whose input is data).
-pub fn conv2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom, act: Act, input_grad: bool) -> T4<T> {
-    let (x, mut tape) = split(x);
-    let [cin, n, h, wd] = dims(&x);
+/// conv(x, w) without bias or activation, (Cout, N, Ho, Wo) as a flat buffer. Each task
+/// writes the output columns of its own images.
+fn conv2d_product(x: &T4, w: &T4, g: ConvGeom) -> (Vec<f32>, [usize; 4]) {
+    let [cin, n, h, wd] = dims(x);
     let [cout, wcin, k, k2] = dims(w);
-    assert!(wcin == cin && k == g.k && k2 == g.k, "conv2d: weight {:?} for input {:?} and {g:?}", dims(w), dims(&x));
+    assert!(wcin == cin && k == g.k && k2 == g.k, "conv2d: weight {:?} for input {:?} and {g:?}", dims(w), dims(x));
     let (ho, wo) = (g.out(h), g.out(wd));
+    if g.pointwise() {
+        // The input is already its own im2col matrix.
+        return (matmul_new(cout, n * h * wd, cin, data(w), false, data(x), false), [cout, n, h, wd]);
+    }
     let e = Extents { c: cin, n, h, w: wd, ho, wo };
     let (px, npx, ckk) = (ho * wo, n * ho * wo, cin * k * k);
-    if g.pointwise() {
-        return pointwise_conv(x, tape, w, b, act, input_grad);
-    }
     let groups = image_groups(n, ckk * px);
     let mut y = vec![0f32; cout * npx];
     let out = SharedMut::new(&mut y);
     each_group(&groups, cout * npx * ckk, |chunks| {
         let mut sc = Scratch::default();
         for imgs in chunks {
-            im2col(data(&x), e, g, imgs.clone(), &mut sc);
+            im2col(data(x), e, g, imgs.clone(), &mut sc);
             let (j0, nc) = (imgs.start * px, imgs.len() * px);
             let (wm, cm) = (Strided::rows(data(w), cout, ckk), Strided::rows(&sc.cols, ckk, nc));
             // SAFETY: each task writes the output columns of its own images only.
             unsafe { matmul_serial(cout, nc, ckk, wm, cm, columns(&out, cout, npx, j0, nc), npx, false) };
         }
     });
+    (y, [cout, n, ho, wo])
+}
+
+/// act(affine(conv(x, w) + b)) without a tape: an eval-mode BatchNorm (`affine`, see
+/// [`super::norm::running_affine`]) folded into the convolution's output pass. The values of
+/// [`conv2d`] then [`super::norm::batch_norm`] with running statistics, bit for bit, with one
+/// pass over the output and one buffer where those take two.
+pub fn conv2d_affine(x: &T4, w: &T4, b: &T4, g: ConvGeom, affine: &ChannelAffine, act: Act) -> T4 {
+    let (mut y, d) = conv2d_product(x, w, g);
+    bias_affine_act(&mut y, Some(data(b)), Some(affine), d[1] * d[2] * d[3], act);
+    tensor(x.device(), y, d)
+}
+
+/// y = act(conv(x, w) + b). `x` is (Cin, N, H, W), `w` (Cout, Cin, K, K) as PyTorch stores it,
+/// `b` (Cout, 1, 1, 1). With `input_grad` false the backward skips dL/dx (first layers,
+/// whose input is data).
+pub fn conv2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom, act: Act, input_grad: bool) -> T4<T> {
+    let (x, mut tape) = split(x);
+    if g.pointwise() {
+        return pointwise_conv(x, tape, w, b, act, input_grad);
+    }
+    let (mut y, [cout, n, ho, wo]) = conv2d_product(&x, w, g);
+    let [cin, _, h, wd] = dims(&x);
+    let k = g.k;
+    let e = Extents { c: cin, n, h, w: wd, ho, wo };
+    let (px, npx, ckk) = (ho * wo, n * ho * wo, cin * k * k);
+    let groups = image_groups(n, ckk * px);
     bias_act(&mut y, Some(data(b)), npx, act);
     let y = tensor(x.device(), y, [cout, n, ho, wo]);
     if T::OWNS_TAPE {
@@ -463,13 +489,11 @@ fn pointwise_conv<T: Tape<f32, Cpu>>(x: T4, mut tape: T, w: &T4, b: &T4, act: Ac
     y.put_tape(tape)
 }
 
-/// y = act(conv_transpose(x, w) + b). `x` is (Cin, N, H, W), `w` (Cin, Cout, K, K) as PyTorch
-/// stores it; the output is (Cout, N, (H-1)s - 2p + K, ...).
-pub fn conv_transpose2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom, act: Act) -> T4<T> {
-    let (x, mut tape) = split(x);
-    let [cin, n, h, wd] = dims(&x);
+/// conv_transpose(x, w) without bias or activation, (Cout, N, Ho, Wo) as a flat buffer.
+fn conv_transpose2d_product(x: &T4, w: &T4, g: ConvGeom) -> (Vec<f32>, [usize; 4]) {
+    let [cin, n, h, wd] = dims(x);
     let [wcin, cout, k, k2] = dims(w);
-    assert!(wcin == cin && k == g.k && k2 == g.k, "conv_transpose2d: weight {:?} for input {:?}", dims(w), dims(&x));
+    assert!(wcin == cin && k == g.k && k2 == g.k, "conv_transpose2d: weight {:?} for input {:?}", dims(w), dims(x));
     let (ho, wo) = (g.transposed_out(h), g.transposed_out(wd));
     // The transposed conv is the adjoint of the conv from y's extents to x's.
     let e = Extents { c: cout, n, h: ho, w: wo, ho: h, wo: wd };
@@ -483,13 +507,34 @@ pub fn conv_transpose2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom
         let mut sc = Scratch::default();
         for imgs in chunks {
             let (j0, nc) = (imgs.start * px, imgs.len() * px);
-            let (wt, xm) = (Strided::rows(data(w), cin, ckk).t(), Strided::columns(data(&x), cin, nin, j0, nc));
+            let (wt, xm) = (Strided::rows(data(w), cin, ckk).t(), Strided::columns(data(x), cin, nin, j0, nc));
             let cols = sc.cols(ckk * nc).as_mut_ptr();
             // SAFETY: the columns buffer holds ckk x nc elements, all of which the product writes.
             unsafe { matmul_serial(ckk, nc, cin, wt, xm, cols, nc, false) };
             col2im(e, g, imgs.clone(), &mut sc, out);
         }
     });
+    (y, [cout, n, ho, wo])
+}
+
+/// act(affine(conv_transpose(x, w) + b)) without a tape: an eval-mode BatchNorm folded into
+/// the output pass, as [`conv2d_affine`].
+pub fn conv_transpose2d_affine(x: &T4, w: &T4, b: &T4, g: ConvGeom, affine: &ChannelAffine, act: Act) -> T4 {
+    let (mut y, d) = conv_transpose2d_product(x, w, g);
+    bias_affine_act(&mut y, Some(data(b)), Some(affine), d[1] * d[2] * d[3], act);
+    tensor(x.device(), y, d)
+}
+
+/// y = act(conv_transpose(x, w) + b). `x` is (Cin, N, H, W), `w` (Cin, Cout, K, K) as PyTorch
+/// stores it; the output is (Cout, N, (H-1)s - 2p + K, ...).
+pub fn conv_transpose2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom, act: Act) -> T4<T> {
+    let (x, mut tape) = split(x);
+    let (mut y, [cout, n, ho, wo]) = conv_transpose2d_product(&x, w, g);
+    let [cin, _, h, wd] = dims(&x);
+    let k = g.k;
+    let e = Extents { c: cout, n, h: ho, w: wo, ho: h, wo: wd };
+    let (px, nin, ckk) = (h * wd, n * h * wd, cout * k * k);
+    let groups = image_groups(n, ckk * px);
     bias_act(&mut y, Some(data(b)), n * ho * wo, act);
     let y = tensor(x.device(), y, [cout, n, ho, wo]);
     if T::OWNS_TAPE {

@@ -2,9 +2,9 @@
 //! Names follow PyTorch's (`weight`, `bias`, `running_mean`, ...), so a checkpoint reads like
 //! the reference's `state_dict`.
 
-use super::act::Act;
-use super::conv::{conv2d, conv_transpose2d, ConvGeom};
-use super::norm::{batch_norm, BnStats, BN_MOMENTUM};
+use super::act::{bias_affine_act, Act, ChannelAffine};
+use super::conv::{conv2d, conv2d_affine, conv_transpose2d, conv_transpose2d_affine, ConvGeom};
+use super::norm::{batch_norm, running_affine, BnStats, BN_MOMENTUM};
 use super::ops;
 use super::params::{Init, Kind, ParamStore, Pid, Scope};
 use super::tensor::*;
@@ -138,6 +138,18 @@ impl BatchNorm2d {
             }
         }
     }
+
+    /// The eval-mode normalisation as a per-channel affine map, for a layer that folds it into
+    /// its own output pass (the same values as `forward` in eval mode).
+    pub fn running_affine(&self, ps: &ParamStore) -> ChannelAffine {
+        running_affine(ps.data(self.gamma), ps.data(self.beta), ps.data(self.running_mean), ps.data(self.running_var))
+    }
+}
+
+/// Without a tape and in eval mode a BatchNorm is a fixed affine map that the layer before it
+/// can apply in its own output pass (nothing to keep for a backward).
+fn folds_batch_norm<T: Tape<f32, Cpu>>(mode: Mode) -> bool {
+    mode == Mode::Eval && !T::OWNS_TAPE
 }
 
 /// Conv -> BatchNorm -> activation.
@@ -165,6 +177,11 @@ impl ConvBn {
         self
     }
     pub fn forward<T: Tape<f32, Cpu>>(&self, ps: &mut ParamStore, x: T4<T>, mode: Mode) -> T4<T> {
+        if folds_batch_norm::<T>(mode) {
+            let (x, tape) = split(x);
+            let (c, affine) = (&self.conv, self.bn.running_affine(ps));
+            return conv2d_affine(&x, ps.get(c.w), ps.get(c.b), c.geom, &affine, self.act).put_tape(tape);
+        }
         let z = self.conv.forward(ps, x, Act::Identity);
         self.bn.forward(ps, z, mode, self.act)
     }
@@ -192,6 +209,12 @@ impl ConvTBn {
     }
     pub fn forward<T: Tape<f32, Cpu>>(&self, ps: &mut ParamStore, x: T4<T>, mode: Mode) -> T4<T> {
         match &self.bn {
+            Some(bn) if folds_batch_norm::<T>(mode) => {
+                let (x, tape) = split(x);
+                let (c, affine) = (&self.conv, bn.running_affine(ps));
+                let y = conv_transpose2d_affine(&x, ps.get(c.w), ps.get(c.b), c.geom, &affine, self.act);
+                y.put_tape(tape)
+            }
             Some(bn) => {
                 let z = self.conv.forward(ps, x, Act::Identity);
                 bn.forward(ps, z, mode, self.act)
@@ -228,6 +251,11 @@ impl ConvTBn {
             }
         }
         match &self.bn {
+            Some(bn) if mode == Mode::Eval => {
+                let affine = bn.running_affine(ps);
+                bias_affine_act(data_mut(&mut z), None, Some(&affine), plane * nk, self.act);
+                z
+            }
             Some(bn) => bn.forward(ps, z, mode, self.act),
             None => ops::activation(z, self.act),
         }
@@ -282,5 +310,68 @@ impl ConvLstmCell {
         let g = self.gates.forward(ps, ops::concat(vec![x, st.h]), Act::Identity);
         let (h, c) = ops::lstm_update(g, st.c);
         LstmState { h, c }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::nn::gradcheck::randn;
+    use rand::rngs::StdRng;
+    use rand::SeedableRng;
+
+    /// A BatchNorm with running statistics and a scale and shift away from their defaults.
+    fn set_batch_norm(ps: &mut ParamStore, bn: &BatchNorm2d, rng: &mut StdRng) {
+        let dev = ps.device().clone();
+        for (pid, lo) in [(bn.gamma, 0.5), (bn.beta, -0.5), (bn.running_mean, -0.5), (bn.running_var, 0.2)] {
+            let v = data(&randn(&dev, [ps.data(pid).len(), 1, 1, 1], 0.3, rng)).to_vec();
+            for (p, r) in ps.data_mut(pid).iter_mut().zip(v) {
+                *p = lo + r.abs();
+            }
+        }
+    }
+
+    /// Eval without a tape folds the BatchNorm into the convolution's output pass; with a tape
+    /// it runs the two ops. Both must give the same bits.
+    #[test]
+    fn folded_batch_norm_gives_the_unfolded_values_bit_for_bit() {
+        let dev = Dev::default();
+        let mut rng = StdRng::seed_from_u64(5);
+        let mut ps = ParamStore::new(3);
+        let down = ConvBn::down(&mut ps.scope("down"), 3, 5);
+        let head = ConvBn::new(&mut ps.scope("head"), 3, 4, ConvGeom::new(3, 1, 1), Act::Tanh);
+        let up = ConvTBn::up(&mut ps.scope("up"), 3, 4, false);
+        for bn in [down.bn, head.bn, up.bn.unwrap()] {
+            set_batch_norm(&mut ps, &bn, &mut rng);
+        }
+        let x = randn(&dev, [3, 2, 8, 8], 1.0, &mut rng);
+        let pairs = [
+            (down.forward(&mut ps, x.clone(), Mode::Eval), down.forward(&mut ps, x.clone().leaky_traced(), Mode::Eval)),
+            (head.forward(&mut ps, x.clone(), Mode::Eval), head.forward(&mut ps, x.clone().leaky_traced(), Mode::Eval)),
+            (up.forward(&mut ps, x.clone(), Mode::Eval), up.forward(&mut ps, x.clone().leaky_traced(), Mode::Eval)),
+        ];
+        for (folded, unfolded) in &pairs {
+            let (a, b) = (data(folded), data(unfolded));
+            assert_eq!(dims(folded), dims(unfolded));
+            assert!(a.iter().zip(b).all(|(p, q)| p.to_bits() == q.to_bits()), "folded {a:?}\nunfolded {b:?}");
+        }
+    }
+
+    /// The skip's share of an up layer, computed once per frame, with the BatchNorm folded in:
+    /// the layer over [x, skip repeated], up to rounding.
+    #[test]
+    fn shared_skip_with_folded_batch_norm_matches_the_concatenated_input() {
+        let dev = Dev::default();
+        let mut rng = StdRng::seed_from_u64(6);
+        let mut ps = ParamStore::new(3);
+        let up = ConvTBn::up(&mut ps.scope("up"), 5, 4, false);
+        set_batch_norm(&mut ps, &up.bn.unwrap(), &mut rng);
+        let (k, x, skip) = (3, randn(&dev, [2, 6, 4, 4], 1.0, &mut rng), randn(&dev, [3, 2, 4, 4], 1.0, &mut rng));
+        let shared = up.forward_shared_skip(&mut ps, x.clone(), &skip, k, Mode::Eval);
+        let full = up.forward(&mut ps, ops::concat(vec![x, ops::repeat_batch(skip, k)]), Mode::Eval);
+        assert_eq!(dims(&shared), dims(&full));
+        for (a, b) in data(&shared).iter().zip(data(&full)) {
+            assert!((a - b).abs() < 1e-5, "{a} vs {b}");
+        }
     }
 }

@@ -5,7 +5,7 @@
 //! sequence, so that a layer runs once for all steps); each is normalised by its own
 //! statistics, exactly as if the layer had run on them one after the other.
 
-use super::act::{Act, PAR_MIN};
+use super::act::{Act, ChannelAffine, PAR_MIN};
 use super::tensor::*;
 use dfdx::prelude::*;
 use rayon::prelude::*;
@@ -68,6 +68,24 @@ fn for_channels<F: Fn(usize, &mut [f32]) + Sync + Send>(buf: &mut [f32], plane: 
     }
 }
 
+/// 1 / sqrt(var + eps).
+fn inv_std(var: f32) -> f32 {
+    1.0 / (var + BN_EPS).sqrt()
+}
+
+/// The normalisation of one plane as z * scale + shift.
+fn fold(gamma: f32, beta: f32, mean: f32, inv_std: f32) -> (f32, f32) {
+    (gamma * inv_std, beta - gamma * inv_std * mean)
+}
+
+/// The eval-mode BatchNorm (running statistics) as a per-channel affine map, for ops that
+/// apply it in their own output pass: the values [`batch_norm`] computes with
+/// [`BnStats::Running`], bit for bit.
+pub fn running_affine(gamma: &[f32], beta: &[f32], mean: &[f32], var: &[f32]) -> ChannelAffine {
+    let (scale, shift) = (0..gamma.len()).map(|c| fold(gamma[c], beta[c], mean[c], inv_std(var[c]))).unzip();
+    ChannelAffine { scale, shift }
+}
+
 /// y = act(gamma * (x - mean) / sqrt(var + eps) + beta) per channel; `gamma`, `beta` are
 /// (C, 1, 1, 1).
 pub fn batch_norm<T: Tape<f32, Cpu>>(
@@ -105,15 +123,12 @@ pub fn batch_norm<T: Tape<f32, Cpu>>(
             let unbiased = per.iter().map(|p| p.1 * m as f32 / (m.max(2) - 1) as f32).collect();
             (mean.clone(), inv, Some(BatchMoments { segments, mean, var_unbiased: unbiased }))
         }
-        BnStats::Running { mean, var } => {
-            (mean.to_vec(), var.iter().map(|v| 1.0 / (v + BN_EPS).sqrt()).collect(), None)
-        }
+        BnStats::Running { mean, var } => (mean.to_vec(), var.iter().map(|&v| inv_std(v)).collect(), None),
     };
     let (g, bt) = (data(gamma), data(beta));
     let mut y = vec![0f32; xs.len()];
     for_channels(&mut y, m, |pl, out| {
-        let (mu, iv, ga, be) = (mean[pl], inv[pl], g[pl / segments], bt[pl / segments]);
-        let (scale, shift) = (ga * iv, be - ga * iv * mu);
+        let (scale, shift) = fold(g[pl / segments], bt[pl / segments], mean[pl], inv[pl]);
         let xc = &xs[pl * m..(pl + 1) * m];
         super::act::apply_into(out, act, |i| xc[i] * scale + shift);
     });
