@@ -116,6 +116,16 @@ pub fn run(a: BenchArgs) -> Result<i32> {
     })
 }
 
+/// The process's peak resident memory so far, in MiB (what a run of that shape needs beside
+/// its dataset).
+fn peak_memory_mib() -> Option<f64> {
+    crate::rundir::results::process_peak_memory_mib()
+}
+
+fn peak_memory_text() -> String {
+    peak_memory_mib().map_or("peak memory unknown".into(), |m| format!("peak memory {m:.0} MiB"))
+}
+
 /// Median and fastest of `iters` timed calls of `step`, after one warm-up call.
 fn time_steps(iters: usize, mut step: impl FnMut()) -> (f64, f64) {
     let mut times = Vec::new();
@@ -155,17 +165,18 @@ fn bench_critic(a: &BenchArgs) -> Result<i32> {
                 "model": "critic", "nf": cfg.nf, "batch": n, "threads": a.threads,
                 "kernels": crate::nn::isa::isa().name(), "params": ps.trainable_count(),
                 "iteration_s_median": median, "iteration_s_min": min, "images_per_s": images_s,
-                "gflops": per_step / median / 1e9,
+                "gflops": per_step / median / 1e9, "peak_memory_mib": peak_memory_mib(),
             })
         );
     } else {
         println!(
             "critic: nf {} batch {n} threads {}: {} parameters; one step {median:.4} s median, {min:.4} s min; \
-             {images_s:.0} images/s (forward, backward, Adam); {:.1} GFLOP/s of gemm work",
+             {images_s:.0} images/s (forward, backward, Adam); {:.1} GFLOP/s of gemm work; {}",
             cfg.nf,
             a.threads,
             ps.trainable_count(),
-            per_step / median / 1e9
+            per_step / median / 1e9,
+            peak_memory_text()
         );
     }
     Ok(0)
@@ -196,19 +207,20 @@ fn bench_decision(a: &BenchArgs) -> Result<i32> {
             serde_json::json!({
                 "bench": "decision", "model": pc.name(), "nf": nf, "candidates": k, "threads": a.threads,
                 "kernels": crate::nn::isa::isa().name(), "decision_ms_median": median * 1e3,
-                "decision_ms_min": min * 1e3, "gflop": per_decision / 1e9,
+                "decision_ms_min": min * 1e3, "gflop": per_decision / 1e9, "peak_memory_mib": peak_memory_mib(),
             })
         );
     } else {
         println!(
             "decision: {} predictor and critic, nf {nf}, {k} candidates, threads {}: {:.1} ms median, {:.1} ms min; \
-             {:.2} GFLOP of gemm work at {:.1} GFLOP/s",
+             {:.2} GFLOP of gemm work at {:.1} GFLOP/s; {}",
             pc.name(),
             a.threads,
             median * 1e3,
             min * 1e3,
             per_decision / 1e9,
-            per_decision / median / 1e9
+            per_decision / median / 1e9,
+            peak_memory_text()
         );
     }
     Ok(0)
@@ -248,12 +260,13 @@ fn bench_predictor(a: &BenchArgs) -> Result<i32> {
                 "kernels": crate::nn::isa::isa().name(),
                 "params": ps.trainable_count(), "iteration_s_median": median, "iteration_s_min": min,
                 "gflops": gflops, "gemm_gflop_per_iteration": flops as f64 / 1e9,
+                "peak_memory_mib": peak_memory_mib(),
             })
         );
     } else {
         println!(
             "{}: nf {} batch {} frames {} threads {}: {} parameters; one iteration {:.3} s median, {:.3} s min; \
-             {:.1} GFLOP of gemm work at {gflops:.1} GFLOP/s",
+             {:.1} GFLOP of gemm work at {gflops:.1} GFLOP/s; {}",
             cfg.name(),
             nf,
             a.batch,
@@ -262,7 +275,8 @@ fn bench_predictor(a: &BenchArgs) -> Result<i32> {
             ps.trainable_count(),
             median,
             min,
-            flops as f64 / 1e9
+            flops as f64 / 1e9,
+            peak_memory_text()
         );
     }
     Ok(0)

@@ -367,7 +367,13 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
     }
     let mut stage = Table {
         name: "wall_time".into(),
-        header: vec!["run kind".into(), "runs".into(), "train (s)".into(), "evaluate (s)".into()],
+        header: vec![
+            "run kind".into(),
+            "runs".into(),
+            "train (s)".into(),
+            "evaluate (s)".into(),
+            "peak memory (MiB)".into(),
+        ],
         rows: vec![],
     };
     for kind in Kind::ALL.into_iter().filter(|k| *k != Kind::Dataset) {
@@ -380,12 +386,24 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
             .filter_map(|r| r.results.as_ref())
             .map(|r| r.wall_time())
             .fold((0.0, 0.0), |(t, e), (t2, e2)| (t + t2, e + e2));
-        stage.rows.push(vec![kind.name().into(), rs.len().to_string(), format!("{train:.0}"), format!("{eval:.0}")]);
+        let peaks: Vec<f64> = rs.iter().filter_map(|r| r.results.as_ref()?.peak_memory_mib).collect();
+        let peak = match peaks.iter().copied().reduce(f64::max) {
+            None => "not recorded".to_string(),
+            Some(m) if peaks.len() < rs.len() => format!("{m:.0} ({} of {} runs recorded)", peaks.len(), rs.len()),
+            Some(m) => format!("{m:.0}"),
+        };
+        stage.rows.push(vec![
+            kind.name().into(),
+            rs.len().to_string(),
+            format!("{train:.0}"),
+            format!("{eval:.0}"),
+            peak,
+        ]);
     }
     let _ = writeln!(
         md,
         "\nWall time per stage, summed over runs (the sweep runs several side by side, so the sums exceed its \
-         wall clock):\n\n{}",
+         wall clock), and the largest peak resident memory of a run of that kind (each run is its own process):\n\n{}",
         stage.markdown()
     );
     // The span of the done runs' own clocks: the sweep's wall time when it ran in one go.

@@ -18,8 +18,26 @@ pub struct Results {
     pub format_version: u32,
     /// The run's name (as in its config).
     pub name: String,
+    /// The run process's peak resident memory in MiB (Linux's VmHWM, read when the results
+    /// are written; a resumed run's counts its last process only). Absent where unknown.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub peak_memory_mib: Option<f64>,
     #[serde(flatten)]
     pub measured: Measured,
+}
+
+/// This process's peak resident memory in MiB so far: VmHWM from /proc/self/status, None where
+/// the system has no such file.
+pub fn process_peak_memory_mib() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    peak_from_status(&status)
+}
+
+/// The VmHWM line of a /proc/<pid>/status text ("VmHWM:  123456 kB"), in MiB.
+fn peak_from_status(status: &str) -> Option<f64> {
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: f64 = line.trim_start_matches("VmHWM:").trim().trim_end_matches("kB").trim().parse().ok()?;
+    Some(kib / 1024.0)
 }
 
 /// One shape per run kind; the kinds that drive share [`PolicyResults`].
@@ -88,7 +106,13 @@ pub enum ResultsError {
 
 impl Results {
     pub fn new(name: &str, measured: Measured) -> Results {
-        Results { format_version: RESULTS_FORMAT_VERSION, name: name.into(), measured }
+        Results { format_version: RESULTS_FORMAT_VERSION, name: name.into(), peak_memory_mib: None, measured }
+    }
+
+    /// These results with the calling process's peak memory, as a run records them.
+    pub fn with_peak_memory(mut self) -> Results {
+        self.peak_memory_mib = process_peak_memory_mib();
+        self
     }
 
     /// Seconds spent training and evaluating (zero for what a kind does not do).
@@ -272,6 +296,21 @@ mod tests {
         assert!(p.closed_loop.distractor_success.as_ref().unwrap().rate.is_nan());
         assert_eq!(p.closed_loop.success, Rate::of(3, 4));
         assert_eq!(back.to_json(), text, "one canonical text");
+    }
+
+    #[test]
+    fn peak_memory_is_read_from_the_vmhwm_line() {
+        let status = "Name:\tfisx\nVmPeak:\t  900000 kB\nVmHWM:\t  524288 kB\nVmRSS:\t  1024 kB\n";
+        assert_eq!(peak_from_status(status), Some(512.0));
+        assert_eq!(peak_from_status("Name:\tfisx\n"), None);
+        if cfg!(target_os = "linux") {
+            let mib = process_peak_memory_mib().expect("Linux has /proc/self/status");
+            assert!(mib > 1.0, "{mib}");
+            let r = Results::new("x", Measured::Bc(policy())).with_peak_memory();
+            assert!(r.to_json().contains("\"peak_memory_mib\""));
+        }
+        // Results written before the field existed read as unknown.
+        assert!(!Results::new("x", Measured::Bc(policy())).to_json().contains("peak_memory_mib"));
     }
 
     #[test]
