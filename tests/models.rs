@@ -410,3 +410,44 @@ fn stochastic_sequence_gradients_match_finite_differences() {
         }
     }
 }
+
+/// The shadow decision is the choice a critic on true futures makes from the same state with
+/// the same weights, and it leaves the trial alone: the shadowed policy acts exactly as one
+/// without it (a stochastic predictor, so a shadow that drew from the policy's rng would show).
+#[test]
+fn a_critics_shadow_is_the_true_futures_choice_and_changes_no_action() {
+    let cand = CandidateConfig { count: 9, ..Default::default() };
+    let t = TrunkConfig { nf: 8, ..Default::default() };
+    let critic = |seed| {
+        let mut ps = ParamStore::new(seed);
+        let c = TrunkHead::new(&mut ps.scope("critic"), &t, 1);
+        (c, ps)
+    };
+    let predicted = |shadow: bool| {
+        let mut ps = ParamStore::new(7);
+        let predictor = Predictor::new(&mut ps.scope("pred"), &PredictorConfig { stochastic: true, ..small() });
+        let (c, cps) = critic(8);
+        CriticPolicy::new(Futures::Predicted { predictor, ps }, c, cps, cand, StdRng::seed_from_u64(1))
+            .with_shadow(shadow)
+    };
+    let (mut with, mut without) = (predicted(true), predicted(false));
+    let (c, cps) = critic(8);
+    let mut on_truth = CriticPolicy::new(Futures::Simulated, c, cps, cand, StdRng::seed_from_u64(1)).with_shadow(true);
+    let mut env = Env::new(Scenario::generate(Preset::Lab, 4, ScenarioSpec::default()));
+    for _ in 0..4 {
+        let frame = env.observe().rgb.clone();
+        let a = with.act(&frame, None);
+        assert_eq!(a, without.act(&frame, None), "the shadow changes no action");
+        assert!(without.shadow(&env, 0.0).is_none());
+        let s = with.shadow(&env, 0.0).expect("a critic on predicted futures shadows its decisions");
+        on_truth.observe_state(&env);
+        let truth = on_truth.act(&frame, None);
+        assert_eq!(s.chosen_deg, truth[2].to_degrees(), "the shadow is the true futures' choice");
+        assert!(on_truth.shadow(&env, 0.0).is_none(), "a critic on true futures has nothing to shadow");
+        assert!(s.l1 > 0.0 && s.l1 < 1.0 && s.true_sensitivity > 0.0, "{s:?}");
+        assert!(cand.actions().chunks(3).any(|c| c[2].to_degrees() == s.oracle_deg), "{s:?}");
+        if env.step(a).is_some() {
+            break;
+        }
+    }
+}

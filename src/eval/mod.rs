@@ -65,6 +65,24 @@ pub struct EvalConfig {
     /// that the ids of runs planned before it existed stay what they were.
     #[serde(default = "curve_states", skip_serializing_if = "is_curve_states")]
     pub counterfactual_curve_states: usize,
+    /// Critics on predicted futures: every this many closed-loop decisions of a trial (from its
+    /// first; 0: never), the decision is made again, outside the timed decision, on the
+    /// candidates' rendered true futures, and the predictions are matched against the rendered
+    /// view of the privileged choice (`steering::Shadow`), so the report can tell the
+    /// predictor's share of the steering error on the policy's own states from the critic's.
+    /// About 60 renders a shadowed decision (the default keeps the main job's budget); it
+    /// changes no trial. Written only when not the default, so that the ids of runs planned
+    /// before it existed stay what they were.
+    #[serde(default = "shadow_every", skip_serializing_if = "is_shadow_every")]
+    pub shadow_every: usize,
+}
+
+fn shadow_every() -> usize {
+    4
+}
+
+fn is_shadow_every(n: &usize) -> bool {
+    *n == shadow_every()
 }
 
 fn curve_states() -> usize {
@@ -86,7 +104,7 @@ fn is_standard_only(p: &[TrialProtocol]) -> bool {
 
 impl EvalConfig {
     /// Keys a config writes only when they are not the default (see `protocols`).
-    pub const OPTIONAL_KEYS: &'static [&'static str] = &["protocols", "counterfactual_curve_states"];
+    pub const OPTIONAL_KEYS: &'static [&'static str] = &["protocols", "counterfactual_curve_states", "shadow_every"];
 
     pub fn paper(preset: Preset) -> Self {
         let (trials, classes) = match preset {
@@ -106,6 +124,7 @@ impl EvalConfig {
             task_area: TaskArea::Room,
             protocols: standard_only(),
             counterfactual_curve_states: curve_states(),
+            shadow_every: shadow_every(),
         }
     }
 }
@@ -385,8 +404,17 @@ fn trial_seed(cfg: &EvalConfig, protocol: TrialProtocol, ci: usize, i: usize) ->
     }
 }
 
-/// Runs one trial with `policy` and returns its record and every decision's latency.
-fn run_trial(policy: &mut dyn Policy, scn: Scenario, class: &str, with_dtw: bool, spacing: f64) -> (Trial, Vec<f64>) {
+/// Runs one trial with `policy` and returns its record and every decision's latency. Shadowed
+/// decisions (see [`EvalConfig::shadow_every`]) are matched against the privileged choice
+/// clamped to the candidates' range.
+fn run_trial(
+    policy: &mut dyn Policy,
+    scn: Scenario,
+    class: &str,
+    with_dtw: bool,
+    cfg: &EvalConfig,
+) -> (Trial, Vec<f64>) {
+    let (spacing, shadow_every, max_deg) = (cfg.dtw_spacing_m, cfg.shadow_every, cfg.candidates.max_deg);
     let goal = scn.goal_image();
     let expert = with_dtw.then(|| scn.expert_rollout().poses.iter().map(|p| [p.x, p.y]).collect::<Vec<[f32; 2]>>());
     let (preset, seed, distractor, protocol) = (scn.preset, scn.seed, scn.distractor.is_some(), scn.protocol);
@@ -405,10 +433,13 @@ fn run_trial(policy: &mut dyn Policy, scn: Scenario, class: &str, with_dtw: bool
         lat.push(t.elapsed().as_secs_f64() * 1e3);
         // Where the privileged policy would steer from here (outside the timed decision).
         let p = env.pose();
+        let aim_deg = p.bearing_to(route.aim(p, &mut passed)).to_degrees();
+        let due = shadow_every > 0 && decisions.len() % shadow_every == 0;
         decisions.push(steering::Decision {
-            aim_deg: p.bearing_to(route.aim(p, &mut passed)).to_degrees(),
+            aim_deg,
             chosen_deg: a[2].to_degrees(),
             target_in_view: target_in_view(env.observe()),
+            shadow: if due { policy.shadow(&env, aim_deg.clamp(-max_deg, max_deg)) } else { None },
         });
         outcome = env.step(a);
     }
@@ -487,7 +518,7 @@ pub fn evaluate_closed_loop(
                     Scenario::generate(preset, seed, spec).within(cfg.task_area),
                     class,
                     with_dtw,
-                    cfg.dtw_spacing_m,
+                    cfg,
                 );
                 if protocol == TrialProtocol::Standard { &mut lat } else { &mut hard_lat }.extend(l);
                 trials.push(t);
@@ -502,13 +533,8 @@ pub fn evaluate_closed_loop(
             let class = &cfg.classes[ci];
             let seed = scenario_seed(SeedPurpose::Evaluation, cfg.seed ^ 0xd15, ci, i);
             let spec = spec_for(preset, class, true, expert, TrialProtocol::Standard)?;
-            let (t, l) = run_trial(
-                policy,
-                Scenario::generate(preset, seed, spec).within(cfg.task_area),
-                class,
-                true,
-                cfg.dtw_spacing_m,
-            );
+            let (t, l) =
+                run_trial(policy, Scenario::generate(preset, seed, spec).within(cfg.task_area), class, true, cfg);
             lat.extend(l);
             trials.push(t);
             placed += 1;
@@ -640,7 +666,7 @@ mod tests {
         let spec = spec_for(Preset::Sim, "crate", false, ExpertStyle::Human, TrialProtocol::Standard).unwrap();
         let scn = Scenario::generate(Preset::Sim, 41, spec);
         let (start, obstacle) = (scn.start, scn.obstacle.unwrap().1.center());
-        let (t, _) = run_trial(&mut reference::StraightAhead, scn, "crate", false, 0.1);
+        let (t, _) = run_trial(&mut reference::StraightAhead, scn, "crate", false, &EvalConfig::paper(Preset::Sim));
         let again = trial_scenario(&t).unwrap();
         assert_eq!((again.start.x, again.start.y), (t.path[0][0], t.path[0][1]));
         assert_eq!((again.start.x, again.start.y), (start.x, start.y));

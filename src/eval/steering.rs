@@ -5,6 +5,7 @@
 //! ranks well offline fails because its states drift from the expert's.
 
 use super::{MeanStd, Rate};
+pub use crate::models::policy::Shadow;
 use serde::{Deserialize, Serialize};
 
 /// A decision is "on course" within this many degrees of the privileged choice (about the
@@ -21,13 +22,22 @@ pub struct Decision {
     pub chosen_deg: f32,
     /// Whether the frame the policy decided on showed the target.
     pub target_in_view: bool,
+    /// A critic on predicted futures deciding again from the same state on the rendered true
+    /// futures (none for other policies and in trials recorded before it was measured).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shadow: Option<Shadow>,
 }
 
 impl Decision {
     /// |chosen - privileged|, where the privileged choice is the aim clamped to the candidates'
     /// `max_deg` (the candidates are dense enough that the nearest one is the clamp).
     pub fn error_deg(&self, max_deg: f32) -> f64 {
-        (self.chosen_deg - self.aim_deg.clamp(-max_deg, max_deg)).abs() as f64
+        self.error_of(self.chosen_deg, max_deg)
+    }
+
+    /// |`chosen_deg` - privileged|, for a choice made otherwise from the same pose.
+    fn error_of(&self, chosen_deg: f32, max_deg: f32) -> f64 {
+        (chosen_deg - self.aim_deg.clamp(-max_deg, max_deg)).abs() as f64
     }
 }
 
@@ -125,6 +135,56 @@ impl Steering {
     }
 }
 
+/// A critic policy's decisions beside its shadow's on the same states (only decisions with a
+/// [`Shadow`]): the steering error with the predicted futures it drove with, with the rendered
+/// ones, and of the oracle on its predictions, and the predictor's quality on the states the
+/// policy reached.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShadowSteering {
+    pub predicted: Steering,
+    pub rendered: Steering,
+    pub oracle: Steering,
+    /// Decisions whose rendered-futures choice is nearer the privileged one than the predicted
+    /// futures' choice, and those where it is farther (ties, within 0.5 degrees, in neither).
+    pub rendered_nearer: usize,
+    pub rendered_farther: usize,
+    pub l1: MeanStd,
+    pub sensitivity: MeanStd,
+    pub true_sensitivity: MeanStd,
+}
+
+impl ShadowSteering {
+    /// None when no decision has a shadow.
+    pub fn of<'a>(decisions: impl IntoIterator<Item = &'a Decision>, max_deg: f32) -> Option<ShadowSteering> {
+        let with: Vec<(&Decision, Shadow)> = decisions.into_iter().filter_map(|d| Some((d, d.shadow?))).collect();
+        if with.is_empty() {
+            return None;
+        }
+        let rendered: Vec<Decision> = with.iter().map(|(d, s)| Decision { chosen_deg: s.chosen_deg, ..**d }).collect();
+        let oracle: Vec<Decision> = with.iter().map(|(d, s)| Decision { chosen_deg: s.oracle_deg, ..**d }).collect();
+        let (mut nearer, mut farther) = (0, 0);
+        for (d, s) in &with {
+            let gain = d.error_deg(max_deg) - d.error_of(s.chosen_deg, max_deg);
+            if gain > 0.5 {
+                nearer += 1;
+            } else if gain < -0.5 {
+                farther += 1;
+            }
+        }
+        let stat = |f: fn(&Shadow) -> f32| MeanStd::of(&with.iter().map(|(_, s)| f(s) as f64).collect::<Vec<_>>());
+        Some(ShadowSteering {
+            predicted: Steering::of(with.iter().map(|(d, _)| *d), max_deg),
+            rendered: Steering::of(&rendered, max_deg),
+            oracle: Steering::of(&oracle, max_deg),
+            rendered_nearer: nearer,
+            rendered_farther: farther,
+            l1: stat(|s| s.l1),
+            sensitivity: stat(|s| s.sensitivity),
+            true_sensitivity: stat(|s| s.true_sensitivity),
+        })
+    }
+}
+
 /// A turn to the edge of the candidates' range (within [`EDGE_DEG`] of +-max) that is more
 /// than [`WRONG_DEG`] from the privileged choice, with the target in view: how a critic whose
 /// scores are least reliable at the range's extremes picks one of them and turns away.
@@ -151,7 +211,37 @@ mod tests {
     use super::*;
 
     fn d(aim: f32, chosen: f32, seen: bool) -> Decision {
-        Decision { aim_deg: aim, chosen_deg: chosen, target_in_view: seen }
+        Decision { aim_deg: aim, chosen_deg: chosen, target_in_view: seen, shadow: None }
+    }
+
+    fn shadowed(aim: f32, chosen: f32, on_truth: f32, seen: bool) -> Decision {
+        let shadow =
+            Shadow { chosen_deg: on_truth, oracle_deg: aim, l1: 0.1, sensitivity: 0.02, true_sensitivity: 0.08 };
+        Decision { shadow: Some(shadow), ..d(aim, chosen, seen) }
+    }
+
+    /// Golden values: the rendered futures' choices are scored against the same clamped aim,
+    /// nearer and farther count differences beyond half a degree, and decisions without a
+    /// shadow are left out of both.
+    #[test]
+    fn shadow_decisions_are_scored_against_the_same_privileged_choice() {
+        let ds = [
+            shadowed(10.0, 25.0, 12.0, true),
+            shadowed(-40.0, 0.0, -30.0, false),
+            shadowed(0.0, 4.0, -4.2, true),
+            d(0.0, 30.0, true),
+        ];
+        let s = ShadowSteering::of(&ds, 30.0).unwrap();
+        assert_eq!(s.predicted.all.decisions, 3);
+        assert!((s.predicted.all.mean_abs_deg - (15.0 + 30.0 + 4.0) / 3.0).abs() < 1e-6);
+        assert!((s.rendered.all.mean_abs_deg - (2.0 + 0.0 + 4.2) / 3.0).abs() < 1e-6);
+        assert_eq!((s.rendered.all.on_course.successes, s.predicted.all.on_course.successes), (3, 1));
+        assert_eq!((s.rendered_nearer, s.rendered_farther), (2, 0));
+        // The oracle chose the unclamped aim: -40 is 10 degrees past the range's edge.
+        assert!((s.oracle.all.mean_abs_deg - 10.0 / 3.0).abs() < 1e-6);
+        assert_eq!(s.rendered.target_in_view.decisions, 2);
+        assert!((s.l1.mean - 0.1).abs() < 1e-6 && (s.true_sensitivity.mean - 0.08).abs() < 1e-6);
+        assert!(ShadowSteering::of(&ds[3..], 30.0).is_none());
     }
 
     /// Golden values: the aim is clamped to the candidates' range before the error is taken,

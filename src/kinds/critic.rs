@@ -106,15 +106,20 @@ pub fn execute(run: &RunDir, cfg: &RunConfig, c: &CriticRun) -> Result<Ended> {
     let r = diagnose(&held_out, split, tc.candidate_mode, tc.candidate_max_deg, &v);
     super::log_ranking(run, &r);
     let trained = Trained { model, params, train_s, ranking: Some(r) };
-    let mut policy = CriticPolicy::new(futures, critic, ps, ec.candidates, StdRng::seed_from_u64(cfg.seed ^ 0xe7a1));
+    let mut policy = CriticPolicy::new(futures, critic, ps, ec.candidates, StdRng::seed_from_u64(cfg.seed ^ 0xe7a1))
+        .with_shadow(ec.shadow_every > 0);
     super::drive_and_report(run, cfg, &mut policy, (preset, ds.expert_style()), ec, trained, Measured::Critic)
 }
 
 /// Predicting (or rendering) the cached futures once, then V_hat forward and backward on each
 /// candidate: about a millisecond an image each on a 2-core Xeon (measured 0.8-1.5 ms).
+/// A decision takes about 20 ms; a shadow on true futures (60 renders and V_hat) about 70 more.
 pub fn estimate_s(c: &CriticRun) -> f64 {
     let t = &c.train;
+    let shadow =
+        if c.eval.shadow_every > 0 && c.predictor_run.is_some() { 0.07 / c.eval.shadow_every as f64 } else { 0.0 };
+    let per_decision = 0.02 + shadow;
     (t.cache_states * t.candidates) as f64 * 0.001
         + t.steps as f64 * (t.batch * t.candidates) as f64 * 0.001
-        + crate::eval::trial_count(&c.eval, crate::sim::Preset::Lab) as f64 * super::DECISIONS_PER_TRIAL * 0.02
+        + crate::eval::trial_count(&c.eval, crate::sim::Preset::Lab) as f64 * super::DECISIONS_PER_TRIAL * per_decision
 }

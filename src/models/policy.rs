@@ -19,6 +19,33 @@ pub trait Policy {
     /// ceiling reads the target's bearing, a critic on true futures renders them); every
     /// learned policy sees images only.
     fn observe_state(&mut self, _env: &Env) {}
+
+    /// After [`Policy::act`], from the same state: a critic on predicted futures decides again
+    /// on the rendered true futures (when asked to; see [`CriticPolicy::with_shadow`]), and its
+    /// predictions are matched against the rendered view of `privileged_deg`, the heading change
+    /// the privileged policy takes from here. The trial is driven by `act`'s choice; nothing
+    /// here changes it.
+    fn shadow(&mut self, _env: &Env, _privileged_deg: f32) -> Option<Shadow> {
+        None
+    }
+}
+
+/// The same critic, the same state, the candidates' rendered true futures in place of its
+/// predictor's: which of the two limits a critic policy where it actually drives. Measured
+/// outside the timed decision; the trial goes on with the predicted futures' choice.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Shadow {
+    /// The heading change the critic chooses on the rendered futures.
+    pub chosen_deg: f32,
+    /// The candidate whose predicted future is nearest (L1) the rendered view of the privileged
+    /// choice: where the predictions on this state point, whatever the critic makes of them.
+    pub oracle_deg: f32,
+    /// Mean |predicted - rendered| per pixel in [0, 1], over the candidates.
+    pub l1: f32,
+    /// Mean |I(+15) - I(-15)| per pixel in [0, 1] between the candidates nearest +-15 degrees,
+    /// predicted and rendered: the counterfactual section's action sensitivity, on this state.
+    pub sensitivity: f32,
+    pub true_sensitivity: f32,
 }
 
 /// How a candidate's translation relates to its heading change phi.
@@ -104,6 +131,9 @@ pub struct CriticPolicy {
     pub rng: StdRng,
     rendered: Option<T4>,
     renderer: Renderer,
+    /// Whether [`Policy::shadow`] measures; with it, the last decision's predicted futures.
+    shadow: bool,
+    last_predicted: Option<T4>,
 }
 
 impl CriticPolicy {
@@ -114,7 +144,37 @@ impl CriticPolicy {
         candidates: CandidateConfig,
         rng: StdRng,
     ) -> Self {
-        CriticPolicy { futures, critic, critic_ps, candidates, rng, rendered: None, renderer: Renderer::new() }
+        CriticPolicy {
+            futures,
+            critic,
+            critic_ps,
+            candidates,
+            rng,
+            rendered: None,
+            renderer: Renderer::new(),
+            shadow: false,
+            last_predicted: None,
+        }
+    }
+
+    /// Every decision on predicted futures is also made on the rendered ones ([`Shadow`]).
+    pub fn with_shadow(mut self, on: bool) -> Self {
+        self.shadow = on && matches!(self.futures, Futures::Predicted { .. });
+        self
+    }
+
+    /// The candidates' true next views from the simulator's state, as one (3, k, 64, 64) batch.
+    fn render_candidates(&mut self, env: &Env) -> T4 {
+        let acts = self.candidates.actions();
+        let k = acts.len() / 3;
+        let px = 64 * 64;
+        let mut v = vec![0f32; 3 * k * px];
+        for (j, a) in acts.chunks(3).enumerate() {
+            let pose = env.pose().apply([a[0], a[1], a[2]]);
+            let f = self.renderer.render(&env.scenario.world, pose, env.steps() as u32 + 1);
+            crate::data::loader::hwc_into_cnhw(&f.rgb, &mut v, k, j, px);
+        }
+        tensor(self.critic_ps.device(), v, [3, k, 64, 64])
     }
 
     /// V_hat of every candidate's future for one frame.
@@ -125,7 +185,12 @@ impl CriticPolicy {
         let futures = match &mut self.futures {
             Futures::Predicted { predictor, ps } => {
                 let x = frame_tensor(&dev, frame, 64);
-                predictor.predict_candidates(ps, x, &acts, k, &mut self.rng, Mode::Eval)
+                let f = predictor.predict_candidates(ps, x, &acts, k, &mut self.rng, Mode::Eval);
+                if self.shadow {
+                    // Shares the buffer: the critic's forward pass reads it without writing.
+                    self.last_predicted = Some(f.clone());
+                }
+                f
             }
             Futures::Simulated => self.rendered.take().expect("true futures are rendered in observe_state"),
         };
@@ -136,17 +201,46 @@ impl CriticPolicy {
 impl Policy for CriticPolicy {
     fn observe_state(&mut self, env: &Env) {
         if let Futures::Simulated = self.futures {
-            let acts = self.candidates.actions();
-            let k = acts.len() / 3;
-            let px = 64 * 64;
-            let mut v = vec![0f32; 3 * k * px];
-            for (j, a) in acts.chunks(3).enumerate() {
-                let pose = env.pose().apply([a[0], a[1], a[2]]);
-                let f = self.renderer.render(&env.scenario.world, pose, env.steps() as u32 + 1);
-                crate::data::loader::hwc_into_cnhw(&f.rgb, &mut v, k, j, px);
-            }
-            self.rendered = Some(tensor(self.critic_ps.device(), v, [3, k, 64, 64]));
+            self.rendered = Some(self.render_candidates(env));
         }
+    }
+
+    fn shadow(&mut self, env: &Env, privileged_deg: f32) -> Option<Shadow> {
+        let predicted = self.last_predicted.take()?.as_vec();
+        let rendered = self.render_candidates(env);
+        let truth = rendered.as_vec();
+        let acts = self.candidates.actions();
+        let k = acts.len() / 3;
+        let scores = self.critic.forward(&mut self.critic_ps, rendered, Mode::Eval).as_vec();
+        let l1 = predicted.iter().zip(&truth).map(|(p, t)| (p - t).abs() as f64).sum::<f64>() / predicted.len() as f64;
+        let nearest = |deg: f32| {
+            let r = deg.to_radians();
+            (0..k).min_by(|&a, &b| (acts[3 * a + 2] - r).abs().total_cmp(&(acts[3 * b + 2] - r).abs())).unwrap_or(0)
+        };
+        // Planes are (3, k, 64, 64): candidate j's image is 3 strips of 64 * 64.
+        let px = 64 * 64;
+        let diff = |x: &[f32], i: usize, y: &[f32], j: usize| -> f64 {
+            let sum: f64 = (0..3)
+                .map(|c| {
+                    let (a, b) = (&x[(c * k + i) * px..][..px], &y[(c * k + j) * px..][..px]);
+                    a.iter().zip(b).map(|(p, q)| (p - q).abs() as f64).sum::<f64>()
+                })
+                .sum();
+            sum / (3 * px) as f64
+        };
+        // The counterfactual section's sensitivity, between the candidates nearest +-15 degrees.
+        let (lo, hi) = (nearest(-15.0), nearest(15.0));
+        let privileged = nearest(privileged_deg);
+        let oracle = (0..k).min_by(|&a, &b| {
+            diff(&predicted, a, &truth, privileged).total_cmp(&diff(&predicted, b, &truth, privileged))
+        });
+        Some(Shadow {
+            chosen_deg: acts[3 * argbest(&scores, true) + 2].to_degrees(),
+            oracle_deg: acts[3 * oracle.unwrap_or(0) + 2].to_degrees(),
+            l1: l1 as f32,
+            sensitivity: diff(&predicted, hi, &predicted, lo) as f32,
+            true_sensitivity: diff(&truth, hi, &truth, lo) as f32,
+        })
     }
 
     fn act(&mut self, frame: &[u8], _goal: Option<&[u8]>) -> [f32; 3] {

@@ -626,6 +626,7 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
         tables.push(t);
     }
     steering_section(&mut md, &mut tables, &recs, lab_ds.iter().chain(sim_ds.iter()));
+    shadow_section(&mut md, &mut tables, &recs, lab_ds.iter().chain(sim_ds.iter()));
     // The paper's orderings, scenario by scenario.
     let _ = writeln!(md, "## Paired comparisons: the paper's orderings\n");
     let _ = writeln!(
@@ -902,6 +903,127 @@ fn steering_section<'a>(
                 row.extend([lost.trials.cell(), ms(&lost.distance_m, 2), ms(&lost.decision, 1), edge.cell()]);
             }
             t.rows.push(row);
+        }
+        let _ = writeln!(md, "`{d}`:\n\n{}", t.markdown());
+        tables.push(t);
+    }
+}
+
+/// "every 4th decision" for 4, "every decision" for 1 (0 is off: no decision is shadowed).
+fn every_nth_decision(n: usize) -> String {
+    match n {
+        0 | 1 => "every decision".to_string(),
+        2 => "every 2nd decision".to_string(),
+        3 => "every 3rd decision".to_string(),
+        n => format!("every {n}th decision"),
+    }
+}
+
+/// The critics on predicted futures deciding again, from every state they reached, on the
+/// rendered true futures (`eval::steering::Shadow`): whether the predictor or the critic
+/// limits the policy where it actually drives.
+fn shadow_section<'a>(
+    md: &mut String,
+    tables: &mut Vec<Table>,
+    recs: &[Record],
+    datasets: impl Iterator<Item = &'a String>,
+) {
+    use crate::eval::steering::{ShadowSteering, SteeringError};
+    let trials_of = |runs: &[&Record]| -> Vec<crate::eval::Trial> {
+        runs.iter().flat_map(|r| r.trials(TrialProtocol::Standard)).collect()
+    };
+    let mut found = Vec::new();
+    for d in datasets {
+        let max_deg =
+            trial_config(recs, d).map_or(crate::models::CandidateConfig::default().max_deg, |e| e.candidates.max_deg);
+        let rows: Vec<(String, ShadowSteering)> = models_of(recs)
+            .into_iter()
+            .filter_map(|m| {
+                let trials = trials_of(&row_runs(recs, &m, d));
+                Some((m.label.clone(), ShadowSteering::of(trials.iter().flat_map(|t| &t.decisions), max_deg)?))
+            })
+            .collect();
+        if !rows.is_empty() {
+            found.push((d, rows));
+        }
+    }
+    if found.is_empty() {
+        return;
+    }
+    let _ = writeln!(md, "### The same critic on the rendered futures\n");
+    let _ = writeln!(
+        md,
+        "At {every} of the standard trials above (from the first; `[eval] shadow_every`), a critic on \
+         predicted futures also scored the candidates' true next views, rendered by the simulator from the same state, \
+         and chose again, outside the timed decision (the trial drove on with its predicted futures' choice). Its \
+         predictions were also matched against the rendered view of the privileged choice: the oracle takes the \
+         candidate whose predicted future is nearest it (L1), whatever the critic makes of them. All three are scored \
+         against the same privileged choice as above. An oracle near the privileged choice means the predictions on \
+         the policy's own states still tell where to steer, so a critic that errs there is at fault; a rendered choice \
+         much nearer than the driven one means the predictions mislead it (the critic was trained on predictions, so \
+         rendered views are new to it: a rendered choice no better does not clear the predictor). Rendered nearer / \
+         farther: shadowed decisions whose rendered choice is more than half a degree nearer or farther than the driven \
+         one. L1: mean |predicted - rendered| per pixel over the 60 candidates; sensitivity: mean |I(+15) - I(-15)| per \
+         pixel between the candidates nearest ±15 degrees at the closed loop's step, predicted / rendered (ratio), on \
+         the policy's own states: compare the counterfactual section's ratio on the expert's states.\n",
+        every = found
+            .iter()
+            .find_map(|(d, _)| trial_config(recs, d).map(|e| every_nth_decision(e.shadow_every)))
+            .unwrap_or_else(|| "some decisions".to_string()),
+    );
+    let deg = |e: &SteeringError| {
+        if e.decisions == 0 {
+            "no decisions".to_string()
+        } else {
+            format!("{:.1}", e.mean_abs_deg)
+        }
+    };
+    for (d, rows) in found {
+        let mut t = Table {
+            name: format!("shadow_{d}"),
+            header: [
+                "Model",
+                "decisions",
+                "error: predicted (driven)",
+                "error: rendered",
+                "error: oracle on predictions",
+                "on course: predicted",
+                "on course: rendered",
+                "on course: oracle",
+                "target in view: error predicted / rendered (decisions)",
+                "rendered nearer / farther",
+                "L1 predicted vs rendered",
+                "sensitivity",
+            ]
+            .map(String::from)
+            .to_vec(),
+            rows: vec![],
+        };
+        for (label, s) in rows {
+            let ratio = if s.true_sensitivity.mean > 0.0 {
+                format!(" ({:.0}%)", 100.0 * s.sensitivity.mean / s.true_sensitivity.mean)
+            } else {
+                String::new()
+            };
+            t.rows.push(vec![
+                label,
+                s.predicted.all.decisions.to_string(),
+                deg(&s.predicted.all),
+                deg(&s.rendered.all),
+                deg(&s.oracle.all),
+                s.predicted.all.on_course.cell(),
+                s.rendered.all.on_course.cell(),
+                s.oracle.all.on_course.cell(),
+                format!(
+                    "{} / {} ({})",
+                    deg(&s.predicted.target_in_view),
+                    deg(&s.rendered.target_in_view),
+                    s.predicted.target_in_view.decisions
+                ),
+                format!("{} / {}", s.rendered_nearer, s.rendered_farther),
+                format!("{:.3} ± {:.3}", s.l1.mean, s.l1.std),
+                format!("{:.4} / {:.4}{ratio}", s.sensitivity.mean, s.true_sensitivity.mean),
+            ]);
         }
         let _ = writeln!(md, "`{d}`:\n\n{}", t.markdown());
         tables.push(t);

@@ -272,7 +272,12 @@ mod tests {
                 decision_ms_p90: 2.25,
                 // Every decision saw the target: the out-of-view split is empty (null mean).
                 steering: Some(crate::eval::steering::Steering::of(
-                    &[crate::eval::steering::Decision { aim_deg: 3.0, chosen_deg: -1.0, target_in_view: true }],
+                    &[crate::eval::steering::Decision {
+                        aim_deg: 3.0,
+                        chosen_deg: -1.0,
+                        target_in_view: true,
+                        shadow: None,
+                    }],
                     30.0,
                 )),
             },

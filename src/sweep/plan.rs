@@ -207,9 +207,14 @@ pub fn resolve_all(spec: &SweepSpec, p: &Parser) -> Result<Vec<PlannedRun>, Spec
                             (_, false) => format!("predictor-{}", pc.name()),
                         };
                         let model = pc.name();
-                        // A predictor drives no trials, so the trial protocols are not part of
-                        // its identity: a sweep that adds the hard protocol shares its predictors.
-                        let predictor_eval = EvalConfig { protocols: crate::eval::standard_only(), ..eval.clone() };
+                        // A predictor drives no trials, so the trials' settings are not part of
+                        // its identity: a sweep that adds the hard protocol or turns the shadow
+                        // decisions off shares its predictors.
+                        let predictor_eval = EvalConfig {
+                            protocols: crate::eval::standard_only(),
+                            shadow_every: EvalConfig::paper(preset).shadow_every,
+                            ..eval.clone()
+                        };
                         let body = KindConfig::Predictor(PredictorRun {
                             dataset: dataset.clone(),
                             predictor: pc,
@@ -304,6 +309,21 @@ mod tests {
         let standard = plan_of(&text.replace("eval = { protocols = [\"hard\"] }\n", ""));
         let bc = standard.runs.iter().find(|r| r.kind == Kind::Bc).unwrap();
         assert!(!bc.config.as_ref().unwrap().to_toml().contains("protocols"));
+    }
+
+    #[test]
+    fn shadow_decisions_are_written_only_off_and_leave_the_predictors_ids_alone() {
+        let text = "name = \"z\"\n[datasets.lab]\npreset = \"lab\"\n[variants.c]\nkind = \"critic\"\n\
+                    predictor = { state = \"conv\", stochastic = false }\n";
+        let off = format!("{text}eval = {{ shadow_every = 0 }}\n");
+        let (on, off) = (plan_of(text), plan_of(&off));
+        let run = |p: &Plan, kind: Kind| p.runs.iter().find(|r| r.kind == kind).unwrap().clone();
+        let (c_on, c_off) = (run(&on, Kind::Critic), run(&off, Kind::Critic));
+        assert_eq!(c_on.config.as_ref().unwrap().eval().unwrap().shadow_every, 4);
+        assert!(!c_on.config.as_ref().unwrap().to_toml().contains("shadow_every"));
+        assert!(c_off.config.as_ref().unwrap().to_toml().contains("shadow_every = 0"));
+        assert_ne!(c_on.id, c_off.id);
+        assert_eq!(run(&on, Kind::Predictor).id, run(&off, Kind::Predictor).id);
     }
 
     #[test]
