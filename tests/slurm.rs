@@ -118,9 +118,18 @@ kind = "bc"
     )
 }
 
-/// Keys whose values are wall-clock measurements: they differ between any two runs.
-const TIMING: &[&str] =
-    &["decision_ms_median", "decision_ms_p90", "eval_s", "seconds", "train_s", "samples_per_s", "time_s"];
+/// Keys whose values measure the machine (wall clock, the process's peak memory): they differ
+/// between any two runs.
+const TIMING: &[&str] = &[
+    "decision_ms_median",
+    "decision_ms_p90",
+    "eval_s",
+    "seconds",
+    "train_s",
+    "samples_per_s",
+    "time_s",
+    "peak_memory_mib",
+];
 
 fn strip_timing(v: &mut serde_json::Value) {
     match v {
