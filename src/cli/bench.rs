@@ -11,6 +11,7 @@ use crate::nn::loss::{distance, Distance};
 use crate::nn::params::ParamStore;
 use crate::nn::tensor::*;
 use crate::nn::{conv, Act, Adam, ConvGeom};
+use crate::rundir::results::process_peak_memory_mib;
 use crate::sim::{demonstrate, Preset, Renderer, Scenario, ScenarioSpec};
 use anyhow::{bail, Result};
 use clap::{Args, ValueEnum};
@@ -116,14 +117,9 @@ pub fn run(a: BenchArgs) -> Result<i32> {
     })
 }
 
-/// The process's peak resident memory so far, in MiB (what a run of that shape needs beside
-/// its dataset).
-fn peak_memory_mib() -> Option<f64> {
-    crate::rundir::results::process_peak_memory_mib()
-}
-
+/// The process's peak resident memory so far (what a run of that shape needs beside its dataset).
 fn peak_memory_text() -> String {
-    peak_memory_mib().map_or("peak memory unknown".into(), |m| format!("peak memory {m:.0} MiB"))
+    process_peak_memory_mib().map_or("peak memory unknown".into(), |m| format!("peak memory {m:.0} MiB"))
 }
 
 /// Median and fastest of `iters` timed calls of `step`, after one warm-up call.
@@ -165,7 +161,7 @@ fn bench_critic(a: &BenchArgs) -> Result<i32> {
                 "model": "critic", "nf": cfg.nf, "batch": n, "threads": a.threads,
                 "kernels": crate::nn::isa::isa().name(), "params": ps.trainable_count(),
                 "iteration_s_median": median, "iteration_s_min": min, "images_per_s": images_s,
-                "gflops": per_step / median / 1e9, "peak_memory_mib": peak_memory_mib(),
+                "gflops": per_step / median / 1e9, "peak_memory_mib": process_peak_memory_mib(),
             })
         );
     } else {
@@ -207,7 +203,7 @@ fn bench_decision(a: &BenchArgs) -> Result<i32> {
             serde_json::json!({
                 "bench": "decision", "model": pc.name(), "nf": nf, "candidates": k, "threads": a.threads,
                 "kernels": crate::nn::isa::isa().name(), "decision_ms_median": median * 1e3,
-                "decision_ms_min": min * 1e3, "gflop": per_decision / 1e9, "peak_memory_mib": peak_memory_mib(),
+                "decision_ms_min": min * 1e3, "gflop": per_decision / 1e9, "peak_memory_mib": process_peak_memory_mib(),
             })
         );
     } else {
@@ -260,7 +256,7 @@ fn bench_predictor(a: &BenchArgs) -> Result<i32> {
                 "kernels": crate::nn::isa::isa().name(),
                 "params": ps.trainable_count(), "iteration_s_median": median, "iteration_s_min": min,
                 "gflops": gflops, "gemm_gflop_per_iteration": flops as f64 / 1e9,
-                "peak_memory_mib": peak_memory_mib(),
+                "peak_memory_mib": process_peak_memory_mib(),
             })
         );
     } else {

@@ -21,10 +21,10 @@ pub fn execute(run: &RunDir, cfg: &RunConfig, c: &DatasetRun) -> Result<Ended> {
     let s = generate(&g.options(out), Progress::new("generating", total))?;
     run.progress(total, total, None, None)?;
     let frames = s.manifest.counts.train_frames + s.manifest.counts.test_frames;
-    run.write_results(
-        &Results::new(&cfg.name, Measured::Dataset(DatasetResults { manifest: s.manifest, seconds: s.seconds }))
-            .with_peak_memory(),
-    )?;
+    run.write_results(Results::new(
+        &cfg.name,
+        Measured::Dataset(DatasetResults { manifest: s.manifest, seconds: s.seconds }),
+    ))?;
     run.log(&format!("generated {frames} frames in {:.1} s", s.seconds));
     Ok(Ended::Finished)
 }

@@ -267,7 +267,7 @@ fn drive_and_report(
     let Trained { model, params, train_s, ranking } = trained;
     let eval_s = t1.elapsed().as_secs_f64();
     let measured = PolicyResults { model, preset, params, closed_loop, hard, ranking, train_s, eval_s };
-    run.write_results(&Results::new(&cfg.name, wrap(measured)).with_peak_memory())?;
+    run.write_results(Results::new(&cfg.name, wrap(measured)))?;
     Ok(Ended::Finished)
 }
 

@@ -76,7 +76,7 @@ pub fn execute(run: &RunDir, cfg: &RunConfig, c: &PredictorRun) -> Result<Ended>
         train_s,
         eval_s: t1.elapsed().as_secs_f64(),
     };
-    run.write_results(&Results::new(&cfg.name, Measured::Predictor(measured)).with_peak_memory())?;
+    run.write_results(Results::new(&cfg.name, Measured::Predictor(measured)))?;
     Ok(Ended::Finished)
 }
 

@@ -231,9 +231,8 @@ impl Policy for CriticPolicy {
         // The counterfactual section's sensitivity, between the candidates nearest +-15 degrees.
         let (lo, hi) = (nearest(-15.0), nearest(15.0));
         let privileged = nearest(privileged_deg);
-        let oracle = (0..k).min_by(|&a, &b| {
-            diff(&predicted, a, &truth, privileged).total_cmp(&diff(&predicted, b, &truth, privileged))
-        });
+        let to_privileged: Vec<f64> = (0..k).map(|j| diff(&predicted, j, &truth, privileged)).collect();
+        let oracle = (0..k).min_by(|&a, &b| to_privileged[a].total_cmp(&to_privileged[b]));
         Some(Shadow {
             chosen_deg: acts[3 * argbest(&scores, true) + 2].to_degrees(),
             oracle_deg: acts[3 * oracle.unwrap_or(0) + 2].to_degrees(),

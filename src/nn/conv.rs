@@ -421,10 +421,10 @@ pub fn conv2d_affine(x: &T4, w: &T4, b: &T4, g: ConvGeom, affine: &ChannelAffine
 /// whose input is data).
 pub fn conv2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom, act: Act, input_grad: bool) -> T4<T> {
     let (x, mut tape) = split(x);
-    if g.pointwise() {
-        return pointwise_conv(x, tape, w, b, act, input_grad);
-    }
     let (mut y, [cout, n, ho, wo]) = conv2d_product(&x, w, g);
+    if g.pointwise() {
+        return pointwise_conv(x, tape, w, b, y, act, input_grad);
+    }
     let [cin, _, h, wd] = dims(&x);
     let k = g.k;
     let e = Extents { c: cin, n, h, w: wd, ho, wo };
@@ -467,12 +467,20 @@ pub fn conv2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom, act: Act
     y.put_tape(tape)
 }
 
-/// A 1x1 convolution: the input is already its own im2col matrix, so one product does it.
-fn pointwise_conv<T: Tape<f32, Cpu>>(x: T4, mut tape: T, w: &T4, b: &T4, act: Act, input_grad: bool) -> T4<T> {
+/// A 1x1 convolution's bias, activation and backward, given its product `y` (the input is
+/// already its own im2col matrix, so [`conv2d_product`] is one matrix product).
+fn pointwise_conv<T: Tape<f32, Cpu>>(
+    x: T4,
+    mut tape: T,
+    w: &T4,
+    b: &T4,
+    mut y: Vec<f32>,
+    act: Act,
+    input_grad: bool,
+) -> T4<T> {
     let [cin, n, h, wd] = dims(&x);
     let cout = dims(w)[0];
     let npx = n * h * wd;
-    let mut y = matmul_new(cout, npx, cin, data(w), false, data(&x), false);
     bias_act(&mut y, Some(data(b)), npx, act);
     let y = tensor(x.device(), y, [cout, n, h, wd]);
     if T::OWNS_TAPE {

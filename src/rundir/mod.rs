@@ -129,8 +129,10 @@ impl RunDir {
         })
     }
 
-    pub fn write_results(&self, r: &Results) -> Result<()> {
-        crate::atomic::write_file(&self.path.join(RESULTS), r.to_json().as_bytes())
+    /// Writes a run's results with this process's peak memory (the run's, as each run is its own
+    /// process).
+    pub fn write_results(&self, r: Results) -> Result<()> {
+        crate::atomic::write_file(&self.path.join(RESULTS), r.with_peak_memory().to_json().as_bytes())
     }
 
     pub fn write_trials(&self, lines: &str) -> Result<()> {
