@@ -256,6 +256,39 @@ mod tests {
         assert!(diff < 8.0, "the noise is mild: mean abs difference {diff}");
     }
 
+    /// FNV-1a over the bits of every frame along 24 scenarios' expert paths, both presets.
+    fn frames_digest() -> u64 {
+        let mut h = 0xcbf2_9ce4_8422_2325u64;
+        let mut eat = |bytes: &[u8]| {
+            for &b in bytes {
+                h = (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
+            }
+        };
+        let mut r = Renderer::new();
+        for preset in [Preset::Lab, Preset::Sim] {
+            for seed in 0..12 {
+                let scn = Scenario::generate(preset, 500 + seed, ScenarioSpec::default());
+                let demo = crate::sim::demonstrate(&scn, seed, false);
+                let step = (demo.poses.len() / 6).max(1);
+                for (i, p) in demo.poses.iter().step_by(step).enumerate() {
+                    let f = r.render(&scn.world, *p, i as u32);
+                    eat(&f.rgb);
+                    eat(&f.mask);
+                    f.depth.iter().for_each(|d| eat(&d.to_bits().to_le_bytes()));
+                }
+            }
+        }
+        h
+    }
+
+    /// Every dataset, cached future and trial is made of these frames: a change to the
+    /// renderer that moves one bit changes every number downstream, so it must be on purpose.
+    /// Speed work keeps this digest; a deliberate change to the look updates it.
+    #[test]
+    fn the_renderer_gives_the_same_frames_bit_for_bit() {
+        assert_eq!(frames_digest(), 4_796_483_419_939_712_044, "renderer output changed");
+    }
+
     #[test]
     fn mask_and_depth_describe_the_view() {
         let scn = Scenario::generate(Preset::Sim, 9, ScenarioSpec::default());
