@@ -11,7 +11,8 @@ use crate::data::{Dataset, SequenceBatch, Split};
 use crate::nn::layers::Mode;
 use crate::nn::params::ParamStore;
 use crate::nn::tensor::*;
-use crate::sim::Renderer;
+use crate::sim::world::ROBOT_RADIUS;
+use crate::sim::{Pose, Renderer, World};
 use anyhow::Result;
 use rand::rngs::StdRng;
 use rand::seq::SliceRandom;
@@ -98,12 +99,33 @@ impl CandidateDraw {
     }
 }
 
+/// How far a critic's off-path training states lie from the expert's (see
+/// [`CandidateSet::off_path`]): sideways uniform within this many metres...
+pub const OFF_PATH_LATERAL_M: f32 = 0.4;
+/// ...and turned uniform within this many degrees (the candidates' range).
+pub const OFF_PATH_HEADING_DEG: f32 = 30.0;
+
+/// `p` moved sideways and turned, uniformly within the off-path ranges, where the robot fits
+/// (clear of walls and solids by its radius and 5 cm); `p` itself if 20 draws do not fit.
+fn displaced(world: &World, p: Pose, rng: &mut StdRng) -> Pose {
+    for _ in 0..20 {
+        let d = rng.gen_range(-OFF_PATH_LATERAL_M..=OFF_PATH_LATERAL_M);
+        let h = rng.gen_range(-OFF_PATH_HEADING_DEG..=OFF_PATH_HEADING_DEG).to_radians();
+        let q = p.apply([0.0, d, h]);
+        if world.inside(q.x, q.y) && world.clearance(q.x, q.y, &[]) > ROBOT_RADIUS + 0.05 {
+            return q;
+        }
+    }
+    p
+}
+
 /// One split's sampled states, their candidates and every candidate's future.
 pub struct CandidateSet {
     pub k: usize,
     pub size: usize,
     pub expert_first: bool,
-    /// (trajectory, frame) of each state; its next frame is `skip` later.
+    /// (trajectory, frame) of each state; its next frame is `skip` later. An off-path state
+    /// ([`CandidateSet::off_path`]) names the expert state it was displaced from.
     pub states: Vec<(usize, usize)>,
     /// Per state, the expert's action over the pair.
     pub expert: Vec<[f32; 3]>,
@@ -153,11 +175,17 @@ pub fn sample_states(ds: &Dataset, split: Split, skip: usize, count: usize, seed
 
 /// The current frames of `states` of `split` as one (3, n, size, size) tensor.
 pub fn state_frames(ds: &Dataset, split: Split, states: &[(usize, usize)], dev: &Dev) -> T4 {
-    let (size, n) = (ds.image_size(), states.len());
-    let px = size * size;
+    let size = ds.image_size();
+    let frames: Vec<&[u8]> = states.iter().map(|&(ti, s)| ds.split(split)[ti].frame(s, size)).collect();
+    frames_tensor(&frames, size, dev)
+}
+
+/// HWC frames as one (3, n, size, size) tensor in [0, 1].
+fn frames_tensor(frames: &[&[u8]], size: usize, dev: &Dev) -> T4 {
+    let (n, px) = (frames.len(), size * size);
     let mut x = vec![0f32; 3 * n * px];
-    for (b, &(ti, s)) in states.iter().enumerate() {
-        hwc_into_cnhw(ds.split(split)[ti].frame(s, size), &mut x, n, b, px);
+    for (b, f) in frames.iter().enumerate() {
+        hwc_into_cnhw(f, &mut x, n, b, px);
     }
     tensor(dev, x, [3, n, size, size])
 }
@@ -177,13 +205,30 @@ pub fn predicted_images(
     rng: &mut StdRng,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Vec<u8> {
-    let px = ds.image_size() * ds.image_size();
-    let mut images = vec![0u8; states.len() * k * 3 * px];
+    let size = ds.image_size();
+    let frames: Vec<&[u8]> = states.iter().map(|&(ti, s)| ds.split(split)[ti].frame(s, size)).collect();
+    predicted_from_frames(predictor, ps, &frames, size, actions, k, rng, progress)
+}
+
+/// [`predicted_images`] from given current frames (HWC bytes of `size` x `size`).
+#[allow(clippy::too_many_arguments)]
+fn predicted_from_frames(
+    predictor: &Predictor,
+    ps: &mut ParamStore,
+    frames: &[&[u8]],
+    size: usize,
+    actions: &[f32],
+    k: usize,
+    rng: &mut StdRng,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Vec<u8> {
+    let px = size * size;
+    let mut images = vec![0u8; frames.len() * k * 3 * px];
     let dev = ps.device().clone();
     let chunk = 8;
-    for (c, idx) in states.chunks(chunk).enumerate() {
+    for (c, idx) in frames.chunks(chunk).enumerate() {
         let n = idx.len();
-        let x = state_frames(ds, split, idx, &dev);
+        let x = frames_tensor(idx, size, &dev);
         let from = c * chunk;
         let a = &actions[from * k * 3..(from + n) * k * 3];
         let pred = predictor.predict_candidates(ps, x, a, k, rng, Mode::Eval);
@@ -198,7 +243,7 @@ pub fn predicted_images(
                 }
             }
         }
-        progress(from + n, states.len());
+        progress(from + n, frames.len());
     }
     images
 }
@@ -336,6 +381,143 @@ impl CandidateSet {
         })
     }
 
+    /// Training states off the expert's path, an extension only a simulator allows. Each of
+    /// `states` is displaced sideways and turned (uniform within [`OFF_PATH_LATERAL_M`] and
+    /// [`OFF_PATH_HEADING_DEG`], where the robot fits) and its view rendered there; the target
+    /// is the rendered view after the expert's noise-free command from there: the heading that
+    /// faces the expert's aim, within the candidates' range, at step `step_m`, as the
+    /// privileged policy steers. The candidates are drawn around that command as `draw` says
+    /// (candidate 0 is the command when `draw` puts the expert first), at `step_m`, and their
+    /// futures predicted from the rendered view (or rendered). A critic trained on expert
+    /// states alone never sees the states its own driving reaches; these show it what to
+    /// prefer there (DAgger's state coverage, with the simulator as the expert).
+    #[allow(clippy::too_many_arguments)]
+    pub fn off_path(
+        futures: &mut Futures,
+        ds: &Dataset,
+        split: Split,
+        states: Vec<(usize, usize)>,
+        skip: usize,
+        draw: &CandidateDraw,
+        step_m: f32,
+        seed: u64,
+        progress: &mut dyn FnMut(usize, usize),
+    ) -> Result<CandidateSet> {
+        let (size, k) = (ds.image_size(), draw.k);
+        let px = size * size;
+        let trajs = ds.split(split);
+        let mut used: Vec<usize> = states.iter().map(|s| s.0).collect();
+        used.sort_unstable();
+        used.dedup();
+        let mut replays = Vec::with_capacity(used.len());
+        for (ti, r) in used.par_iter().map(|&ti| (ti, Replay::of(ds, split, ti))).collect::<Vec<_>>() {
+            replays.push((ti, r?));
+        }
+        let replay_of = |ti: usize| &replays[replays.binary_search_by_key(&ti, |r| r.0).unwrap()].1;
+        // Poses, commands and candidates are drawn in order, so no thread decides them.
+        let mut rng = StdRng::seed_from_u64(seed);
+        let draw = CandidateDraw { step_m: Some(step_m), ..*draw };
+        let max = draw.max_deg.to_radians();
+        let (mut poses, mut aim, mut expert) = (vec![], vec![], vec![]);
+        let mut actions = Vec::with_capacity(states.len() * k * 3);
+        for &(ti, s) in &states {
+            let r = replay_of(ti);
+            let p = displaced(&r.scenario.world, trajs[ti].poses[s], &mut rng);
+            let phi = r.aim_heading(p, s);
+            let command = action_at(step_m, phi.clamp(-max, max), draw.geometry);
+            actions.extend(draw.draw(command, &mut rng));
+            poses.push(p);
+            aim.push(phi);
+            expert.push(command);
+        }
+        // The view from each displaced pose and the one after the command, as the dataset's
+        // frames have them (the sensor noise of frames s and s + skip).
+        let views: Vec<(Vec<u8>, Vec<u8>, bool)> = states
+            .par_iter()
+            .zip(poses.par_iter())
+            .zip(expert.par_iter())
+            .map_init(Renderer::new, |renderer, ((&(ti, s), &p), &command)| {
+                let r = replay_of(ti);
+                let now = r.render(renderer, p, [0.0; 3], s);
+                let target = r.render(renderer, p, command, s + skip);
+                let in_view = crate::sim::task::target_in_view(&now);
+                (now.rgb, target.rgb, in_view)
+            })
+            .collect();
+        let images = match futures {
+            Futures::Simulated => {
+                let mut images = vec![0u8; states.len() * k * 3 * px];
+                images
+                    .par_chunks_mut(k * 3 * px)
+                    .zip(states.par_iter().zip(poses.par_iter()))
+                    .enumerate()
+                    .for_each_init(Renderer::new, |renderer, (i, (out, (&(ti, s), &p)))| {
+                        let r = replay_of(ti);
+                        for j in 0..k {
+                            let a = &actions[(i * k + j) * 3..(i * k + j) * 3 + 3];
+                            let f = r.render(renderer, p, [a[0], a[1], a[2]], s + skip);
+                            hwc_into_planes(&f.rgb, &mut out[j * 3 * px..(j + 1) * 3 * px], px);
+                        }
+                    });
+                progress(states.len(), states.len());
+                images
+            }
+            Futures::Predicted { predictor, ps } => {
+                let frames: Vec<&[u8]> = views.iter().map(|v| v.0.as_slice()).collect();
+                predicted_from_frames(predictor, ps, &frames, size, &actions, k, &mut rng, progress)
+            }
+        };
+        let n_img = states.len() * k;
+        let to_next: Vec<f32> = (0..n_img)
+            .into_par_iter()
+            .map(|i| mean_abs_planes_hwc(&images[i * 3 * px..(i + 1) * 3 * px], &views[i / k].1, px))
+            .collect();
+        let expert_first = draw.has_expert_first();
+        let to_expert: Vec<f32> = (0..n_img)
+            .into_par_iter()
+            .map(|i| {
+                if !expert_first {
+                    return f32::NAN;
+                }
+                let e = (i / k) * k;
+                mean_abs(&images[i * 3 * px..(i + 1) * 3 * px], &images[e * 3 * px..(e + 1) * 3 * px])
+            })
+            .collect();
+        Ok(CandidateSet {
+            k,
+            size,
+            expert_first,
+            states,
+            expert,
+            aim,
+            target_in_view: Some(views.iter().map(|v| v.2).collect()),
+            actions,
+            images,
+            to_next,
+            to_expert,
+        })
+    }
+
+    /// Appends `other`'s states; both have the same candidates per state, image size and
+    /// candidate 0.
+    pub fn extend(&mut self, other: CandidateSet) {
+        assert_eq!((self.k, self.size, self.expert_first), (other.k, other.size, other.expert_first));
+        self.states.extend(other.states);
+        self.expert.extend(other.expert);
+        self.aim.extend(other.aim);
+        self.target_in_view = match (self.target_in_view.take(), other.target_in_view) {
+            (Some(mut a), Some(b)) => {
+                a.extend(b);
+                Some(a)
+            }
+            _ => None,
+        };
+        self.actions.extend(other.actions);
+        self.images.extend(other.images);
+        self.to_next.extend(other.to_next);
+        self.to_expert.extend(other.to_expert);
+    }
+
     pub fn len(&self) -> usize {
         self.states.len()
     }
@@ -454,6 +636,72 @@ mod tests {
             let u = draw(CandidateMode::Uniform, false, 0.0).draw(e, &mut rng);
             assert_ne!(&u[..3], &e);
         }
+    }
+
+    #[test]
+    fn off_path_states_are_displaced_and_their_target_is_the_commands_rendered_future() {
+        use crate::data::generate::{generate, GenerateOptions};
+        let d = tempfile::tempdir().unwrap();
+        let mut o = GenerateOptions::paper_defaults(crate::sim::Preset::Lab);
+        (o.per_class, o.test_per_class, o.out) = (1, 0, d.path().join("ds"));
+        generate(&o, crate::progress::Progress::quiet()).unwrap();
+        let ds = Dataset::load(&o.out).unwrap();
+        let states = sample_states(&ds, Split::Train, 8, 12, 1);
+        let draw = CandidateDraw { k: 4, ..draw(CandidateMode::Uniform, true, 0.0) };
+        let build = || {
+            CandidateSet::off_path(
+                &mut Futures::Simulated,
+                &ds,
+                Split::Train,
+                states.clone(),
+                8,
+                &draw,
+                0.2,
+                5,
+                &mut |_, _| {},
+            )
+            .unwrap()
+        };
+        let set = build();
+        assert_eq!((set.len(), set.images.len()), (12, 12 * 4 * 3 * 64 * 64));
+        assert_eq!(set.images, build().images, "seeded: the same states, candidates and futures");
+        let max = 30f32.to_radians();
+        for i in 0..set.len() {
+            // Candidate 0 is the command, at the run-time step, and its future is the target itself.
+            let c = &set.actions[i * 12..i * 12 + 3];
+            assert_eq!(c, &set.expert[i]);
+            assert!(((c[0] * c[0] + c[1] * c[1]).sqrt() - 0.2).abs() < 1e-5 && c[2].abs() <= max);
+            assert_eq!(c[2], set.aim[i].clamp(-max, max), "the command faces the aim, within range");
+            assert_eq!(set.to_next[i * 4], 0.0);
+            assert!((1..4).all(|j| set.to_next[i * 4 + j] > 0.0));
+            assert_eq!(set.to_expert[i * 4], 0.0);
+        }
+        // The states are displaced: the command's future is not the recorded next frame.
+        let trajs = ds.split(Split::Train);
+        let px = 64 * 64;
+        let moved = (0..set.len())
+            .filter(|&i| {
+                let (ti, s) = set.states[i];
+                mean_abs_planes_hwc(&set.images[i * 4 * 3 * px..][..3 * px], trajs[ti].frame(s + 8, 64), px) > 0.01
+            })
+            .count();
+        assert!(moved >= 10, "{moved} of 12 states moved");
+        // Appended to an on-path set, the states follow its own.
+        let mut on = CandidateSet::build(
+            Some(&mut Futures::Simulated),
+            &ds,
+            Split::Train,
+            states.clone(),
+            8,
+            &draw,
+            2,
+            &mut |_, _| {},
+        )
+        .unwrap();
+        let n = on.len();
+        on.extend(set);
+        assert_eq!((on.len(), on.to_next.len(), on.target_in_view.as_ref().map(Vec::len)), (2 * n, 8 * n, Some(2 * n)));
+        assert_eq!(on.to_next[4 * n], 0.0);
     }
 
     #[test]

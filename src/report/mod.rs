@@ -505,8 +505,13 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
         md,
         "As resolved in each run's config (the first dataset's run where datasets differ). Paper text: target true-next, \
          uniform candidates over +-30 degrees, L1; the official code: target predicted-expert, the expert plus 15 within \
-         +-10 degrees, lr 2e-3, the best held-out checkpoint. Centred L1 and listwise losses, the run-time step length and \
-         chord geometry are fisx extensions.\n"
+         +-10 degrees, lr 2e-3, the best held-out checkpoint. Centred L1 and listwise losses, the run-time step length, \
+         chord geometry and states off the expert's path are fisx extensions. Off path (simulator only): an expert state \
+         moved sideways within ±{lat} m and turned within ±{turn}°, its view rendered there, the target the rendered view \
+         after the expert's noise-free command from there (as the privileged policy steers), the candidates at the \
+         run-time step.\n",
+        lat = crate::models::futures::OFF_PATH_LATERAL_M,
+        turn = crate::models::futures::OFF_PATH_HEADING_DEG,
     );
     let mut ts = Table { name: "critic_settings".into(), header: vec![], rows: vec![] };
     ts.header = [
@@ -538,7 +543,11 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
             kebab(&e.candidates.geometry),
             format!("{} x {}", t.steps, t.batch),
             format!("{:e}", t.lr),
-            if r.kind == Kind::Handcrafted { "-".into() } else { t.cache_states.to_string() },
+            match (r.kind, t.off_path_states) {
+                (Kind::Handcrafted, _) => "-".into(),
+                (_, 0) => t.cache_states.to_string(),
+                (_, off) => format!("{} + {off} off path", t.cache_states),
+            },
             if r.kind == Kind::Handcrafted { "last".into() } else { kebab(&t.keep) },
         ]);
     }

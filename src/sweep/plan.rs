@@ -12,6 +12,7 @@ use crate::rundir::config::{
 };
 use crate::rundir::{Kind, KindConfig, Plan, PlannedRun, RunConfig};
 use crate::sim::Preset;
+use crate::train::TrainConfig;
 use std::collections::HashMap;
 use std::path::PathBuf;
 
@@ -128,9 +129,11 @@ pub fn resolve_all(spec: &SweepSpec, p: &Parser) -> Result<Vec<PlannedRun>, Spec
                 p.resolve(&TrunkConfig::default(), &[(d("trunk"), vec!["defaults", "trunk"]), (&v.trunk, vp("trunk"))])
             };
             let train = || {
-                p.resolve(
+                let optional: &[&str] = if v.kind == Kind::Critic { TrainConfig::CRITIC_OPTIONAL_KEYS } else { &[] };
+                p.resolve_with(
                     &crate::kinds::train_defaults(v.kind, preset),
                     &[(d("train"), vec!["defaults", "train"]), (&v.train, vp("train"))],
+                    optional,
                 )
             };
             for &seed in &spec.seeds {
@@ -324,6 +327,26 @@ mod tests {
         assert!(c_off.config.as_ref().unwrap().to_toml().contains("shadow_every = 0"));
         assert_ne!(c_on.id, c_off.id);
         assert_eq!(run(&on, Kind::Predictor).id, run(&off, Kind::Predictor).id);
+    }
+
+    #[test]
+    fn off_path_states_are_a_critic_key_written_only_when_on() {
+        let text = "name = \"z\"\n[datasets.lab]\npreset = \"lab\"\n[variants.c]\nkind = \"critic\"\n\
+                    predictor = { state = \"conv\", stochastic = false }\n";
+        let on = format!("{text}train = {{ off_path_states = 64 }}\n");
+        let (off, on) = (plan_of(text), plan_of(&on));
+        let critic = |p: &Plan| p.runs.iter().find(|r| r.kind == Kind::Critic).unwrap().clone();
+        let (c_off, c_on) = (critic(&off), critic(&on));
+        assert_eq!(c_on.config.as_ref().unwrap().train().unwrap().off_path_states, 64);
+        assert!(c_on.config.as_ref().unwrap().to_toml().contains("off_path_states = 64"));
+        // Off, the key is not written: critics planned before it existed keep their ids.
+        assert!(!c_off.config.as_ref().unwrap().to_toml().contains("off_path_states"));
+        assert_ne!(c_on.id, c_off.id);
+        // Another kind refuses it, at its line.
+        let bc = "name = \"z\"\n[datasets.lab]\npreset = \"lab\"\n[variants.b]\nkind = \"bc\"\n\
+                  train = { off_path_states = 64 }\n";
+        let e = plan(&SweepSpec::parse(Path::new("s.toml"), bc).unwrap()).unwrap_err().to_string();
+        assert!(e.contains("s.toml:6") && e.contains("off_path_states"), "{e}");
     }
 
     #[test]

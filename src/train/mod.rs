@@ -129,9 +129,24 @@ pub struct TrainConfig {
     /// predictor can learn to ignore the action. The robot's analogue is random-action play data.
     #[serde(default)]
     pub counterfactual_pairs: usize,
+    /// Critics, an extension (the paper: 0): this many more training states off the expert's
+    /// path, each an expert state displaced sideways and turned, with the rendered view after
+    /// the expert's noise-free command from there as the target
+    /// ([`crate::models::futures::CandidateSet::off_path`]); generated data only. In the
+    /// closed loop a critic drives through states no demonstration visits. Not written when 0,
+    /// so the runs that leave it off keep their ids.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub off_path_states: usize,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 impl TrainConfig {
+    /// Keys a critic's config writes only when they are not the default.
+    pub const CRITIC_OPTIONAL_KEYS: &'static [&'static str] = &["off_path_states"];
+
     /// The paper's hyperparameters shared by every model (20,000 steps of batch 60 on pairs at
     /// lr 1e-3); each run kind overrides what differs for it. `skip` makes the expert move
     /// about 0.2 m between sequence elements (the step length of the candidates), which is 8
@@ -163,6 +178,7 @@ impl TrainConfig {
             keep: Keep::BestTest,
             fc_lambda: 1.0,
             counterfactual_pairs: 0,
+            off_path_states: 0,
         }
     }
 }
