@@ -330,17 +330,9 @@ impl CandidateSet {
                         anyhow::bail!("true futures: {e:#}");
                     }
                 }
-                images.par_chunks_mut(k * 3 * px).zip(states.par_iter()).enumerate().for_each_init(
-                    Renderer::new,
-                    |renderer, (i, (out, &(ti, s)))| {
-                        let r = replay_of(ti).as_ref().unwrap();
-                        for j in 0..k {
-                            let a = &actions[(i * k + j) * 3..(i * k + j) * 3 + 3];
-                            let f = r.render(renderer, trajs[ti].poses[s], [a[0], a[1], a[2]], s + skip);
-                            hwc_into_planes(&f.rgb, &mut out[j * 3 * px..(j + 1) * 3 * px], px);
-                        }
-                    },
-                );
+                let poses: Vec<Pose> = states.iter().map(|&(ti, s)| trajs[ti].poses[s]).collect();
+                let replay = |ti: usize| replay_of(ti).as_ref().unwrap();
+                render_futures(&mut images, &replay, &states, &poses, &actions, k, skip, px);
                 progress(states.len(), states.len());
                 images
             }
@@ -356,16 +348,7 @@ impl CandidateSet {
                 mean_abs_planes_hwc(&images[i * 3 * px..(i + 1) * 3 * px], trajs[ti].frame(s + skip, size), px)
             })
             .collect();
-        let to_expert: Vec<f32> = (0..n_img)
-            .into_par_iter()
-            .map(|i| {
-                if !expert_first {
-                    return f32::NAN;
-                }
-                let e = (i / k) * k;
-                mean_abs(&images[i * 3 * px..(i + 1) * 3 * px], &images[e * 3 * px..(e + 1) * 3 * px])
-            })
-            .collect();
+        let to_expert = to_first_candidate(&images, k, px, expert_first);
         Ok(CandidateSet {
             k,
             size,
@@ -447,18 +430,7 @@ impl CandidateSet {
         let images = match futures {
             Futures::Simulated => {
                 let mut images = vec![0u8; states.len() * k * 3 * px];
-                images
-                    .par_chunks_mut(k * 3 * px)
-                    .zip(states.par_iter().zip(poses.par_iter()))
-                    .enumerate()
-                    .for_each_init(Renderer::new, |renderer, (i, (out, (&(ti, s), &p)))| {
-                        let r = replay_of(ti);
-                        for j in 0..k {
-                            let a = &actions[(i * k + j) * 3..(i * k + j) * 3 + 3];
-                            let f = r.render(renderer, p, [a[0], a[1], a[2]], s + skip);
-                            hwc_into_planes(&f.rgb, &mut out[j * 3 * px..(j + 1) * 3 * px], px);
-                        }
-                    });
+                render_futures(&mut images, &replay_of, &states, &poses, &actions, k, skip, px);
                 progress(states.len(), states.len());
                 images
             }
@@ -473,16 +445,7 @@ impl CandidateSet {
             .map(|i| mean_abs_planes_hwc(&images[i * 3 * px..(i + 1) * 3 * px], &views[i / k].1, px))
             .collect();
         let expert_first = draw.has_expert_first();
-        let to_expert: Vec<f32> = (0..n_img)
-            .into_par_iter()
-            .map(|i| {
-                if !expert_first {
-                    return f32::NAN;
-                }
-                let e = (i / k) * k;
-                mean_abs(&images[i * 3 * px..(i + 1) * 3 * px], &images[e * 3 * px..(e + 1) * 3 * px])
-            })
-            .collect();
+        let to_expert = to_first_candidate(&images, k, px, expert_first);
         Ok(CandidateSet {
             k,
             size,
@@ -564,6 +527,48 @@ impl CandidateSet {
     pub fn image_bytes(&self) -> usize {
         self.images.len()
     }
+}
+
+/// The simulator's future of every candidate into `images` (`k` per state, 3 planes of `px`
+/// bytes each): state `i`'s candidates taken from `poses[i]`, with the sensor noise of the
+/// frame `skip` after the state's.
+#[allow(clippy::too_many_arguments)]
+fn render_futures<'a>(
+    images: &mut [u8],
+    replay: &(dyn Fn(usize) -> &'a Replay + Sync),
+    states: &[(usize, usize)],
+    poses: &[Pose],
+    actions: &[f32],
+    k: usize,
+    skip: usize,
+    px: usize,
+) {
+    images.par_chunks_mut(k * 3 * px).zip(states.par_iter().zip(poses.par_iter())).enumerate().for_each_init(
+        Renderer::new,
+        |renderer, (i, (out, (&(ti, s), &p)))| {
+            let r = replay(ti);
+            for j in 0..k {
+                let a = &actions[(i * k + j) * 3..(i * k + j) * 3 + 3];
+                let f = r.render(renderer, p, [a[0], a[1], a[2]], s + skip);
+                hwc_into_planes(&f.rgb, &mut out[j * 3 * px..(j + 1) * 3 * px], px);
+            }
+        },
+    );
+}
+
+/// Per candidate, the mean absolute difference of its future to its state's candidate 0's;
+/// NaN when candidate 0 is not the expert's.
+fn to_first_candidate(images: &[u8], k: usize, px: usize, expert_first: bool) -> Vec<f32> {
+    (0..images.len() / (3 * px))
+        .into_par_iter()
+        .map(|i| {
+            if !expert_first {
+                return f32::NAN;
+            }
+            let e = (i / k) * k;
+            mean_abs(&images[i * 3 * px..(i + 1) * 3 * px], &images[e * 3 * px..(e + 1) * 3 * px])
+        })
+        .collect()
 }
 
 /// Image `b` of a batch of `n`, kept as 3 planes of `px` bytes, into CNHW f32 in [0, 1].
