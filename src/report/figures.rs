@@ -451,12 +451,19 @@ fn success_bars(recs: &[&Record], path: &Path) -> Result<bool> {
         return Ok(false);
     }
     let n = bars.len();
-    let root = BitMapBackend::new(path, (900.max(110 * n as u32), 420)).into_drawing_area();
+    let width = 900.max(110 * n as u32);
+    // Every bar's name under it, wrapped to the bar's width (the axis's own labels skip some),
+    // with room below the axis for the longest.
+    let per_bar = (width as i32 - 2 * 12 - 48) / n as i32;
+    let chars = ((per_bar - 8) / 6).max(6) as usize;
+    let labels: Vec<Vec<String>> = bars.iter().map(|b| wrap_words(&b.0, chars)).collect();
+    let lines = labels.iter().map(Vec::len).max().unwrap_or(1) as u32;
+    let root = BitMapBackend::new(path, (width, 356 + 13 * lines)).into_drawing_area();
     root.fill(&WHITE).map_err(e)?;
     let mut chart = ChartBuilder::on(&root)
         .caption("closed-loop success rate", (FONT, 18))
         .margin(12)
-        .x_label_area_size(64)
+        .x_label_area_size(12 + 13 * lines)
         .y_label_area_size(48)
         .build_cartesian_2d(0f64..n as f64, 0f64..1.0)
         .map_err(e)?;
@@ -468,9 +475,6 @@ fn success_bars(recs: &[&Record], path: &Path) -> Result<bool> {
         .label_style((FONT, 11))
         .draw()
         .map_err(e)?;
-    // Every bar's name under it, wrapped to the bar's width (the axis's own labels skip some).
-    let per_bar = chart.backend_coord(&(1.0, 0.0)).0 - chart.backend_coord(&(0.0, 0.0)).0;
-    let chars = ((per_bar - 8) / 6).max(6) as usize;
     let centred = TextStyle::from((FONT, 11).into_font()).color(&BLACK).pos(Pos::new(HPos::Center, VPos::Top));
     for (i, b) in bars.iter().enumerate() {
         let x = i as f64;
@@ -478,7 +482,7 @@ fn success_bars(recs: &[&Record], path: &Path) -> Result<bool> {
         chart.draw_series([Rectangle::new([(x + 0.15, 0.0), (x + 0.85, b.1)], c.filled())]).map_err(e)?;
         chart.draw_series([ErrorBar::new_vertical(x + 0.5, b.2, b.1, b.3, BLACK.stroke_width(2), 10)]).map_err(e)?;
         let (px, py) = chart.backend_coord(&(x + 0.5, 0.0));
-        for (j, line) in wrap_words(&b.0, chars).iter().enumerate() {
+        for (j, line) in labels[i].iter().enumerate() {
             root.draw_text(line, &centred, (px, py + 6 + 13 * j as i32)).map_err(e)?;
         }
     }
@@ -486,7 +490,9 @@ fn success_bars(recs: &[&Record], path: &Path) -> Result<bool> {
     Ok(true)
 }
 
-/// `text` broken at spaces into lines of at most `width` characters (a longer word stands alone).
+/// `text` broken at spaces into lines of at most `width` characters; a longer word (a variant
+/// name such as `det-conv-turns-centred-off-path`) is broken after its hyphens, and a piece
+/// still longer stands alone. Bar labels would otherwise run into their neighbours'.
 fn wrap_words(text: &str, width: usize) -> Vec<String> {
     let mut lines: Vec<String> = Vec::new();
     for word in text.split_whitespace() {
@@ -495,7 +501,17 @@ fn wrap_words(text: &str, width: usize) -> Vec<String> {
                 l.push(' ');
                 l.push_str(word);
             }
-            _ => lines.push(word.to_string()),
+            _ if word.len() <= width => lines.push(word.to_string()),
+            _ => {
+                let mut line = String::new();
+                for piece in word.split_inclusive('-') {
+                    if !line.is_empty() && line.len() + piece.len() > width {
+                        lines.push(std::mem::take(&mut line));
+                    }
+                    line.push_str(piece);
+                }
+                lines.push(line);
+            }
         }
     }
     lines
@@ -827,13 +843,17 @@ mod tests {
     }
 
     #[test]
-    fn labels_wrap_at_spaces() {
+    fn labels_wrap_at_spaces_and_long_names_after_hyphens() {
         assert_eq!(
             wrap_words("Critic on true futures (control): true-futures", 16),
             ["Critic on true", "futures", "(control):", "true-futures"]
         );
         assert_eq!(wrap_words("Behavioral Cloning", 20), ["Behavioral Cloning"]);
-        assert_eq!(wrap_words("a-very-long-word x", 4), ["a-very-long-word", "x"]);
+        assert_eq!(wrap_words("a-very-long-word x", 4), ["a-", "very-", "long-", "word", "x"]);
+        assert_eq!(
+            wrap_words("Det. Conv State: det-conv-turns-centred-off-path", 16),
+            ["Det. Conv State:", "det-conv-turns-", "centred-off-path"]
+        );
     }
 
     #[test]
