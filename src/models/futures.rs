@@ -289,12 +289,8 @@ impl CandidateSet {
         let trajs = ds.split(split);
         let expert = expert_actions(ds, split, &states, skip);
         // Replays exist for generated data; the simulator needs them, the aim uses them if present.
-        let mut used: Vec<usize> = states.iter().map(|s| s.0).collect();
-        used.sort_unstable();
-        used.dedup();
-        let replays: Vec<(usize, Result<Replay>)> =
-            used.par_iter().map(|&ti| (ti, Replay::of(ds, split, ti))).collect();
-        let replay_of = |ti: usize| &replays[replays.binary_search_by_key(&ti, |r| r.0).unwrap()].1;
+        let replays = replays_of(ds, split, &states);
+        let replay_of = |ti: usize| replay_in(&replays, ti);
         let aim: Vec<f32> = states
             .iter()
             .map(|&(ti, s)| replay_of(ti).as_ref().map(|r| r.aim_heading(trajs[ti].poses[s], s)).unwrap_or(f32::NAN))
@@ -389,14 +385,9 @@ impl CandidateSet {
         let (size, k) = (ds.image_size(), draw.k);
         let px = size * size;
         let trajs = ds.split(split);
-        let mut used: Vec<usize> = states.iter().map(|s| s.0).collect();
-        used.sort_unstable();
-        used.dedup();
-        let mut replays = Vec::with_capacity(used.len());
-        for (ti, r) in used.par_iter().map(|&ti| (ti, Replay::of(ds, split, ti))).collect::<Vec<_>>() {
-            replays.push((ti, r?));
-        }
-        let replay_of = |ti: usize| &replays[replays.binary_search_by_key(&ti, |r| r.0).unwrap()].1;
+        let replays: Vec<(usize, Replay)> =
+            replays_of(ds, split, &states).into_iter().map(|(ti, r)| r.map(|r| (ti, r))).collect::<Result<_>>()?;
+        let replay_of = |ti: usize| replay_in(&replays, ti);
         // Poses, commands and candidates are drawn in order, so no thread decides them.
         let mut rng = StdRng::seed_from_u64(seed);
         let draw = CandidateDraw { step_m: Some(step_m), ..*draw };
@@ -529,6 +520,19 @@ impl CandidateSet {
     }
 }
 
+/// Each trajectory that `states` come from, rebuilt once (in parallel), by trajectory index.
+fn replays_of(ds: &Dataset, split: Split, states: &[(usize, usize)]) -> Vec<(usize, Result<Replay>)> {
+    let mut used: Vec<usize> = states.iter().map(|s| s.0).collect();
+    used.sort_unstable();
+    used.dedup();
+    used.par_iter().map(|&ti| (ti, Replay::of(ds, split, ti))).collect()
+}
+
+/// Trajectory `ti`'s entry of a list made by [`replays_of`].
+fn replay_in<T>(replays: &[(usize, T)], ti: usize) -> &T {
+    &replays[replays.binary_search_by_key(&ti, |r| r.0).unwrap()].1
+}
+
 /// The simulator's future of every candidate into `images` (`k` per state, 3 planes of `px`
 /// bytes each): state `i`'s candidates taken from `poses[i]`, with the sensor noise of the
 /// frame `skip` after the state's.
@@ -621,6 +625,15 @@ mod tests {
         }
     }
 
+    /// One generated lab demonstration per target, all in train.
+    fn lab_dataset(dir: &std::path::Path) -> Dataset {
+        use crate::data::generate::{generate, GenerateOptions};
+        let mut o = GenerateOptions::paper_defaults(crate::sim::Preset::Lab);
+        (o.per_class, o.test_per_class, o.out) = (1, 0, dir.join("ds"));
+        generate(&o, crate::progress::Progress::quiet()).unwrap();
+        Dataset::load(&o.out).unwrap()
+    }
+
     #[test]
     fn candidates_keep_the_expert_first_and_its_twins_out() {
         let e = [0.2, 0.01, 0.1];
@@ -645,12 +658,8 @@ mod tests {
 
     #[test]
     fn off_path_states_are_displaced_and_their_target_is_the_commands_rendered_future() {
-        use crate::data::generate::{generate, GenerateOptions};
         let d = tempfile::tempdir().unwrap();
-        let mut o = GenerateOptions::paper_defaults(crate::sim::Preset::Lab);
-        (o.per_class, o.test_per_class, o.out) = (1, 0, d.path().join("ds"));
-        generate(&o, crate::progress::Progress::quiet()).unwrap();
-        let ds = Dataset::load(&o.out).unwrap();
+        let ds = lab_dataset(d.path());
         let states = sample_states(&ds, Split::Train, 8, 12, 1);
         let draw = CandidateDraw { k: 4, ..draw(CandidateMode::Uniform, true, 0.0) };
         let build = || {
@@ -719,12 +728,8 @@ mod tests {
 
     #[test]
     fn rendered_pairs_are_the_state_the_turn_and_its_true_future() {
-        use crate::data::generate::{generate, GenerateOptions};
         let d = tempfile::tempdir().unwrap();
-        let mut o = GenerateOptions::paper_defaults(crate::sim::Preset::Lab);
-        (o.per_class, o.test_per_class, o.out) = (1, 0, d.path().join("ds"));
-        generate(&o, crate::progress::Progress::quiet()).unwrap();
-        let ds = Dataset::load(&o.out).unwrap();
+        let ds = lab_dataset(d.path());
         let states = sample_states(&ds, Split::Train, 8, 6, 1);
         let draw = CandidateDraw { k: 2, ..draw(CandidateMode::Uniform, false, 0.0) };
         let set =
