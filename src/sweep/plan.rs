@@ -288,6 +288,55 @@ pub fn estimate_s(r: &PlannedRun) -> f64 {
     r.config.as_ref().map(crate::kinds::estimate_s).unwrap_or(0.0)
 }
 
+/// Each run's estimated cost plus the costliest chain of runs that wait on it: starting the
+/// longest chains first keeps the last minutes of a sweep from being one run on one core.
+pub fn critical_paths(plan: &Plan) -> HashMap<String, f64> {
+    let mut memo: HashMap<String, f64> = HashMap::new();
+    fn walk(id: &str, plan: &Plan, memo: &mut HashMap<String, f64>) -> f64 {
+        if let Some(&v) = memo.get(id) {
+            return v;
+        }
+        let own = plan.runs.iter().find(|r| r.id == id).map(estimate_s).unwrap_or(0.0);
+        let after = plan
+            .runs
+            .iter()
+            .filter(|r| r.deps.iter().any(|d| d == id))
+            .map(|r| walk(&r.id, plan, memo))
+            .fold(0.0, f64::max);
+        memo.insert(id.to_string(), own + after);
+        own + after
+    }
+    for r in &plan.runs {
+        walk(&r.id, plan, &mut memo);
+    }
+    memo
+}
+
+/// The plan's runs in an order to hand to a queue: every run after the runs it reads, and among
+/// the runs whose inputs are placed, the longest chain of work first ([`critical_paths`]). A
+/// scheduler that starts jobs in submission order (Slurm's default priority) then keeps the
+/// sweep's last minutes from being one predictor and its critic on an otherwise idle cluster.
+pub fn submission_order(plan: &Plan) -> Vec<&PlannedRun> {
+    let cp = critical_paths(plan);
+    let mut placed: std::collections::HashSet<&str> = std::collections::HashSet::new();
+    let mut left: Vec<&PlannedRun> = plan.runs.iter().collect();
+    let mut out = Vec::with_capacity(left.len());
+    while !left.is_empty() {
+        // Deps outside the plan (none today) never hold a run back.
+        let ready = |r: &PlannedRun| {
+            r.deps.iter().all(|d| placed.contains(d.as_str()) || !plan.runs.iter().any(|x| &x.id == d))
+        };
+        let next = (0..left.len())
+            .filter(|&i| ready(left[i]))
+            .max_by(|&a, &b| cp[&left[a].id].total_cmp(&cp[&left[b].id]).then(b.cmp(&a)))
+            .expect("a plan's dependencies form no cycle");
+        let r = left.remove(next);
+        placed.insert(&r.id);
+        out.push(r);
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -436,5 +485,42 @@ predictor_train = { counterfactual_pairs = 8 }
         let critics: Vec<&PlannedRun> = p.runs.iter().filter(|r| r.kind == Kind::Critic).collect();
         assert_eq!(critics.len(), 3);
         assert_eq!(critics.iter().filter(|c| c.deps.contains(&shared.id)).count(), 2);
+    }
+
+    #[test]
+    fn the_longest_chain_of_work_comes_first() {
+        let text = r#"name = "p"
+[datasets.lab]
+preset = "lab"
+trajectories = 3
+[variants.det-conv]
+kind = "critic"
+predictor = { state = "conv", stochastic = false }
+[variants.bc]
+kind = "bc"
+train = { steps = 10 }
+"#;
+        let spec = crate::sweep::spec::SweepSpec::parse(std::path::Path::new("s.toml"), text).unwrap();
+        let plan = plan(&spec).unwrap();
+        let cp = critical_paths(&plan);
+        let of = |kind: Kind| plan.runs.iter().find(|r| r.kind == kind).map(|r| cp[&r.id]).unwrap();
+        let est = |kind: Kind| plan.runs.iter().find(|r| r.kind == kind).map(estimate_s).unwrap();
+        // A predictor's chain is itself plus its critic; the critic's is its own cost only.
+        assert!((of(Kind::Predictor) - est(Kind::Predictor) - of(Kind::Critic)).abs() < 1e-9);
+        assert_eq!(of(Kind::Critic), est(Kind::Critic));
+        // The dataset waits on nothing and everything waits on it: its chain is the longest.
+        assert!(of(Kind::Dataset) > of(Kind::Predictor) && of(Kind::Predictor) > of(Kind::Bc));
+    }
+
+    #[test]
+    fn runs_are_submitted_after_their_inputs_and_the_longest_chain_first() {
+        let plan = plan_of(
+            "name = \"p\"\n[datasets.lab]\npreset = \"lab\"\ntrajectories = 3\n[variants.bc]\nkind = \"bc\"\ntrain = { steps = 10 }\n[variants.det-conv]\nkind = \"critic\"\npredictor = { state = \"conv\", stochastic = false }\n",
+        );
+        let order: Vec<Kind> = submission_order(&plan).iter().map(|r| r.kind).collect();
+        // bc comes before the predictor in the plan, but the predictor's chain (it and its
+        // critic) is the longer one, and the critic's own is longer than bc's 10 steps.
+        assert_eq!(order, [Kind::Dataset, Kind::Predictor, Kind::Critic, Kind::Bc]);
+        assert_eq!(plan.runs.iter().map(|r| r.kind).collect::<Vec<_>>()[1], Kind::Bc, "the plan itself lists bc first");
     }
 }

@@ -321,30 +321,6 @@ fn dependents(plan: &Plan, id: &str) -> Vec<String> {
     out
 }
 
-/// Each run's estimated cost plus the costliest chain of runs that wait on it: starting the
-/// longest chains first keeps the last minutes of a sweep from being one run on one core.
-fn critical_paths(plan: &Plan) -> HashMap<String, f64> {
-    let mut memo: HashMap<String, f64> = HashMap::new();
-    fn walk(id: &str, plan: &Plan, memo: &mut HashMap<String, f64>) -> f64 {
-        if let Some(&v) = memo.get(id) {
-            return v;
-        }
-        let own = plan.runs.iter().find(|r| r.id == id).map(super::plan::estimate_s).unwrap_or(0.0);
-        let after = plan
-            .runs
-            .iter()
-            .filter(|r| r.deps.iter().any(|d| d == id))
-            .map(|r| walk(&r.id, plan, memo))
-            .fold(0.0, f64::max);
-        memo.insert(id.to_string(), own + after);
-        own + after
-    }
-    for r in &plan.runs {
-        walk(&r.id, plan, &mut memo);
-    }
-    memo
-}
-
 /// Runs the plan until every run is done, failed or blocked, or `stop` is set (then the
 /// children are asked to checkpoint and stop, and waited for). Requests in the sweep's
 /// control file (from a dashboard) stop, resume, retry or restart runs on the way.
@@ -365,7 +341,7 @@ pub fn run(
         }
         state.insert(r.id.clone(), s);
     }
-    let priority = critical_paths(plan);
+    let priority = super::plan::critical_paths(plan);
     let mut running: HashMap<String, Running> = HashMap::new();
     let mut started: HashSet<String> = HashSet::new();
     let mut blocked: HashSet<String> = HashSet::new();
@@ -619,7 +595,6 @@ pub fn run(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rundir::Kind;
 
     #[test]
     fn auto_packing_gives_one_core_each_when_runs_queue_and_all_to_a_lone_run() {
@@ -633,30 +608,5 @@ mod tests {
         let jobs = Packing::Jobs(2);
         assert_eq!(jobs.threads_for(4, 0, 0, 1), Some(2));
         assert_eq!(jobs.threads_for(4, 2, 4, 1), None);
-    }
-
-    #[test]
-    fn the_longest_chain_of_work_comes_first() {
-        let text = r#"name = "p"
-[datasets.lab]
-preset = "lab"
-trajectories = 3
-[variants.det-conv]
-kind = "critic"
-predictor = { state = "conv", stochastic = false }
-[variants.bc]
-kind = "bc"
-train = { steps = 10 }
-"#;
-        let spec = crate::sweep::spec::SweepSpec::parse(std::path::Path::new("s.toml"), text).unwrap();
-        let plan = crate::sweep::plan::plan(&spec).unwrap();
-        let cp = critical_paths(&plan);
-        let of = |kind: Kind| plan.runs.iter().find(|r| r.kind == kind).map(|r| cp[&r.id]).unwrap();
-        let est = |kind: Kind| plan.runs.iter().find(|r| r.kind == kind).map(crate::sweep::plan::estimate_s).unwrap();
-        // A predictor's chain is itself plus its critic; the critic's is its own cost only.
-        assert!((of(Kind::Predictor) - est(Kind::Predictor) - of(Kind::Critic)).abs() < 1e-9);
-        assert_eq!(of(Kind::Critic), est(Kind::Critic));
-        // The dataset waits on nothing and everything waits on it: its chain is the longest.
-        assert!(of(Kind::Dataset) > of(Kind::Predictor) && of(Kind::Predictor) > of(Kind::Bc));
     }
 }

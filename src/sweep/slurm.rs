@@ -328,7 +328,8 @@ pub fn run(
     let live = live_jobs(plan, root)?;
     let mut tracked: HashMap<String, Tracked> = HashMap::new();
     let mut blocked: HashSet<String> = HashSet::new();
-    for r in &plan.runs {
+    // Slurm starts a user's jobs in submission order: the longest chains of work go first.
+    for r in super::plan::submission_order(plan) {
         let dir = root_abs.join(&r.id);
         let state = rundir::state_of(root, &r.id);
         if let Some((job, q)) = live.get(&r.id) {
