@@ -108,7 +108,19 @@ pub struct Renderer {
     color: Vec<[f32; 3]>,
     ids: Vec<u8>,
     dist: Vec<f32>,
+    /// The current row's hits: what each ray's surface is ([`Renderer::material`]), its
+    /// texture coordinates and normal, and then its albedo as planes.
+    key: Vec<u32>,
+    tex_u: Vec<f32>,
+    tex_v: Vec<f32>,
+    normal: Vec<V3>,
+    albedo: [Vec<f32>; 3],
 }
+
+/// Row keys of the room's surfaces (a primitive's key is its index).
+const KEY_FLOOR: u32 = u32::MAX;
+const KEY_CEILING: u32 = u32::MAX - 1;
+const KEY_WALL: u32 = u32::MAX - 2;
 
 impl Renderer {
     pub fn new() -> Self {
@@ -131,6 +143,11 @@ impl Renderer {
         self.color.resize(n * n, [0.0; 3]);
         self.ids.resize(n * n, 0);
         self.dist.resize(n * n, 0.0);
+        self.key.resize(n, 0);
+        self.tex_u.resize(n, 0.0);
+        self.tex_v.resize(n, 0.0);
+        self.normal.resize(n, V3::new(0.0, 0.0, 0.0));
+        self.albedo.iter_mut().for_each(|a| a.resize(n, 0.0));
         let light = world.light.dir;
         let inv_n = 1.0 / n as f32;
         for vi in 0..n {
@@ -142,6 +159,8 @@ impl Renderer {
             }
             let sy = (1.0 - 2.0 * (vi as f32 + 0.5) * inv_n) * cam.tan_half;
             let base = cam.fwd + cam.up * sy;
+            // Cast the row's rays; the texture of what each one sees comes after, a run of
+            // rays on one surface at a time.
             for ui in 0..n {
                 let sx = (2.0 * (ui as f32 + 0.5) * inv_n - 1.0) * cam.tan_half;
                 let d = base + cam.right * sx;
@@ -158,27 +177,44 @@ impl Renderer {
                         best = Some((pi as usize, h));
                     }
                 }
-                // Texture only what is seen.
-                let (n_hit, id, albedo) = match best {
-                    Some((pi, h)) => {
-                        let prim = &world.prims[pi];
-                        (h.n, prim.id, prim.material.albedo(h.u, h.v))
-                    }
+                let k = vi * n + ui;
+                let (key, n_hit, id, u, v) = match best {
+                    Some((pi, h)) => (pi as u32, h.n, world.prims[pi].id, h.u, h.v),
                     None => {
-                        let (id, albedo) = world.room_albedo(room_surface, cam.eye + d * t_room);
-                        (room_n, id, albedo)
+                        let (id, _, u, v) = world.room_texture(room_surface, cam.eye + d * t_room);
+                        let key = match id {
+                            MaskId::Floor => KEY_FLOOR,
+                            MaskId::Ceiling => KEY_CEILING,
+                            _ => KEY_WALL,
+                        };
+                        (key, room_n, id, u, v)
                     }
                 };
-                let lambert = n_hit.dot(light).max(0.0);
-                let shade = world.light.ambient + world.light.diffuse * lambert;
-                let k = vi * n + ui;
-                self.color[k] = [
-                    albedo[0] * shade * world.light.tint[0],
-                    albedo[1] * shade * world.light.tint[1],
-                    albedo[2] * shade * world.light.tint[2],
-                ];
+                (self.key[ui], self.normal[ui], self.tex_u[ui], self.tex_v[ui]) = (key, n_hit, u, v);
                 self.ids[k] = id as u8;
                 self.dist[k] = t_best * d.norm();
+            }
+            let [ar, ag, ab] = &mut self.albedo;
+            let mut i = 0;
+            while i < n {
+                let j = (i + 1..n).find(|&j| self.key[j] != self.key[i]).unwrap_or(n);
+                let material = match self.key[i] {
+                    KEY_FLOOR => &world.floor,
+                    KEY_CEILING => &world.ceiling,
+                    KEY_WALL => &world.wall,
+                    pi => &world.prims[pi as usize].material,
+                };
+                material.albedo_into(&self.tex_u[i..j], &self.tex_v[i..j], &mut ar[i..j], &mut ag[i..j], &mut ab[i..j]);
+                i = j;
+            }
+            for ui in 0..n {
+                let lambert = self.normal[ui].dot(light).max(0.0);
+                let shade = world.light.ambient + world.light.diffuse * lambert;
+                self.color[vi * n + ui] = [
+                    ar[ui] * shade * world.light.tint[0],
+                    ag[ui] * shade * world.light.tint[1],
+                    ab[ui] * shade * world.light.tint[2],
+                ];
             }
         }
         self.resolve(world, size, frame_index)

@@ -102,8 +102,61 @@ impl Material {
     /// Albedo at surface coordinates (u, v).
     #[inline]
     pub fn albedo(&self, u: f32, v: f32) -> [f32; 3] {
+        self.albedo_as(self.pattern, u, v)
+    }
+
+    /// The albedo of each (u[i], v[i]), as planes r, g, b: what [`Material::albedo`] gives
+    /// bit for bit, over a run of rays that hit this surface. The pattern is matched once for
+    /// the run, so each pattern's loop is branch-light and the compiler vectorises it (with
+    /// AVX2 where the CPU has it: the hashes need 32-bit integer products, which SSE2 lacks).
+    /// The arithmetic per element is the scalar path's, so every CPU renders the same bits.
+    pub fn albedo_into(&self, u: &[f32], v: &[f32], r: &mut [f32], g: &mut [f32], b: &mut [f32]) {
+        assert!(u.len() == v.len() && [r.len(), g.len(), b.len()].iter().all(|&l| l == u.len()));
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked just above).
+            return unsafe { self.albedo_into_avx2(u, v, r, g, b) };
+        }
+        self.albedo_into_portable(u, v, r, g, b)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn albedo_into_avx2(&self, u: &[f32], v: &[f32], r: &mut [f32], g: &mut [f32], b: &mut [f32]) {
+        self.albedo_into_portable(u, v, r, g, b)
+    }
+
+    #[inline(always)]
+    fn albedo_into_portable(&self, u: &[f32], v: &[f32], r: &mut [f32], g: &mut [f32], b: &mut [f32]) {
+        macro_rules! each {
+            ($pattern:expr) => {
+                for i in 0..u.len() {
+                    let c = self.albedo_as($pattern, u[i], v[i]);
+                    r[i] = c[0];
+                    g[i] = c[1];
+                    b[i] = c[2];
+                }
+            };
+        }
+        match self.pattern {
+            Pattern::Plain => each!(Pattern::Plain),
+            Pattern::Noise => each!(Pattern::Noise),
+            Pattern::Checker => each!(Pattern::Checker),
+            Pattern::HStripes => each!(Pattern::HStripes),
+            Pattern::VStripes => each!(Pattern::VStripes),
+            Pattern::Tiles => each!(Pattern::Tiles),
+            Pattern::Planks => each!(Pattern::Planks),
+            Pattern::Wainscot => each!(Pattern::Wainscot),
+            Pattern::Blocks => each!(Pattern::Blocks),
+        }
+    }
+
+    /// The albedo under `pattern` (this material's own, or a constant for a loop of one
+    /// pattern, so that the match folds away).
+    #[inline(always)]
+    fn albedo_as(&self, pattern: Pattern, u: f32, v: f32) -> [f32; 3] {
         let s = self.scale;
-        let w = match self.pattern {
+        let w = match pattern {
             Pattern::Plain => {
                 let n = value_noise(u * 8.0, v * 8.0, self.seed) - 0.5;
                 return mul(self.a, 1.0 + 0.08 * n);
@@ -188,6 +241,45 @@ mod tests {
             let n = value_noise(x, x * 0.7, 3);
             assert!((0.0..1.0).contains(&n));
             assert_eq!(n, value_noise(x, x * 0.7, 3));
+        }
+    }
+
+    /// The bits of what `f` writes into three planes of `n`, per element.
+    fn planes(n: usize, f: impl Fn(&mut [f32], &mut [f32], &mut [f32])) -> Vec<[u32; 3]> {
+        let (mut r, mut g, mut b) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        f(&mut r, &mut g, &mut b);
+        (0..n).map(|i| [r[i], g[i], b[i]].map(f32::to_bits)).collect()
+    }
+
+    /// The batched path is the scalar one bit for bit, for every pattern, on every path this
+    /// CPU has (rendered frames must not depend on the machine).
+    #[test]
+    fn a_run_of_albedos_is_the_scalar_albedo_bit_for_bit() {
+        let patterns = [
+            Pattern::Plain,
+            Pattern::Noise,
+            Pattern::Checker,
+            Pattern::HStripes,
+            Pattern::VStripes,
+            Pattern::Tiles,
+            Pattern::Planks,
+            Pattern::Wainscot,
+            Pattern::Blocks,
+        ];
+        // Coordinates across signs, lattice edges and the walls' offsets, 37 of them so that
+        // vector loops have a remainder.
+        let u: Vec<f32> = (0..37).map(|i| i as f32 * 0.731 - 9.0 + if i % 5 == 0 { 150.0 } else { 0.0 }).collect();
+        let v: Vec<f32> = (0..37).map(|i| (i as f32 * 0.377).sin() * 2.5 + 0.6).collect();
+        for (k, &pattern) in patterns.iter().enumerate() {
+            let m =
+                Material::new([0.8, 0.3, 0.1], [0.1, 0.5, 0.9], pattern, 0.3 + 0.1 * k as f32).with_seed(7 + k as u32);
+            let want: Vec<[u32; 3]> = u.iter().zip(&v).map(|(&a, &b)| m.albedo(a, b).map(f32::to_bits)).collect();
+            assert_eq!(
+                planes(u.len(), |r, g, b| m.albedo_into_portable(&u, &v, r, g, b)),
+                want,
+                "{pattern:?}, portable"
+            );
+            assert_eq!(planes(u.len(), |r, g, b| m.albedo_into(&u, &v, r, g, b)), want, "{pattern:?}, this CPU's path");
         }
     }
 

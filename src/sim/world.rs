@@ -268,13 +268,21 @@ impl World {
     /// so that the four walls do not look identical.
     #[inline]
     pub fn room_albedo(&self, surface: RoomSurface, p: V3) -> (MaskId, [f32; 3]) {
+        let (id, material, u, v) = self.room_texture(surface, p);
+        (id, material.albedo(u, v))
+    }
+
+    /// What a room surface is, its material and the texture coordinates of its point `p`
+    /// (each wall's offset keeps the walls' patterns from lining up at the corners).
+    #[inline]
+    pub fn room_texture(&self, surface: RoomSurface, p: V3) -> (MaskId, &Material, f32, f32) {
         match surface {
-            RoomSurface::Floor => (MaskId::Floor, self.floor.albedo(p.x, p.y)),
-            RoomSurface::Ceiling => (MaskId::Ceiling, self.ceiling.albedo(p.x, p.y)),
-            RoomSurface::WallEast => (MaskId::Wall, self.wall.albedo(p.y + 50.0, p.z)),
-            RoomSurface::WallWest => (MaskId::Wall, self.wall.albedo(p.y, p.z)),
-            RoomSurface::WallNorth => (MaskId::Wall, self.wall.albedo(p.x + 100.0, p.z)),
-            RoomSurface::WallSouth => (MaskId::Wall, self.wall.albedo(p.x + 150.0, p.z)),
+            RoomSurface::Floor => (MaskId::Floor, &self.floor, p.x, p.y),
+            RoomSurface::Ceiling => (MaskId::Ceiling, &self.ceiling, p.x, p.y),
+            RoomSurface::WallEast => (MaskId::Wall, &self.wall, p.y + 50.0, p.z),
+            RoomSurface::WallWest => (MaskId::Wall, &self.wall, p.y, p.z),
+            RoomSurface::WallNorth => (MaskId::Wall, &self.wall, p.x + 100.0, p.z),
+            RoomSurface::WallSouth => (MaskId::Wall, &self.wall, p.x + 150.0, p.z),
         }
     }
 
