@@ -1,6 +1,6 @@
 //! The report's figures, drawn with plotters into PNGs (text in the bundled font).
 
-use super::collect::{Record, MODELS};
+use super::collect::Record;
 use crate::data::truth::Replay;
 use crate::data::{Dataset, SequenceSampler, Split};
 use crate::eval::Trial;
@@ -19,7 +19,9 @@ use rand::rngs::StdRng;
 use rand::SeedableRng;
 use std::path::Path;
 
-const COLORS: [RGBColor; 10] = [
+/// One colour per row of the closed-loop tables, in their order, in every figure: the ablation's
+/// thirteen rows (seven models, three controls, three references) each get their own.
+const COLORS: [RGBColor; 14] = [
     RGBColor(228, 26, 28),
     RGBColor(55, 126, 184),
     RGBColor(77, 175, 74),
@@ -30,11 +32,11 @@ const COLORS: [RGBColor; 10] = [
     RGBColor(110, 110, 110),
     RGBColor(140, 140, 20),
     RGBColor(23, 190, 207),
+    RGBColor(0, 0, 128),
+    RGBColor(128, 0, 0),
+    RGBColor(0, 128, 100),
+    RGBColor(220, 170, 0),
 ];
-
-fn label(model: &str) -> &'static str {
-    MODELS.iter().find(|m| m.0 == model).map(|m| m.1).unwrap_or("other")
-}
 
 fn e<E: std::fmt::Debug>(err: E) -> anyhow::Error {
     anyhow!("plotting: {err:?}")
@@ -542,22 +544,23 @@ fn solid_colour(id: MaskId) -> RGBColor {
 fn trajectories(recs: &[&Record], path: &Path, distractor: bool) -> Result<bool> {
     // Placements with an expert path, keyed by scenario seed, with each model's trial there.
     let mut placements: Vec<Trial> = Vec::new();
-    let mut per_model: Vec<(String, Vec<Trial>)> = Vec::new();
-    for (key, _) in MODELS {
-        // One seed per model is enough for a picture.
-        if let Some(r) = recs.iter().find(|r| r.model == key && r.kind != Kind::Predictor && r.state == RunState::Done)
-        {
-            let trials: Vec<Trial> = read_trials(&r.dir)
-                .into_iter()
-                .filter(|t| t.expert_path.is_some() && t.distractor == distractor)
-                .collect();
-            for t in &trials {
-                if !placements.iter().any(|p| p.scenario_seed == t.scenario_seed) {
-                    placements.push(t.clone());
-                }
+    // One series per row of the success tables (so a model's variants are apart), labelled and
+    // coloured as the success bars are.
+    let mut per_model: Vec<(String, RGBColor, Vec<Trial>)> = Vec::new();
+    for row in super::collect::rows(recs) {
+        // One seed per row is enough for a picture.
+        let Some(r) = recs.iter().find(|r| row.holds(r) && r.kind.drives() && r.state == RunState::Done) else {
+            continue;
+        };
+        let trials: Vec<Trial> =
+            read_trials(&r.dir).into_iter().filter(|t| t.expert_path.is_some() && t.distractor == distractor).collect();
+        for t in &trials {
+            if !placements.iter().any(|p| p.scenario_seed == t.scenario_seed) {
+                placements.push(t.clone());
             }
-            per_model.push((key.to_string(), trials));
         }
+        let colour = COLORS[per_model.len() % COLORS.len()];
+        per_model.push((row.label.clone(), colour, trials));
     }
     if placements.is_empty() {
         return Ok(false);
@@ -567,9 +570,7 @@ fn trajectories(recs: &[&Record], path: &Path, distractor: bool) -> Result<bool>
     let rows = placements.len().div_ceil(cols);
     let width = 300 * cols as i32;
     // The legend wraps onto as many rows as it needs.
-    let colour_of = |i: usize, m: &str| COLORS[MODELS.iter().position(|k| k.0 == m).unwrap_or(i) % COLORS.len()];
-    let mut entries: Vec<(String, RGBColor)> =
-        per_model.iter().enumerate().map(|(i, (m, _))| (label(m).to_string(), colour_of(i, m))).collect();
+    let mut entries: Vec<(String, RGBColor)> = per_model.iter().map(|(l, c, _)| (l.clone(), *c)).collect();
     entries.push(("expert (same start)".into(), BLACK));
     entries.push(("target".into(), solid_colour(MaskId::Target)));
     if placements.iter().any(|t| t.preset == crate::sim::Preset::Sim) {
@@ -610,7 +611,7 @@ fn trajectories(recs: &[&Record], path: &Path, distractor: bool) -> Result<bool>
         if let Some((_, fp)) = scn.as_ref().and_then(|s| s.obstacle) {
             pts.push(fp.center());
         }
-        for (_, trials) in &per_model {
+        for (_, _, trials) in &per_model {
             if let Some(t) = trials.iter().find(|t| t.scenario_seed == seed) {
                 pts.extend(t.path.iter().map(|p| (p[0], p[1])));
             }
@@ -641,8 +642,8 @@ fn trajectories(recs: &[&Record], path: &Path, distractor: bool) -> Result<bool>
             }
         }
         chart.draw_series(LineSeries::new(expert.iter().map(|p| (p[0], p[1])), BLACK.stroke_width(2))).map_err(e)?;
-        for (i, (m, trials)) in per_model.iter().enumerate() {
-            let c = colour_of(i, m);
+        for (_, c, trials) in &per_model {
+            let c = *c;
             if let Some(t) = trials.iter().find(|t| t.scenario_seed == seed) {
                 chart
                     .draw_series(LineSeries::new(t.path.iter().map(|p| (p[0], p[1])), c.stroke_width(1)))
