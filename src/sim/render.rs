@@ -108,8 +108,8 @@ pub struct Renderer {
     color: Vec<[f32; 3]>,
     ids: Vec<u8>,
     dist: Vec<f32>,
-    /// The current row's hits: what each ray's surface is ([`Renderer::material`]), its
-    /// texture coordinates and normal, and then its albedo as planes.
+    /// The current row's hits: what each ray's surface is (a primitive's index or a room
+    /// surface's key), its texture coordinates and normal, and then its albedo as planes.
     key: Vec<u32>,
     tex_u: Vec<f32>,
     tex_v: Vec<f32>,
