@@ -6,7 +6,7 @@
 //! whose screen rectangle holds it.
 
 use super::geom::{Hit, V3};
-use super::texture::hash01;
+use super::texture::{hash01, Material};
 use super::world::{MaskId, Pose, World};
 
 /// What the camera sees: RGB, the object-id of each pixel ([`MaskId`] values) and the
@@ -108,19 +108,13 @@ pub struct Renderer {
     color: Vec<[f32; 3]>,
     ids: Vec<u8>,
     dist: Vec<f32>,
-    /// The current row's hits: what each ray's surface is (a primitive's index or a room
-    /// surface's key), its texture coordinates and normal, and then its albedo as planes.
-    key: Vec<u32>,
+    /// The current row's hits: each ray's texture coordinates and normal, and then its albedo
+    /// as planes (the surfaces' materials are kept per frame, since they borrow the world).
     tex_u: Vec<f32>,
     tex_v: Vec<f32>,
     normal: Vec<V3>,
     albedo: [Vec<f32>; 3],
 }
-
-/// Row keys of the room's surfaces (a primitive's key is its index).
-const KEY_FLOOR: u32 = u32::MAX;
-const KEY_CEILING: u32 = u32::MAX - 1;
-const KEY_WALL: u32 = u32::MAX - 2;
 
 impl Renderer {
     pub fn new() -> Self {
@@ -143,7 +137,7 @@ impl Renderer {
         self.color.resize(n * n, [0.0; 3]);
         self.ids.resize(n * n, 0);
         self.dist.resize(n * n, 0.0);
-        self.key.resize(n, 0);
+        let mut material: Vec<&Material> = vec![&world.floor; n];
         self.tex_u.resize(n, 0.0);
         self.tex_v.resize(n, 0.0);
         self.normal.resize(n, V3::new(0.0, 0.0, 0.0));
@@ -161,7 +155,7 @@ impl Renderer {
             let base = cam.fwd + cam.up * sy;
             // Cast the row's rays; the texture of what each one sees comes after, a run of
             // rays on one surface at a time.
-            for ui in 0..n {
+            for (ui, seen) in material.iter_mut().enumerate() {
                 let sx = (2.0 * (ui as f32 + 0.5) * inv_n - 1.0) * cam.tan_half;
                 let d = base + cam.right * sx;
                 let (t_room, room_n, room_surface) = world.room_hit(cam.eye, d);
@@ -178,33 +172,28 @@ impl Renderer {
                     }
                 }
                 let k = vi * n + ui;
-                let (key, n_hit, id, u, v) = match best {
-                    Some((pi, h)) => (pi as u32, h.n, world.prims[pi].id, h.u, h.v),
+                let (m, n_hit, id, u, v) = match best {
+                    Some((pi, h)) => (&world.prims[pi].material, h.n, world.prims[pi].id, h.u, h.v),
                     None => {
-                        let (id, _, u, v) = world.room_texture(room_surface, cam.eye + d * t_room);
-                        let key = match id {
-                            MaskId::Floor => KEY_FLOOR,
-                            MaskId::Ceiling => KEY_CEILING,
-                            _ => KEY_WALL,
-                        };
-                        (key, room_n, id, u, v)
+                        let (id, m, u, v) = world.room_texture(room_surface, cam.eye + d * t_room);
+                        (m, room_n, id, u, v)
                     }
                 };
-                (self.key[ui], self.normal[ui], self.tex_u[ui], self.tex_v[ui]) = (key, n_hit, u, v);
+                (*seen, self.normal[ui], self.tex_u[ui], self.tex_v[ui]) = (m, n_hit, u, v);
                 self.ids[k] = id as u8;
                 self.dist[k] = t_best * d.norm();
             }
             let [ar, ag, ab] = &mut self.albedo;
             let mut i = 0;
             while i < n {
-                let j = (i + 1..n).find(|&j| self.key[j] != self.key[i]).unwrap_or(n);
-                let material = match self.key[i] {
-                    KEY_FLOOR => &world.floor,
-                    KEY_CEILING => &world.ceiling,
-                    KEY_WALL => &world.wall,
-                    pi => &world.prims[pi as usize].material,
-                };
-                material.albedo_into(&self.tex_u[i..j], &self.tex_v[i..j], &mut ar[i..j], &mut ag[i..j], &mut ab[i..j]);
+                let j = (i + 1..n).find(|&j| !std::ptr::eq(material[j], material[i])).unwrap_or(n);
+                material[i].albedo_into(
+                    &self.tex_u[i..j],
+                    &self.tex_v[i..j],
+                    &mut ar[i..j],
+                    &mut ag[i..j],
+                    &mut ab[i..j],
+                );
                 i = j;
             }
             for ui in 0..n {

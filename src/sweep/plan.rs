@@ -13,7 +13,7 @@ use crate::rundir::config::{
 use crate::rundir::{Kind, KindConfig, Plan, PlannedRun, RunConfig};
 use crate::sim::Preset;
 use crate::train::TrainConfig;
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::path::PathBuf;
 
 struct Builder {
@@ -318,14 +318,14 @@ pub fn critical_paths(plan: &Plan) -> HashMap<String, f64> {
 /// sweep's last minutes from being one predictor and its critic on an otherwise idle cluster.
 pub fn submission_order(plan: &Plan) -> Vec<&PlannedRun> {
     let cp = critical_paths(plan);
-    let mut placed: std::collections::HashSet<&str> = std::collections::HashSet::new();
+    // Deps outside the plan (none today) never hold a run back: they count as placed.
+    let in_plan: HashSet<&str> = plan.runs.iter().map(|r| r.id.as_str()).collect();
+    let mut placed: HashSet<&str> = HashSet::new();
     let mut left: Vec<&PlannedRun> = plan.runs.iter().collect();
     let mut out = Vec::with_capacity(left.len());
     while !left.is_empty() {
-        // Deps outside the plan (none today) never hold a run back.
-        let ready = |r: &PlannedRun| {
-            r.deps.iter().all(|d| placed.contains(d.as_str()) || !plan.runs.iter().any(|x| &x.id == d))
-        };
+        let ready =
+            |r: &PlannedRun| r.deps.iter().all(|d| placed.contains(d.as_str()) || !in_plan.contains(d.as_str()));
         let next = (0..left.len())
             .filter(|&i| ready(left[i]))
             .max_by(|&a, &b| cp[&left[a].id].total_cmp(&cp[&left[b].id]).then(b.cmp(&a)))
