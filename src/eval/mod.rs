@@ -481,12 +481,20 @@ pub struct ClosedLoop {
 /// How many trials [`evaluate_closed_loop`] runs on `preset`.
 pub fn trial_count(cfg: &EvalConfig, preset: Preset) -> usize {
     let distractors = if preset == Preset::Lab { cfg.distractor_placements } else { 0 };
-    cfg.protocols.len() * cfg.classes.len() * cfg.trials_per_class + distractors
+    run_order(cfg).count() * cfg.classes.len() * cfg.trials_per_class + distractors
+}
+
+/// The protocols `cfg` asks for, each once, standard first whatever order the file lists them in
+/// (see [`evaluate_closed_loop`]).
+fn run_order(cfg: &EvalConfig) -> impl Iterator<Item = TrialProtocol> + '_ {
+    TrialProtocol::ALL.into_iter().filter(|p| cfg.protocols.contains(p))
 }
 
 /// All closed-loop trials of a policy: per protocol, `trials_per_class` per class (the first
 /// `dtw_placements` standard ones also compared with the expert, driving in the `expert` style
-/// of the training data), then the distractor placements (standard). `progress` is told after
+/// of the training data), with the distractor placements (standard) right after the standard
+/// trials. A stochastic policy draws from one stream over its trials, so the hard protocol
+/// comes last: adding it changes no standard or distractor trial. `progress` is told after
 /// each trial.
 pub fn evaluate_closed_loop(
     policy: &mut dyn Policy,
@@ -506,7 +514,7 @@ pub fn evaluate_closed_loop(
     let mut lat = Vec::new();
     let mut hard_lat = Vec::new();
     let mut placed = 0;
-    for &protocol in &cfg.protocols {
+    for protocol in run_order(cfg) {
         for (ci, class) in cfg.classes.iter().enumerate() {
             let spec = spec_for(preset, class, false, expert, protocol)?;
             for i in 0..cfg.trials_per_class {
@@ -526,19 +534,19 @@ pub fn evaluate_closed_loop(
                 progress(placed, total, trials.last().unwrap());
             }
         }
-    }
-    if preset == Preset::Lab {
-        for i in 0..cfg.distractor_placements {
-            let ci = i % cfg.classes.len();
-            let class = &cfg.classes[ci];
-            let seed = scenario_seed(SeedPurpose::Evaluation, cfg.seed ^ 0xd15, ci, i);
-            let spec = spec_for(preset, class, true, expert, TrialProtocol::Standard)?;
-            let (t, l) =
-                run_trial(policy, Scenario::generate(preset, seed, spec).within(cfg.task_area), class, true, cfg);
-            lat.extend(l);
-            trials.push(t);
-            placed += 1;
-            progress(placed, total, trials.last().unwrap());
+        if protocol == TrialProtocol::Standard && preset == Preset::Lab {
+            for i in 0..cfg.distractor_placements {
+                let ci = i % cfg.classes.len();
+                let class = &cfg.classes[ci];
+                let seed = scenario_seed(SeedPurpose::Evaluation, cfg.seed ^ 0xd15, ci, i);
+                let spec = spec_for(preset, class, true, expert, TrialProtocol::Standard)?;
+                let (t, l) =
+                    run_trial(policy, Scenario::generate(preset, seed, spec).within(cfg.task_area), class, true, cfg);
+                lat.extend(l);
+                trials.push(t);
+                placed += 1;
+                progress(placed, total, trials.last().unwrap());
+            }
         }
     }
     let of = |p: TrialProtocol| trials.iter().filter(|t| t.protocol == p).cloned().collect::<Vec<Trial>>();
@@ -590,21 +598,23 @@ pub fn aggregate(trials: &[Trial], classes: &[String], max_deg: f32, mut latenci
 mod tests {
     use super::*;
 
-    /// Adding the hard protocol changes no standard trial, and hard trials rebuild their own
-    /// world (the report's maps) and count apart.
+    /// Adding the hard protocol, listed first or last, changes no standard or distractor trial
+    /// of a policy that draws at random, and hard trials rebuild their own world (the report's
+    /// maps) and count apart.
     #[test]
     fn hard_trials_come_beside_the_standard_ones() {
         let mut cfg = EvalConfig::paper(Preset::Lab);
-        (cfg.trials_per_class, cfg.dtw_placements, cfg.distractor_placements) = (2, 0, 0);
+        (cfg.trials_per_class, cfg.dtw_placements, cfg.distractor_placements) = (2, 0, 1);
         cfg.classes.truncate(1);
         let drive = |cfg: &EvalConfig| {
-            evaluate_closed_loop(&mut reference::StraightAhead, Preset::Lab, ExpertStyle::Human, cfg, &mut |_, _, _| {})
-                .unwrap()
+            let mut random = reference::ReferencePolicy::RandomCandidate.build(cfg.candidates, 7);
+            evaluate_closed_loop(random.as_mut(), Preset::Lab, ExpertStyle::Human, cfg, &mut |_, _, _| {}).unwrap()
         };
         let standard = drive(&cfg);
         assert!(standard.hard.is_none());
-        cfg.protocols.push(TrialProtocol::Hard);
-        assert_eq!(trial_count(&cfg, Preset::Lab), 4);
+        assert_eq!(standard.trials.iter().filter(|t| t.distractor).count(), 1);
+        cfg.protocols.insert(0, TrialProtocol::Hard);
+        assert_eq!(trial_count(&cfg, Preset::Lab), 5);
         let both = drive(&cfg);
         let drove = |c: &ClosedLoop| {
             c.trials

@@ -3,12 +3,13 @@
 use super::collect::Record;
 use crate::data::truth::Replay;
 use crate::data::{Dataset, SequenceSampler, Split};
-use crate::eval::Trial;
+use crate::eval::{ClosedLoopResult, Trial};
 use crate::models::Predictor;
 use crate::nn::layers::Mode;
 use crate::nn::params::ParamStore;
 use crate::nn::tensor::*;
 use crate::plot::{self, FONT};
+use crate::rundir::results::PolicyResults;
 use crate::rundir::{self, Kind, KindConfig, RunConfig, RunState};
 use crate::sim::world::MaskId;
 use crate::sim::Renderer;
@@ -38,6 +39,12 @@ const COLORS: [RGBColor; 14] = [
     RGBColor(220, 170, 0),
 ];
 
+/// The names of `COLORS`, for captions that key a figure by colour.
+const COLOR_NAMES: [&str; COLORS.len()] = [
+    "red", "blue", "green", "purple", "orange", "brown", "pink", "grey", "olive", "cyan", "navy", "maroon", "teal",
+    "gold",
+];
+
 fn e<E: std::fmt::Debug>(err: E) -> anyhow::Error {
     anyhow!("plotting: {err:?}")
 }
@@ -53,8 +60,26 @@ pub fn write_all(recs: &[Record], out: &Path) -> Result<Vec<(String, String)>> {
     for d in &datasets {
         let here: Vec<&Record> = recs.iter().filter(|r| &r.dataset == d).collect();
         let name = format!("curves_{d}.png");
-        if curves(&here, &out.join(&name))? {
-            figs.push((name, format!("Training curves on `{d}` (train line, test points; log scale)")));
+        match curves(&here, &out.join(&name))? {
+            Some(seeds) if seeds.len() == 1 => {
+                figs.push((name, format!("Training curves on `{d}` (train line, test points; log scale)")))
+            }
+            Some(seeds) => {
+                let key: Vec<String> = seeds
+                    .iter()
+                    .enumerate()
+                    .map(|(i, seed)| format!("seed {seed} {}", COLOR_NAMES[i % COLORS.len()]))
+                    .collect();
+                figs.push((
+                    name,
+                    format!(
+                        "Training curves on `{d}`, one panel per run over its seeds (train line, test points; log \
+                         scale): {}",
+                        key.join(", ")
+                    ),
+                ))
+            }
+            None => {}
         }
         let name = format!("critic_ranking_{d}.png");
         if ranking_curves(&here, &out.join(&name))? {
@@ -78,8 +103,16 @@ pub fn write_all(recs: &[Record], out: &Path) -> Result<Vec<(String, String)>> {
             ));
         }
         let name = format!("success_{d}.png");
-        if success_bars(&here, &out.join(&name))? {
-            figs.push((name, format!("Success rates on `{d}` with Wilson 95% intervals")));
+        match success_bars(&here, &out.join(&name))? {
+            Some(Bars::Standard) => figs.push((name, format!("Success rates on `{d}` with Wilson 95% intervals"))),
+            Some(Bars::BothProtocols) => figs.push((
+                name,
+                format!(
+                    "Success rates on `{d}` with Wilson 95% intervals: each model's standard trials (solid) and its hard \
+                     trials (pale, an extension), the same scenarios for every model"
+                ),
+            )),
+            None => {}
         }
         let name = format!("trajectories_{d}.png");
         if trajectories(&here, &out.join(&name), false)? {
@@ -195,31 +228,56 @@ fn data_efficiency(recs: &[Record], study: &super::efficiency::Study, path: &Pat
     Ok(true)
 }
 
-fn curves(recs: &[&Record], path: &Path) -> Result<bool> {
-    let runs: Vec<(&Record, rundir::Curves)> = recs
-        .iter()
-        .filter(|r| r.kind != Kind::Dataset)
-        .map(|r| (*r, rundir::curves(&r.dir)))
-        .filter(|(_, c)| !c.train.is_empty())
-        .collect();
-    if runs.is_empty() {
-        return Ok(false);
+/// One panel of the training curves: a run's name without its seed, its kind, and each seed's
+/// curves, in the runs' order.
+type CurvePanel<'a> = (String, &'a str, Vec<(u64, rundir::Curves)>);
+
+/// Train and test loss of every training run, one panel per run name over its seeds (a
+/// 3-seed sweep would otherwise need 45 panels), one colour per seed when there are several
+/// (`COLORS` in seed order, the same in every panel). Returns the seeds drawn, None when nothing
+/// was.
+fn curves(recs: &[&Record], path: &Path) -> Result<Option<Vec<u64>>> {
+    let mut panels: Vec<CurvePanel> = Vec::new();
+    for r in recs.iter().filter(|r| r.kind != Kind::Dataset) {
+        let c = rundir::curves(&r.dir);
+        if c.train.is_empty() {
+            continue;
+        }
+        let name = &r.config.name;
+        let base = name.strip_suffix(&format!("/seed{}", r.config.seed)).unwrap_or(name).to_string();
+        match panels.iter_mut().find(|(b, k, _)| *b == base && *k == r.kind.name()) {
+            Some((_, _, seeds)) => seeds.push((r.config.seed, c)),
+            None => panels.push((base, r.kind.name(), vec![(r.config.seed, c)])),
+        }
     }
+    if panels.is_empty() {
+        return Ok(None);
+    }
+    let mut all_seeds: Vec<u64> = panels.iter().flat_map(|p| p.2.iter().map(|s| s.0)).collect();
+    all_seeds.sort();
+    all_seeds.dedup();
+    let several = all_seeds.len() > 1;
     let cols = 3usize;
-    let rows = runs.len().div_ceil(cols);
+    let rows = panels.len().div_ceil(cols);
     let (w, h) = (1200u32, 300 * rows as u32);
     let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
     root.fill(&WHITE).map_err(e)?;
-    let panels = root.split_evenly((rows, cols));
-    for ((r, c), area) in runs.iter().zip(panels.iter()) {
-        let all: Vec<f64> = c.train.iter().chain(&c.test).map(|p| p.1).filter(|v| *v > 0.0 && v.is_finite()).collect();
+    let areas = root.split_evenly((rows, cols));
+    for ((base, kind, seeds), area) in panels.iter_mut().zip(areas.iter()) {
+        seeds.sort_by_key(|(seed, _)| *seed);
+        let points = || seeds.iter().flat_map(|(_, c)| c.train.iter().chain(&c.test));
+        let all: Vec<f64> = points().map(|p| p.1).filter(|v| *v > 0.0 && v.is_finite()).collect();
         if all.is_empty() {
             continue;
         }
         let (lo, hi) = (all.iter().cloned().fold(f64::MAX, f64::min), all.iter().cloned().fold(f64::MIN, f64::max));
-        let xmax = c.train.iter().chain(&c.test).map(|p| p.0).fold(1.0, f64::max);
+        let xmax = points().map(|p| p.0).fold(1.0, f64::max);
+        let caption = match seeds.as_slice() {
+            [(seed, _)] => format!("{base}/seed{seed} ({kind})"),
+            _ => format!("{base} ({kind}), {} seeds", seeds.len()),
+        };
         let mut chart = ChartBuilder::on(area)
-            .caption(format!("{} ({})", r.config.name, r.kind.name()), (FONT, 14))
+            .caption(caption, (FONT, 14))
             .margin(8)
             .x_label_area_size(28)
             .y_label_area_size(56)
@@ -237,24 +295,37 @@ fn curves(recs: &[&Record], path: &Path) -> Result<bool> {
             .label_style((FONT, 10))
             .draw()
             .map_err(e)?;
-        chart
-            .draw_series(LineSeries::new(c.train.iter().cloned(), BLUE))
-            .map_err(e)?
-            .label("train")
-            .legend(|(x, y)| PathElement::new([(x, y), (x + 12, y)], BLUE));
-        chart
-            .draw_series(c.test.iter().map(|&p| Circle::new(p, 3, RED.filled())))
-            .map_err(e)?
-            .label("test")
-            .legend(|(x, y)| Circle::new((x + 6, y), 3, RED.filled()));
-        chart.configure_series_labels().label_font((FONT, 10)).background_style(WHITE.mix(0.8)).draw().map_err(e)?;
+        for (seed, c) in seeds.iter() {
+            // One seed: blue train line, red test points; several: a colour per seed for both.
+            let i = all_seeds.iter().position(|s| s == seed).unwrap_or(0);
+            let (train, test) =
+                if several { (COLORS[i % COLORS.len()], COLORS[i % COLORS.len()]) } else { (BLUE, RED) };
+            // Several seeds: no legend over the data; the caption names each seed's colour.
+            let line = chart.draw_series(LineSeries::new(c.train.iter().cloned(), train)).map_err(e)?;
+            if !several {
+                line.label("train").legend(move |(x, y)| PathElement::new([(x, y), (x + 12, y)], train));
+            }
+            let dots = chart.draw_series(c.test.iter().map(|&p| Circle::new(p, 3, test.filled()))).map_err(e)?;
+            if !several {
+                dots.label("test").legend(move |(x, y)| Circle::new((x + 6, y), 3, test.filled()));
+            }
+        }
+        if !several {
+            chart
+                .configure_series_labels()
+                .label_font((FONT, 10))
+                .background_style(WHITE.mix(0.8))
+                .draw()
+                .map_err(e)?;
+        }
     }
     root.present().map_err(e)?;
-    Ok(true)
+    Ok(Some(all_seeds))
 }
 
 /// Tick values for a log axis over [lo, hi]: 1-2-5 per decade, or every digit when that gives
-/// fewer than three (a loss that moves within one decade otherwise gets no labelled tick).
+/// fewer than three, or a few evenly spaced ones inside one digit step (a loss that moves
+/// within one decade otherwise gets no labelled tick).
 fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
     if !(lo > 0.0 && hi > lo && hi.is_finite()) {
         return vec![];
@@ -274,8 +345,13 @@ fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
     if fine.len() >= 2 {
         fine
     } else {
-        // Narrower than one digit step: the ends, to two digits.
-        [lo, hi].map(|v| two_digits(v).parse().unwrap_or(v)).to_vec()
+        // Narrower than one digit step: evenly spaced at a 1-2-5 step giving three to five.
+        let raw = (hi - lo) / 4.0;
+        let magnitude = 10f64.powf(raw.log10().floor());
+        let step = [1.0, 2.0, 5.0, 10.0].iter().map(|m| m * magnitude).find(|s| *s >= raw).unwrap_or(raw);
+        let decimals = (-step.log10().floor()).max(0.0) as usize;
+        let round = |v: f64| format!("{v:.decimals$}").parse().unwrap_or(v);
+        ((lo / step).ceil() as i64..=(hi / step).floor() as i64).map(|i| round(i as f64 * step)).collect()
     }
 }
 
@@ -432,28 +508,50 @@ fn line_panel(
     Ok(())
 }
 
-fn success_bars(recs: &[&Record], path: &Path) -> Result<bool> {
-    let mut bars: Vec<(String, f64, f64, f64)> = Vec::new();
+/// What a success figure shows: the standard trials alone, or beside them the hard ones.
+enum Bars {
+    Standard,
+    BothProtocols,
+}
+
+/// Pooled successes and trials of the rows' driving runs under one protocol, as (rate, Wilson
+/// interval), or None where no run drove it.
+fn pooled_rate(runs: &[&&Record], protocol: impl Fn(&PolicyResults) -> Option<&ClosedLoopResult>) -> Option<[f64; 3]> {
+    let (mut k, mut n) = (0usize, 0usize);
+    for s in runs.iter().filter_map(|r| r.results.as_ref()?.policy()).filter_map(&protocol).map(|c| &c.success) {
+        k += s.successes;
+        n += s.trials;
+    }
+    (n > 0).then(|| {
+        let (lo, hi) = crate::eval::metrics::wilson(k, n);
+        [k as f64 / n as f64, lo, hi]
+    })
+}
+
+/// `c` mixed halfway with white: the hard protocol's bar beside the standard one's.
+fn pale(c: RGBColor) -> RGBColor {
+    let mix = |v: u8| ((v as u16 + 255) / 2) as u8;
+    RGBColor(mix(c.0), mix(c.1), mix(c.2))
+}
+
+/// One bar per success-table row (two, solid and pale, where some row drove the hard
+/// protocol), every bar named under it.
+fn success_bars(recs: &[&Record], path: &Path) -> Result<Option<Bars>> {
+    // (label, standard [rate, lo, hi], hard)
+    let mut bars: Vec<(String, [f64; 3], Option<[f64; 3]>)> = Vec::new();
     for row in super::collect::rows(recs) {
         let rs: Vec<&&Record> =
             recs.iter().filter(|r| row.holds(r) && r.state == RunState::Done && r.kind != Kind::Predictor).collect();
-        let (mut k, mut n) = (0u64, 0u64);
-        for r in &rs {
-            if let Some(s) = r.results.as_ref().and_then(|v| v.policy()).map(|p| &p.closed_loop.success) {
-                k += s.successes as u64;
-                n += s.trials as u64;
-            }
-        }
-        if n > 0 {
-            let (lo, hi) = crate::eval::metrics::wilson(k as usize, n as usize);
-            bars.push((row.label.clone(), k as f64 / n as f64, lo, hi));
+        if let Some(standard) = pooled_rate(&rs, |p| Some(&p.closed_loop)) {
+            bars.push((row.label.clone(), standard, pooled_rate(&rs, |p| p.hard.as_ref())));
         }
     }
     if bars.is_empty() {
-        return Ok(false);
+        return Ok(None);
     }
+    let both = bars.iter().any(|b| b.2.is_some());
     let n = bars.len();
-    let width = 900.max(110 * n as u32);
+    let width = 900.max(if both { 130 } else { 110 } * n as u32);
     // Every bar's name under it, wrapped to the bar's width (the axis's own labels skip some),
     // with room below the axis for the longest.
     let per_bar = (width as i32 - 2 * 12 - 48) / n as i32;
@@ -462,8 +560,13 @@ fn success_bars(recs: &[&Record], path: &Path) -> Result<bool> {
     let lines = labels.iter().map(Vec::len).max().unwrap_or(1) as u32;
     let root = BitMapBackend::new(path, (width, 356 + 13 * lines)).into_drawing_area();
     root.fill(&WHITE).map_err(e)?;
+    let caption = if both {
+        "closed-loop success rate: standard protocol (solid), hard protocol (pale)"
+    } else {
+        "closed-loop success rate"
+    };
     let mut chart = ChartBuilder::on(&root)
-        .caption("closed-loop success rate", (FONT, 18))
+        .caption(caption, (FONT, 18))
         .margin(12)
         .x_label_area_size(12 + 13 * lines)
         .y_label_area_size(48)
@@ -478,18 +581,34 @@ fn success_bars(recs: &[&Record], path: &Path) -> Result<bool> {
         .draw()
         .map_err(e)?;
     let centred = TextStyle::from((FONT, 11).into_font()).color(&BLACK).pos(Pos::new(HPos::Center, VPos::Top));
-    for (i, b) in bars.iter().enumerate() {
+    for (i, (_, standard, hard)) in bars.iter().enumerate() {
         let x = i as f64;
         let c = COLORS[i % COLORS.len()];
-        chart.draw_series([Rectangle::new([(x + 0.15, 0.0), (x + 0.85, b.1)], c.filled())]).map_err(e)?;
-        chart.draw_series([ErrorBar::new_vertical(x + 0.5, b.2, b.1, b.3, BLACK.stroke_width(2), 10)]).map_err(e)?;
+        // (left edge, right edge, rate and interval, fill)
+        let mut drawn = vec![(0.15, 0.85, *standard, c)];
+        if both {
+            drawn = vec![(0.1, 0.48, *standard, c)];
+            if let Some(h) = hard {
+                drawn.push((0.52, 0.9, *h, pale(c)));
+            }
+        }
+        for (left, right, [rate, lo, hi], fill) in drawn {
+            chart.draw_series([Rectangle::new([(x + left, 0.0), (x + right, rate)], fill.filled())]).map_err(e)?;
+            if fill != c {
+                chart
+                    .draw_series([Rectangle::new([(x + left, 0.0), (x + right, rate)], c.stroke_width(1))])
+                    .map_err(e)?;
+            }
+            let mid = x + (left + right) / 2.0;
+            chart.draw_series([ErrorBar::new_vertical(mid, lo, rate, hi, BLACK.stroke_width(2), 8)]).map_err(e)?;
+        }
         let (px, py) = chart.backend_coord(&(x + 0.5, 0.0));
         for (j, line) in labels[i].iter().enumerate() {
             root.draw_text(line, &centred, (px, py + 6 + 13 * j as i32)).map_err(e)?;
         }
     }
     root.present().map_err(e)?;
-    Ok(true)
+    Ok(Some(if both { Bars::BothProtocols } else { Bars::Standard }))
 }
 
 /// `text` broken at spaces into lines of at most `width` characters; a longer word (a variant
@@ -839,7 +958,8 @@ mod tests {
     fn a_log_axis_gets_labelled_ticks_in_any_range() {
         assert_eq!(log_ticks(0.009, 0.11), [0.01, 0.02, 0.05, 0.1]);
         assert_eq!(log_ticks(0.035, 0.09), [0.04, 0.05, 0.06, 0.07, 0.08, 0.09]);
-        assert_eq!(log_ticks(0.0412, 0.0488).len(), 2);
+        assert_eq!(log_ticks(0.0412, 0.0488), [0.042, 0.044, 0.046, 0.048]);
+        assert_eq!(log_ticks(0.107, 0.176), [0.12, 0.14, 0.16]);
         assert!(log_ticks(0.0, 1.0).is_empty());
     }
 
