@@ -691,9 +691,17 @@ fn trajectories(recs: &[&Record], path: &Path, distractor: bool) -> Result<bool>
     // The legend wraps onto as many rows as it needs.
     let mut entries: Vec<(String, RGBColor)> = per_model.iter().map(|(l, c, _)| (l.clone(), *c)).collect();
     entries.push(("expert (same start)".into(), BLACK));
+    // Each placement's world rebuilt from its seed; the legend names the solids they hold.
+    let scenes: Vec<Option<crate::sim::Scenario>> =
+        placements.iter().map(|p| crate::eval::trial_scenario(p).ok()).collect();
+    let holds = |id: MaskId| scenes.iter().flatten().any(|s| s.world.solids.iter().any(|(i, _)| *i == id));
     entries.push(("target".into(), solid_colour(MaskId::Target)));
-    if placements.iter().any(|t| t.preset == crate::sim::Preset::Sim) {
-        entries.push(("obstacle".into(), solid_colour(MaskId::Obstacle)));
+    for (id, name) in
+        [(MaskId::Obstacle, "obstacle"), (MaskId::Distractor, "look-alike distractor"), (MaskId::Clutter, "clutter")]
+    {
+        if holds(id) {
+            entries.push((name.into(), solid_colour(id)));
+        }
     }
     entries.push(("furniture".into(), solid_colour(MaskId::Furniture)));
     let entry_width = |l: &str| 26 + 7 * l.len() as i32;
@@ -720,11 +728,10 @@ fn trajectories(recs: &[&Record], path: &Path, distractor: bool) -> Result<bool>
         x += entry_width(l);
     }
     let panels = body.split_evenly((rows, cols));
-    for (placement, area) in placements.iter().zip(panels.iter()) {
+    for ((placement, scn), area) in placements.iter().zip(&scenes).zip(panels.iter()) {
         let seed = placement.scenario_seed;
         let expert = placement.expert_path.clone().unwrap_or_default();
         let target = placement.target;
-        let scn = crate::eval::trial_scenario(placement).ok();
         let mut pts: Vec<(f32, f32)> = expert.iter().map(|p| (p[0], p[1])).collect();
         pts.push((target[0], target[1]));
         if let Some((_, fp)) = scn.as_ref().and_then(|s| s.obstacle) {

@@ -646,7 +646,8 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
          paper's side of zero, \"reversed\" on the other, \"not separated\" that it spans zero. The held-out scenarios \
          are the same for every training seed, so with several seeds a pair is a scenario under one seed's models: the \
          interval counts the seeds' variation but treats a scenario's repeats as independent, so it is narrower than one \
-         over as many new scenarios. Below the orderings, every model against the straight-ahead floor.\n"
+         over as many new scenarios. Below the orderings, the sweep's other future-similarity rows (labelled extensions \
+         and the controls on true futures) against BC, then every model against the straight-ahead floor.\n"
     );
     for d in lab_ds.iter().chain(sim_ds.iter()) {
         let rows = models_of(&recs);

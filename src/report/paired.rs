@@ -107,8 +107,9 @@ fn row_for<'a>(rows: &'a [Row], model: &str) -> Option<&'a Row> {
     of.iter().find(|r| r.variant.as_deref().is_none_or(|v| v == model)).or(of.first()).copied()
 }
 
-/// The paired comparisons of one dataset's `protocol` trials: the paper's orderings (also as
-/// sentences), then every critic and baseline against the straight-ahead floor. `runs_of`
+/// The paired comparisons of one dataset's `protocol` trials: the paper's orderings, then the
+/// other future-similarity rows against BC (all also as sentences), then every critic and
+/// baseline against the straight-ahead floor. `runs_of`
 /// gives a row's finished runs.
 pub fn table<'a>(
     dataset: &str,
@@ -147,6 +148,21 @@ pub fn table<'a>(
             push(ra, rb, claim, true);
         }
     }
+    // The future-similarity rows the orderings leave out, against BC in words too: a model's
+    // other variants (labelled extensions) and the critics on true futures (controls), so a
+    // report says whether its best critic setting closes BC's lead.
+    if let Some(bc) = row_for(rows, "bc") {
+        let paper: Vec<&Row> =
+            ["det-linear", "det-conv", "stoch-linear", "stoch-conv"].iter().filter_map(|m| row_for(rows, m)).collect();
+        for r in rows.iter().filter(|r| !paper.iter().any(|p| std::ptr::eq(*p, *r))) {
+            let claim = match r.model {
+                "simulator" => "future similarity over BC (control)",
+                "det-linear" | "det-conv" | "stoch-linear" | "stoch-conv" => "future similarity over BC (extension)",
+                _ => continue,
+            };
+            push(r, bc, claim, true);
+        }
+    }
     if let Some(floor) = row_for(rows, "straight-ahead") {
         let controls = ["straight-ahead", "random-candidate", "privileged-heading"];
         for r in rows.iter().filter(|r| !controls.contains(&r.model)) {
@@ -159,6 +175,89 @@ pub fn table<'a>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::data::generate::GenerateSpec;
+    use crate::rundir::config::DatasetRun;
+    use crate::rundir::{Kind, KindConfig, RunConfig, RunState};
+    use crate::sim::{ExpertStyle, Preset};
+
+    /// A finished run of `model` whose trials.jsonl holds six standard scenarios, the first
+    /// `wins` of them successes.
+    fn run(dir: &std::path::Path, model: &str, variant: &str, wins: u64) -> Record {
+        let dir = dir.join(variant);
+        std::fs::create_dir_all(&dir).unwrap();
+        let trials: String = (1..=6u64)
+            .map(|seed| {
+                let outcome = if seed <= wins { "success" } else { "collision" };
+                let t = serde_json::json!({"preset": "lab", "class": "cone", "scenario_seed": seed, "distractor": false,
+                    "outcome": outcome, "steps": 3, "path": [[0.0, 0.0, 0.0]], "expert_path": null, "target": [0.8, 0.1],
+                    "dtw": null, "decision_ms_median": 20.0});
+                format!("{t}\n")
+            })
+            .collect();
+        std::fs::write(dir.join(crate::rundir::TRIALS), trials).unwrap();
+        let generate = GenerateSpec {
+            preset: Preset::Lab,
+            seed: 1,
+            per_class: 1,
+            test_per_class: 1,
+            distractor: false,
+            expert: ExpertStyle::Human,
+        };
+        let config = RunConfig::new(
+            format!("lab/{variant}/seed1"),
+            1,
+            "lab",
+            model,
+            KindConfig::Dataset(DatasetRun { generate }),
+        );
+        Record {
+            id: variant.into(),
+            dir,
+            kind: Kind::Critic,
+            model: model.into(),
+            dataset: "lab".into(),
+            variant: variant.into(),
+            preset: "lab".into(),
+            seed: 1,
+            state: RunState::Done,
+            config,
+            results: None,
+            status: None,
+        }
+    }
+
+    /// Beside the paper's orderings, a model's other variant (an extension) and the critic on
+    /// true futures (a control) are compared with BC in words; the paper-default variant is
+    /// not compared twice, and the floor rows stay unspoken.
+    #[test]
+    fn extensions_and_controls_are_compared_with_bc() {
+        let d = tempfile::tempdir().unwrap();
+        let recs = vec![
+            run(d.path(), "bc", "bc", 5),
+            run(d.path(), "det-conv", "det-conv", 1),
+            run(d.path(), "det-conv", "det-conv-turns-centred", 5),
+            run(d.path(), "simulator", "true-futures", 6),
+            run(d.path(), "straight-ahead", "straight-ahead", 0),
+        ];
+        let refs: Vec<&Record> = recs.iter().collect();
+        let rows = crate::report::collect::rows(&refs);
+        let (t, sentences) =
+            table("lab", TrialProtocol::Standard, &rows, |row| refs.iter().copied().filter(|r| row.holds(r)).collect());
+        let claims: Vec<(&str, &str)> = t.rows.iter().map(|r| (r[0].as_str(), r[1].as_str())).collect();
+        let bc = "vs Behavioral Cloning";
+        assert!(claims.contains(&(&format!("Det. Conv State: det-conv {bc}"), "future similarity over BC")));
+        assert!(claims.contains(&(
+            &format!("Det. Conv State: det-conv-turns-centred {bc}"),
+            "future similarity over BC (extension)"
+        )));
+        assert!(claims
+            .contains(&(&format!("Critic on true futures (control) {bc}"), "future similarity over BC (control)")));
+        assert_eq!(claims.iter().filter(|c| c.0.ends_with(bc)).count(), 3, "{claims:?}");
+        assert_eq!(sentences.len(), 3, "{sentences:?}");
+        assert!(sentences
+            .iter()
+            .any(|s| s.starts_with("Det. Conv State: det-conv-turns-centred and Behavioral Cloning")));
+    }
 
     fn p(lo: f64, hi: f64) -> Paired {
         Paired { pairs: 54, only_a: 0, only_b: 0, diff: (lo + hi) / 2.0, lo, hi, seeds: 1 }
