@@ -232,7 +232,7 @@ mod tests {
     #[test]
     fn extensions_and_controls_are_compared_with_bc() {
         let d = tempfile::tempdir().unwrap();
-        let recs = vec![
+        let recs = [
             run(d.path(), "bc", "bc", 5),
             run(d.path(), "det-conv", "det-conv", 1),
             run(d.path(), "det-conv", "det-conv-turns-centred", 5),
