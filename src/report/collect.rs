@@ -127,6 +127,37 @@ impl Record {
     }
 }
 
+#[cfg(test)]
+impl Record {
+    /// A finished seed-1 run without results, for unit tests: `kind` of `model` in folder `dir`,
+    /// named `<dataset>/dataset` or `<dataset>/<variant>/seed1`, with `spec` as its config.
+    pub(crate) fn finished(
+        dir: PathBuf,
+        kind: Kind,
+        model: &str,
+        dataset: &str,
+        variant: &str,
+        spec: KindConfig,
+    ) -> Record {
+        let name =
+            if kind == Kind::Dataset { format!("{dataset}/dataset") } else { format!("{dataset}/{variant}/seed1") };
+        Record {
+            id: name.clone(),
+            dir,
+            kind,
+            model: model.into(),
+            dataset: dataset.into(),
+            variant: variant.into(),
+            preset: "lab".into(),
+            seed: 1,
+            state: RunState::Done,
+            config: RunConfig::new(name, 1, dataset, model, spec),
+            results: None,
+            status: None,
+        }
+    }
+}
+
 /// Every run of the folder with its results, where it has written readable ones; a
 /// results.json that cannot be read is reported as a warning and counts as no data.
 pub fn collect(root: &Path) -> Vec<Record> {

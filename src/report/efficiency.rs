@@ -136,33 +136,13 @@ mod tests {
     use super::*;
     use crate::data::generate::GenerateSpec;
     use crate::rundir::config::DatasetRun;
-    use crate::rundir::{RunConfig, RunState};
     use crate::sim::{ExpertStyle, Preset};
 
     fn dataset(name: &str, per_class: usize, expert: ExpertStyle) -> Record {
         let generate =
             GenerateSpec { preset: Preset::Lab, seed: 1, per_class, test_per_class: 2, distractor: false, expert };
-        let config = RunConfig::new(
-            format!("{name}/dataset"),
-            1,
-            name,
-            Kind::Dataset.name(),
-            KindConfig::Dataset(DatasetRun { generate }),
-        );
-        Record {
-            id: name.into(),
-            dir: name.into(),
-            kind: Kind::Dataset,
-            model: "dataset".into(),
-            dataset: name.into(),
-            variant: "dataset".into(),
-            preset: "lab".into(),
-            seed: 1,
-            state: RunState::Done,
-            config,
-            results: None,
-            status: None,
-        }
+        let spec = KindConfig::Dataset(DatasetRun { generate });
+        Record::finished(name.into(), Kind::Dataset, Kind::Dataset.name(), name, "dataset", spec)
     }
 
     /// Sizes of otherwise equal datasets form a study, fewest demonstrations first; a dataset

@@ -584,14 +584,12 @@ fn success_bars(recs: &[&Record], path: &Path) -> Result<Option<Bars>> {
     for (i, (_, standard, hard)) in bars.iter().enumerate() {
         let x = i as f64;
         let c = COLORS[i % COLORS.len()];
-        // (left edge, right edge, rate and interval, fill)
-        let mut drawn = vec![(0.15, 0.85, *standard, c)];
-        if both {
-            drawn = vec![(0.1, 0.48, *standard, c)];
-            if let Some(h) = hard {
-                drawn.push((0.52, 0.9, *h, pale(c)));
-            }
-        }
+        // (left edge, right edge, rate and interval, fill): the hard bar beside where any row has one.
+        let drawn = if both {
+            std::iter::once((0.1, 0.48, *standard, c)).chain(hard.map(|h| (0.52, 0.9, h, pale(c)))).collect()
+        } else {
+            vec![(0.15, 0.85, *standard, c)]
+        };
         for (left, right, [rate, lo, hi], fill) in drawn {
             chart.draw_series([Rectangle::new([(x + left, 0.0), (x + right, rate)], fill.filled())]).map_err(e)?;
             if fill != c {

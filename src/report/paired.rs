@@ -2,7 +2,7 @@
 //! (per seed), so two models are compared scenario by scenario, which separates them far
 //! better than two independent intervals do. Stated in words, with Newcombe's interval.
 
-use super::collect::{Record, Row};
+use super::collect::{Record, Row, PREDICTORS};
 use super::Table;
 use crate::eval::metrics::paired_difference;
 use crate::sim::{Outcome, TrialProtocol};
@@ -152,12 +152,12 @@ pub fn table<'a>(
     // other variants (labelled extensions) and the critics on true futures (controls), so a
     // report says whether its best critic setting closes BC's lead.
     if let Some(bc) = row_for(rows, "bc") {
-        let paper: Vec<&Row> =
-            ["det-linear", "det-conv", "stoch-linear", "stoch-conv"].iter().filter_map(|m| row_for(rows, m)).collect();
+        let is_predictor = |model: &str| PREDICTORS.iter().any(|(key, _)| *key == model);
+        let paper: Vec<&Row> = PREDICTORS.iter().filter_map(|(key, _)| row_for(rows, key)).collect();
         for r in rows.iter().filter(|r| !paper.iter().any(|p| std::ptr::eq(*p, *r))) {
             let claim = match r.model {
                 "simulator" => "future similarity over BC (control)",
-                "det-linear" | "det-conv" | "stoch-linear" | "stoch-conv" => "future similarity over BC (extension)",
+                m if is_predictor(m) => "future similarity over BC (extension)",
                 _ => continue,
             };
             push(r, bc, claim, true);
@@ -177,7 +177,7 @@ mod tests {
     use super::*;
     use crate::data::generate::GenerateSpec;
     use crate::rundir::config::DatasetRun;
-    use crate::rundir::{Kind, KindConfig, RunConfig, RunState};
+    use crate::rundir::{Kind, KindConfig};
     use crate::sim::{ExpertStyle, Preset};
 
     /// A finished run of `model` whose trials.jsonl holds six standard scenarios, the first
@@ -203,27 +203,7 @@ mod tests {
             distractor: false,
             expert: ExpertStyle::Human,
         };
-        let config = RunConfig::new(
-            format!("lab/{variant}/seed1"),
-            1,
-            "lab",
-            model,
-            KindConfig::Dataset(DatasetRun { generate }),
-        );
-        Record {
-            id: variant.into(),
-            dir,
-            kind: Kind::Critic,
-            model: model.into(),
-            dataset: "lab".into(),
-            variant: variant.into(),
-            preset: "lab".into(),
-            seed: 1,
-            state: RunState::Done,
-            config,
-            results: None,
-            status: None,
-        }
+        Record::finished(dir, Kind::Critic, model, "lab", variant, KindConfig::Dataset(DatasetRun { generate }))
     }
 
     /// Beside the paper's orderings, a model's other variant (an extension) and the critic on
