@@ -65,14 +65,16 @@ pub struct EvalConfig {
     /// that the ids of runs planned before it existed stay what they were.
     #[serde(default = "curve_states", skip_serializing_if = "is_curve_states")]
     pub counterfactual_curve_states: usize,
-    /// Critics on predicted futures: every this many closed-loop decisions of a trial (from its
-    /// first; 0: never), the decision is made again, outside the timed decision, on the
-    /// candidates' rendered true futures, and the predictions are matched against the rendered
-    /// view of the privileged choice (`steering::Shadow`), so the report can tell the
+    /// Critics on predicted futures: every this many closed-loop decisions of a standard trial
+    /// (from its first; 0: never), the decision is made again, outside the timed decision, on
+    /// the candidates' rendered true futures, and the predictions are matched against the
+    /// rendered view of the privileged choice (`steering::Shadow`), so the report can tell the
     /// predictor's share of the steering error on the policy's own states from the critic's.
     /// About 60 renders a shadowed decision (the default keeps the main job's budget); it
-    /// changes no trial. Written only when not the default, so that the ids of runs planned
-    /// before it existed stay what they were.
+    /// changes no trial. The distractor and hard trials take none: the report's steering
+    /// tables read the standard trials only, and there the renders were a quarter of a critic
+    /// run's time. Written only when not the default, so that the ids of runs planned before
+    /// it existed stay what they were.
     #[serde(default = "shadow_every", skip_serializing_if = "is_shadow_every")]
     pub shadow_every: usize,
 }
@@ -405,8 +407,8 @@ fn trial_seed(cfg: &EvalConfig, protocol: TrialProtocol, ci: usize, i: usize) ->
 }
 
 /// Runs one trial with `policy` and returns its record and every decision's latency. Shadowed
-/// decisions (see [`EvalConfig::shadow_every`]) are matched against the privileged choice
-/// clamped to the candidates' range.
+/// decisions (see [`EvalConfig::shadow_every`]; none in a distractor or hard trial) are matched
+/// against the privileged choice clamped to the candidates' range.
 fn run_trial(
     policy: &mut dyn Policy,
     scn: Scenario,
@@ -418,6 +420,7 @@ fn run_trial(
     let goal = scn.goal_image();
     let expert = with_dtw.then(|| scn.expert_rollout().poses.iter().map(|p| [p.x, p.y]).collect::<Vec<[f32; 2]>>());
     let (preset, seed, distractor, protocol) = (scn.preset, scn.seed, scn.distractor.is_some(), scn.protocol);
+    let shadow_every = if distractor || protocol != TrialProtocol::Standard { 0 } else { shadow_every };
     let target = scn.target_footprint.center();
     let route = scn.expert_route();
     let mut passed = false;
@@ -633,6 +636,48 @@ mod tests {
             let scn = trial_scenario(t).unwrap();
             assert_eq!(scn.protocol, TrialProtocol::Hard);
             assert_eq!((scn.start.x, scn.start.y), (t.path[0][0], t.path[0][1]));
+        }
+    }
+
+    /// Shadows are taken where the report reads them, every `shadow_every`th decision of a
+    /// standard trial, and nowhere else: no distractor or hard trial pays for their renders.
+    #[test]
+    fn only_standard_trials_are_shadowed() {
+        struct Shadowed(reference::StraightAhead);
+        impl Policy for Shadowed {
+            fn act(&mut self, frame: &[u8], goal: Option<&[u8]>) -> [f32; 3] {
+                self.0.act(frame, goal)
+            }
+            fn shadow(&mut self, _env: &Env, privileged_deg: f32) -> Option<crate::models::policy::Shadow> {
+                Some(crate::models::policy::Shadow {
+                    chosen_deg: privileged_deg,
+                    oracle_deg: privileged_deg,
+                    l1: 0.0,
+                    sensitivity: 0.0,
+                    true_sensitivity: 0.0,
+                })
+            }
+        }
+        let mut cfg = EvalConfig::paper(Preset::Lab);
+        (cfg.trials_per_class, cfg.dtw_placements, cfg.distractor_placements) = (1, 0, 1);
+        cfg.classes.truncate(1);
+        cfg.protocols.push(TrialProtocol::Hard);
+        cfg.shadow_every = 3;
+        let c = evaluate_closed_loop(
+            &mut Shadowed(reference::StraightAhead),
+            Preset::Lab,
+            ExpertStyle::Human,
+            &cfg,
+            &mut |_, _, _| {},
+        )
+        .unwrap();
+        assert_eq!(c.trials.len(), 3);
+        for t in &c.trials {
+            let standard = !t.distractor && t.protocol == TrialProtocol::Standard;
+            assert!(t.decisions.len() > 3, "a trial of a few decisions tests nothing");
+            for (i, d) in t.decisions.iter().enumerate() {
+                assert_eq!(d.shadow.is_some(), standard && i % 3 == 0, "decision {i} of {t:?}");
+            }
         }
     }
 
