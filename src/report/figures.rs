@@ -61,9 +61,13 @@ pub fn write_all(recs: &[Record], out: &Path) -> Result<Vec<(String, String)>> {
         let here: Vec<&Record> = recs.iter().filter(|r| &r.dataset == d).collect();
         let name = format!("curves_{d}.png");
         match curves(&here, &out.join(&name))? {
-            Some(seeds) if seeds.len() == 1 => {
-                figs.push((name, format!("Training curves on `{d}` (train line, test points; log scale)")))
-            }
+            Some(seeds) if seeds.len() == 1 => figs.push((
+                name,
+                format!(
+                    "Training curves on `{d}`: training loss (blue line) and held-out test loss (red points) on \
+                     one log axis per panel"
+                ),
+            )),
             Some(seeds) => {
                 let key: Vec<String> = seeds
                     .iter()
@@ -120,7 +124,9 @@ pub fn write_all(recs: &[Record], out: &Path) -> Result<Vec<(String, String)>> {
                 name,
                 format!(
                     "Top-down rollouts on `{d}` (paper Figure 5) on a map of each room: the expert from the same start in \
-                     black, the target, furniture and obstacle filled, an asterisk at each model's end, a 1 m bar"
+                     black, the target, furniture and obstacle filled, the target's success zone dashed (within {gap} m of its \
+                     surface, with the target in view: where the expert stops), an asterisk at each model's end, a 1 m bar",
+                    gap = crate::sim::task::SUCCESS_DISTANCE
                 ),
             ));
         }
@@ -300,23 +306,9 @@ fn curves(recs: &[&Record], path: &Path) -> Result<Option<Vec<u64>>> {
             let i = all_seeds.iter().position(|s| s == seed).unwrap_or(0);
             let (train, test) =
                 if several { (COLORS[i % COLORS.len()], COLORS[i % COLORS.len()]) } else { (BLUE, RED) };
-            // Several seeds: no legend over the data; the caption names each seed's colour.
-            let line = chart.draw_series(LineSeries::new(c.train.iter().cloned(), train)).map_err(e)?;
-            if !several {
-                line.label("train").legend(move |(x, y)| PathElement::new([(x, y), (x + 12, y)], train));
-            }
-            let dots = chart.draw_series(c.test.iter().map(|&p| Circle::new(p, 3, test.filled()))).map_err(e)?;
-            if !several {
-                dots.label("test").legend(move |(x, y)| Circle::new((x + 6, y), 3, test.filled()));
-            }
-        }
-        if !several {
-            chart
-                .configure_series_labels()
-                .label_font((FONT, 10))
-                .background_style(WHITE.mix(0.8))
-                .draw()
-                .map_err(e)?;
+            // No legend over the data: the caption names the colours.
+            chart.draw_series(LineSeries::new(c.train.iter().cloned(), train)).map_err(e)?;
+            chart.draw_series(c.test.iter().map(|&p| Circle::new(p, 3, test.filled()))).map_err(e)?;
         }
     }
     root.present().map_err(e)?;
@@ -764,6 +756,10 @@ fn trajectories(recs: &[&Record], path: &Path, distractor: bool) -> Result<bool>
             for (id, fp) in &scn.world.solids {
                 chart.draw_series([Polygon::new(fp.outline(24), solid_colour(*id).filled())]).map_err(e)?;
             }
+            // Where a trial succeeds (with the target in view): why paths end short of it.
+            let mut zone = scn.target_footprint.contour(crate::sim::task::SUCCESS_DISTANCE, 48);
+            zone.push(zone[0]);
+            chart.draw_series(DashedLineSeries::new(zone, 4, 3, solid_colour(MaskId::Target).into())).map_err(e)?;
         }
         chart.draw_series(LineSeries::new(expert.iter().map(|p| (p[0], p[1])), BLACK.stroke_width(2))).map_err(e)?;
         for (_, c, trials) in &per_model {

@@ -309,6 +309,32 @@ impl Footprint {
         }
     }
 
+    /// The closed curve `gap` metres outside the boundary, by `n` points (a map's success zone):
+    /// along each ray from the centre, the point whose [`distance`](Self::distance) is `gap`,
+    /// found by bisection, which is exact for the convex shapes a footprint has.
+    pub fn contour(&self, gap: f32, n: usize) -> Vec<(f32, f32)> {
+        let (cx, cy) = self.center();
+        let reach = match *self {
+            Footprint::Circle { r, .. } => r,
+            Footprint::Rect { hx, hy, .. } => hx.hypot(hy),
+        } + gap;
+        (0..n)
+            .map(|i| {
+                let (s, c) = (i as f32 / n as f32 * std::f32::consts::TAU).sin_cos();
+                let (mut lo, mut hi) = (0.0f32, reach);
+                for _ in 0..40 {
+                    let mid = 0.5 * (lo + hi);
+                    if self.distance(cx + mid * c, cy + mid * s) < gap {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                (cx + hi * c, cy + hi * s)
+            })
+            .collect()
+    }
+
     /// The boundary as a closed polygon (a circle by `n` points), for drawing maps.
     pub fn outline(&self, n: usize) -> Vec<(f32, f32)> {
         match *self {
@@ -364,6 +390,21 @@ mod tests {
                 assert!(f.distance(x, y) < 1e-5, "{f:?} at ({x}, {y})");
                 let (cx, cy) = f.center();
                 assert!(f.distance(cx + (x - cx) * 1.1, cy + (y - cy) * 1.1) > 1e-3);
+            }
+        }
+    }
+
+    #[test]
+    fn contours_keep_their_gap_from_the_boundary() {
+        let shapes = [
+            Footprint::Circle { cx: 1.0, cy: 2.0, r: 0.5 },
+            Footprint::Rect { cx: -1.0, cy: 0.5, hx: 0.3, hy: 0.1, yaw: 0.7 },
+        ];
+        for f in shapes {
+            let ring = f.contour(0.5, 48);
+            assert_eq!(ring.len(), 48);
+            for (x, y) in ring {
+                assert!((f.distance(x, y) - 0.5).abs() < 1e-4, "{f:?} at ({x}, {y}): {}", f.distance(x, y));
             }
         }
     }
