@@ -105,7 +105,7 @@ fn fixture(root: &Path) {
         (
             "p1",
             config(Kind::Predictor, "lab/predictor-stoch-conv/seed1", Some(pc.clone())),
-            json!({"format_version": 2, "name": "lab/predictor-stoch-conv/seed1", "kind": "predictor", "model": "stoch-conv", "preset": "lab", "params": 1000, "ssim": {"convention": "wang", "ssim": {"mean": 0.6123, "std": 0.0456, "n": 500}, "ssim_svg": {"mean": 0.8123, "std": 0.0222, "n": 500}, "psnr": {"mean": 21.0, "std": 1.0, "n": 500}, "copy_ssim": {"mean": 0.5555, "std": 0.1, "n": 500}, "copy_ssim_svg": {"mean": 0.7777, "std": 0.05, "n": 500}, "copy_psnr": {"mean": 18.5, "std": 2.0, "n": 500}, "action_sensitivity": {"mean": 0.02, "std": 0.01, "n": 500}}, "counterfactual": counterfactual(), "train_s": 100.0, "eval_s": 5.0, "peak_memory_mib": 812.4}),
+            json!({"format_version": 2, "name": "lab/predictor-stoch-conv/seed1", "kind": "predictor", "model": "stoch-conv", "preset": "lab", "params": 1000, "ssim": {"convention": "wang", "ssim": {"mean": 0.6123, "std": 0.0456, "n": 500}, "ssim_svg": {"mean": 0.8123, "std": 0.0222, "n": 500}, "psnr": {"mean": 21.0, "std": 1.0, "n": 500}, "copy_ssim": {"mean": 0.5555, "std": 0.1, "n": 500}, "copy_ssim_svg": {"mean": 0.7777, "std": 0.05, "n": 500}, "copy_psnr": {"mean": 18.5, "std": 2.0, "n": 500}, "action_sensitivity": {"mean": 0.02, "std": 0.01, "n": 500}}, "counterfactual": counterfactual(), "train_s": 100.0, "eval_s": 5.0, "peak_memory_mib": 812.4, "machine": {"cpu": "Test CPU A", "kernels": "kernels avx2 on a CPU with avx2"}}),
         ),
         (
             "c1",
@@ -134,6 +134,11 @@ fn fixture(root: &Path) {
             metrics += "{\"step\":200,\"split\":\"test\",\"loss\":0.1,\"time_s\":150.0,\"cf_ssim\":0.41,\"cf_sensitivity\":0.25}\n";
         }
         fs::write(dir.join("metrics.jsonl"), metrics).unwrap();
+        if id == "c1" {
+            // A run from before results recorded the machine: its log's start line names the kernels.
+            let line = "[1] run c1 (lab/stoch-conv/seed1) starting: critic; kernels avx512 on a CPU with avx512\n";
+            fs::write(dir.join("log.txt"), line).unwrap();
+        }
         if id != "p1" {
             // The same ten scenarios for both models: the critic succeeds in the first 7, BC in
             // the first 4 (its results.json says so too).
@@ -181,6 +186,9 @@ fn report_cells_hold_the_fixture_numbers_and_figures_are_real() {
     let out = ok(d.path(), &["report", "runs/fixture", "--out", "rep"]);
     assert!(out.contains("rep/report.md"), "{out}");
     let md = fs::read_to_string(d.path().join("rep/report.md")).unwrap();
+    // The runs' own machines, not the writer's: recorded, from the log, or not at all.
+    assert!(md.contains("  - Test CPU A; kernels avx2 on a CPU with avx2: 1 of 3 runs\n"), "{md}");
+    assert!(md.contains("  - CPU not recorded; kernels avx512 on a CPU with avx512: 1 of 3 runs\n"), "{md}");
     let row = |label: &str| {
         md.lines()
             .find(|l| l.starts_with(&format!("| {label} |")))

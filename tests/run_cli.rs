@@ -92,6 +92,9 @@ fn the_same_config_and_seed_give_the_same_numbers() {
         serde_json::from_str(&fs::read_to_string(d.path().join("b/results.json")).unwrap()).unwrap();
     assert_eq!(ra["closed_loop"]["success"], rb["closed_loop"]["success"]);
     assert_eq!(ra["closed_loop"]["dtw"], rb["closed_loop"]["dtw"]);
+    // Each run records where it ran, since its numbers hold bit for bit only there.
+    assert!(ra["machine"]["kernels"].as_str().is_some_and(|k| k.starts_with("kernels ")), "{ra}");
+    assert!(ra["machine"]["cpu"].as_str().is_some_and(|c| !c.is_empty()), "{ra}");
 }
 
 #[test]

@@ -57,7 +57,7 @@ pub fn execute(dir: &Path, stop: Arc<AtomicBool>) -> Result<RunState> {
     })?;
     let run = RunDir::new(dir, stop);
     std::fs::create_dir_all(dir.join(rundir::CHECKPOINTS))?;
-    run.log(&format!("run {} ({}) starting: {}; {}", cfg.id(), cfg.name, cfg.kind(), crate::nn::isa::describe()));
+    run.log(&crate::rundir::machine::start_line(&cfg.id(), &cfg.name, cfg.kind().name()));
     let started = Instant::now();
     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| execute_kind(&run, &cfg)));
     let outcome = match result {

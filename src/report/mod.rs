@@ -236,40 +236,24 @@ fn closed_loop_kinds() -> [Kind; 5] {
     [Kind::Critic, Kind::Bc, Kind::Handcrafted, Kind::ForwardConsistency, Kind::Reference]
 }
 
-fn machine() -> String {
-    let cpu =
-        std::fs::read_to_string("/proc/cpuinfo").map(|t| describe_cpu(&t)).unwrap_or_else(|_| "unknown CPU".into());
+/// The machine the report is written on: its figures' predictions are computed here.
+fn writer_machine() -> String {
     let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(0);
-    // The writer's machine: a local sweep's runs ran here (each run's log.txt names its own).
-    format!("{cores} cores, {cpu}; {}", crate::nn::isa::describe())
+    format!("{cores} cores, {}; {}", crate::rundir::machine::cpu_here(), crate::nn::isa::describe())
 }
 
-/// The first processor of `/proc/cpuinfo`: its model name, family and model, clock, and whether
-/// it has AMX. Virtual machines often show only "Intel(R) Xeon(R) Processor", and two such
-/// machines can differ 2x in speed (PyTorch's oneDNN also uses AMX where it exists).
-fn describe_cpu(cpuinfo: &str) -> String {
-    let field = |key: &str| {
-        cpuinfo.lines().find_map(|l| {
-            let (k, v) = l.split_once(':')?;
-            (k.trim() == key).then(|| v.trim().to_string())
-        })
-    };
-    let mut parts = Vec::new();
-    if let (Some(f), Some(m)) = (field("cpu family"), field("model")) {
-        parts.push(format!("family {f} model {m}"));
+/// The machines the finished runs ran on, each with its number of runs, most runs first.
+fn run_machines(recs: &[Record]) -> Vec<(crate::rundir::Machine, usize)> {
+    let mut counts: Vec<(crate::rundir::Machine, usize)> = Vec::new();
+    let finished = recs.iter().filter(|r| r.state == RunState::Done);
+    for m in finished.filter_map(|r| crate::rundir::Machine::of_run(&r.dir, r.results.as_ref()?.machine.as_ref())) {
+        match counts.iter_mut().find(|(c, _)| *c == m) {
+            Some((_, n)) => *n += 1,
+            None => counts.push((m, 1)),
+        }
     }
-    if let Some(mhz) = field("cpu MHz").and_then(|v| v.parse::<f64>().ok()) {
-        parts.push(format!("{mhz:.0} MHz"));
-    }
-    if let Some(flags) = field("flags") {
-        parts.push(if flags.split_whitespace().any(|f| f == "amx_tile") { "AMX" } else { "no AMX" }.to_string());
-    }
-    let name = field("model name").unwrap_or_else(|| "unknown CPU".into());
-    if parts.is_empty() {
-        name
-    } else {
-        format!("{name} ({})", parts.join(", "))
-    }
+    counts.sort_by(|a, b| b.1.cmp(&a.1).then_with(|| a.0.cmp(&b.0)));
+    counts
 }
 
 /// Where a runs folder's report goes by default: beside the folder its sweeps write into, so
@@ -330,7 +314,16 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
     };
     let done = recs.iter().filter(|r| r.state == RunState::Done).count();
     let _ = writeln!(md, "## Setup\n");
-    let _ = writeln!(md, "- machine: {}", machine());
+    let machines = run_machines(&recs);
+    let _ = writeln!(
+        md,
+        "- runs made on (each run's own record; numbers agree bit for bit only on one CPU and kernel set):{}",
+        if machines.is_empty() { " not recorded" } else { "" }
+    );
+    for (m, n) in &machines {
+        let _ = writeln!(md, "  - {}; {}: {n} of {done} runs", m.cpu, m.kernels);
+    }
+    let _ = writeln!(md, "- report written on: {} (the figures' predictions are computed here)", writer_machine());
     let _ = writeln!(
         md,
         "- fisx {} · sweep config hash `{hash}` (over the run ids) · {done} of {} runs done",
@@ -753,10 +746,12 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
         .map(|r| json!({"id": r.id, "name": r.config.name, "kind": r.kind.name(), "model": r.model, "dataset": r.dataset, "seed": r.seed, "state": r.state, "results": r.results.as_ref().map(|x| serde_json::to_value(x).expect("results serialise"))}))
         .collect();
     let tables_json: BTreeMap<String, &Table> = tables.iter().map(|t| (t.name.clone(), t)).collect();
+    let run_machines_json: Vec<Value> =
+        machines.iter().map(|(m, n)| json!({"cpu": m.cpu, "kernels": m.kernels, "runs": n})).collect();
     crate::atomic::write_file(
         &out.join("report.json"),
         serde_json::to_string_pretty(
-            &json!({"sweep": sweep, "runs_folder": folder, "config_hash": hash, "machine": machine(), "tables": tables_json, "runs": runs}),
+            &json!({"sweep": sweep, "runs_folder": folder, "config_hash": hash, "machine": writer_machine(), "run_machines": run_machines_json, "tables": tables_json, "runs": runs}),
         )?
         .as_bytes(),
     )?;
@@ -1226,20 +1221,4 @@ fn ranking_cues<'a>(
     }
     let _ = writeln!(md, "{}", t.markdown());
     tables.push(t);
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_cpu_is_described_by_model_clock_and_amx() {
-        let xeon = "processor\t: 0\nvendor_id\t: GenuineIntel\ncpu family\t: 6\nmodel\t\t: 167\n\
-                    model name\t: Intel(R) Xeon(R) Processor\ncpu MHz\t\t: 2599.998\nflags\t\t: fpu avx2 amx_bf16 amx_tile\n\
-                    processor\t: 1\nmodel name\t: Something Else\n";
-        assert_eq!(describe_cpu(xeon), "Intel(R) Xeon(R) Processor (family 6 model 167, 2600 MHz, AMX)");
-        let epyc = "model name\t: AMD EPYC 7B13\nflags\t\t: fpu avx2 fma\n";
-        assert_eq!(describe_cpu(epyc), "AMD EPYC 7B13 (no AMX)");
-        assert_eq!(describe_cpu(""), "unknown CPU");
-    }
 }

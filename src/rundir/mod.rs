@@ -25,6 +25,7 @@ pub mod config;
 pub mod control;
 pub mod inputs;
 pub mod job;
+pub mod machine;
 pub mod plan;
 pub mod results;
 pub mod scan;
@@ -33,6 +34,7 @@ pub mod status;
 pub use config::{Kind, KindConfig, RunConfig};
 pub use inputs::Inputs;
 pub use job::{JobEnd, JobRecord};
+pub use machine::Machine;
 pub use plan::{Plan, PlannedRun};
 pub use results::{Measured, Results};
 pub use scan::{curves, log_tail, scan, state_of, test_term, Curves, RunView};
@@ -132,7 +134,7 @@ impl RunDir {
     /// Writes a run's results with this process's peak memory (the run's, as each run is its own
     /// process).
     pub fn write_results(&self, r: Results) -> Result<()> {
-        crate::atomic::write_file(&self.path.join(RESULTS), r.with_peak_memory().to_json().as_bytes())
+        crate::atomic::write_file(&self.path.join(RESULTS), r.with_peak_memory().with_machine().to_json().as_bytes())
     }
 
     pub fn write_trials(&self, lines: &str) -> Result<()> {

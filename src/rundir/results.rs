@@ -22,6 +22,9 @@ pub struct Results {
     /// are written; a resumed run's counts its last process only). Absent where unknown.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub peak_memory_mib: Option<f64>,
+    /// The CPU and kernel set the run used (absent in runs that predate it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub machine: Option<super::Machine>,
     #[serde(flatten)]
     pub measured: Measured,
 }
@@ -106,12 +109,24 @@ pub enum ResultsError {
 
 impl Results {
     pub fn new(name: &str, measured: Measured) -> Results {
-        Results { format_version: RESULTS_FORMAT_VERSION, name: name.into(), peak_memory_mib: None, measured }
+        Results {
+            format_version: RESULTS_FORMAT_VERSION,
+            name: name.into(),
+            peak_memory_mib: None,
+            machine: None,
+            measured,
+        }
     }
 
     /// These results with the calling process's peak memory, as a run records them.
     pub fn with_peak_memory(mut self) -> Results {
         self.peak_memory_mib = process_peak_memory_mib();
+        self
+    }
+
+    /// These results with the calling process's machine, as a run records them.
+    pub fn with_machine(mut self) -> Results {
+        self.machine = Some(super::Machine::here());
         self
     }
 
