@@ -825,23 +825,30 @@ fn to_rgb(buf: &[f32], n: usize, i: usize, size: usize) -> Vec<u8> {
 }
 
 fn grid(path: &Path, tiles: &[Vec<Option<Vec<u8>>>], row_labels: &[String], col_labels: &[String]) -> Result<()> {
-    let (scale, size, pad, left, top) = (2usize, 64usize, 6usize, 170usize, 28usize);
+    let (scale, size, pad, left) = (2usize, 64usize, 6usize, 170usize);
+    // Labels wrapped to their column (about 7 px a character at 13 px), so that long variant
+    // names do not run into the next column's.
+    let cols_wrapped: Vec<Vec<String>> = col_labels.iter().map(|l| wrap_words(l, (size * scale) / 7)).collect();
+    let rows_wrapped: Vec<Vec<String>> = row_labels.iter().map(|l| wrap_words(l, (left - 12) / 7)).collect();
+    let header_lines = cols_wrapped.iter().map(Vec::len).max().unwrap_or(1);
+    let top = 12 + 15 * header_lines;
     let cols = col_labels.len();
     let (w, h) = (left + cols * (size * scale + pad), top + tiles.len() * (size * scale + pad));
     let mut buf = vec![255u8; w * h * 3];
     {
         let root = BitMapBackend::with_buffer(&mut buf, (w as u32, h as u32)).into_drawing_area();
-        for (i, l) in col_labels.iter().enumerate() {
-            root.draw_text(l, &(FONT, 13).into_font().color(&BLACK), ((left + i * (size * scale + pad)) as i32, 6))
-                .map_err(e)?;
+        let font = (FONT, 13).into_font().color(&BLACK);
+        for (i, lines) in cols_wrapped.iter().enumerate() {
+            for (j, l) in lines.iter().enumerate() {
+                root.draw_text(l, &font, ((left + i * (size * scale + pad)) as i32, (6 + 15 * j) as i32)).map_err(e)?;
+            }
         }
-        for (i, l) in row_labels.iter().enumerate() {
-            root.draw_text(
-                l,
-                &(FONT, 13).into_font().color(&BLACK),
-                (6, (top + i * (size * scale + pad) + size) as i32),
-            )
-            .map_err(e)?;
+        for (i, lines) in rows_wrapped.iter().enumerate() {
+            let mid = top + i * (size * scale + pad) + size;
+            for (j, l) in lines.iter().enumerate() {
+                let y = mid as i32 + 15 * j as i32 - 15 * (lines.len() as i32 - 1) / 2 - 6;
+                root.draw_text(l, &font, (6, y)).map_err(e)?;
+            }
         }
         root.present().map_err(e)?;
     }
