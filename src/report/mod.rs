@@ -239,7 +239,8 @@ fn closed_loop_kinds() -> [Kind; 5] {
 /// The machine the report is written on: its figures' predictions are computed here.
 fn writer_machine() -> String {
     let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(0);
-    format!("{cores} cores, {}; {}", crate::rundir::machine::cpu_here(), crate::nn::isa::describe())
+    let here = crate::rundir::Machine::here();
+    format!("{cores} cores, {}; {}", here.cpu, here.kernels)
 }
 
 /// The machines the finished runs ran on, each with its number of runs, most runs first.

@@ -378,13 +378,17 @@ pub fn wrap_angle(a: f32) -> f32 {
 mod tests {
     use super::*;
 
-    #[test]
-    fn outlines_lie_on_the_footprint_boundary() {
-        let shapes = [
+    /// A circle and a turned rectangle: one footprint of each shape.
+    fn both_footprints() -> [Footprint; 2] {
+        [
             Footprint::Circle { cx: 1.0, cy: 2.0, r: 0.5 },
             Footprint::Rect { cx: -1.0, cy: 0.5, hx: 0.3, hy: 0.1, yaw: 0.7 },
-        ];
-        for f in shapes {
+        ]
+    }
+
+    #[test]
+    fn outlines_lie_on_the_footprint_boundary() {
+        for f in both_footprints() {
             for (x, y) in f.outline(16) {
                 // On the boundary: outside by nothing, and a step outward leaves it.
                 assert!(f.distance(x, y) < 1e-5, "{f:?} at ({x}, {y})");
@@ -396,11 +400,7 @@ mod tests {
 
     #[test]
     fn contours_keep_their_gap_from_the_boundary() {
-        let shapes = [
-            Footprint::Circle { cx: 1.0, cy: 2.0, r: 0.5 },
-            Footprint::Rect { cx: -1.0, cy: 0.5, hx: 0.3, hy: 0.1, yaw: 0.7 },
-        ];
-        for f in shapes {
+        for f in both_footprints() {
             let ring = f.contour(0.5, 48);
             assert_eq!(ring.len(), 48);
             for (x, y) in ring {
