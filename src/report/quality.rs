@@ -326,6 +326,12 @@ fn deviations(r: &Record) -> Vec<String> {
             c.train.counterfactual_pairs, c.train.cache_states
         ));
     }
+    if c.train.lr_schedule == crate::train::LrSchedule::Cosine {
+        out.push(format!(
+            "the learning rate decays from {:e} to 0 over the steps (lr_schedule = \"cosine\")",
+            c.train.lr
+        ));
+    }
     out
 }
 

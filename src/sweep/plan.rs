@@ -129,7 +129,8 @@ pub fn resolve_all(spec: &SweepSpec, p: &Parser) -> Result<Vec<PlannedRun>, Spec
                 p.resolve(&TrunkConfig::default(), &[(d("trunk"), vec!["defaults", "trunk"]), (&v.trunk, vp("trunk"))])
             };
             let train = || {
-                let optional: &[&str] = if v.kind == Kind::Critic { TrainConfig::CRITIC_OPTIONAL_KEYS } else { &[] };
+                let optional: &[&str] =
+                    if v.kind == Kind::Critic { TrainConfig::CRITIC_OPTIONAL_KEYS } else { TrainConfig::OPTIONAL_KEYS };
                 p.resolve_with(
                     &crate::kinds::train_defaults(v.kind, preset),
                     &[(d("train"), vec!["defaults", "train"]), (&v.train, vp("train"))],
@@ -171,15 +172,31 @@ pub fn resolve_all(spec: &SweepSpec, p: &Parser) -> Result<Vec<PlannedRun>, Spec
                         ));
                     }
                     Kind::Critic | Kind::Predictor => {
-                        let pc: PredictorConfig = p.resolve(
+                        let pc: PredictorConfig = p.resolve_with(
                             &PredictorConfig::default(),
                             &[(d("predictor"), vec!["defaults", "predictor"]), (&v.predictor, vp("predictor"))],
+                            PredictorConfig::OPTIONAL_KEYS,
                         )?;
                         if !pc.skips && pc.arch != crate::models::predictor::Architecture::Reference {
                             return Err(p.err(
                                 &["variants", &v.name, "predictor", "skips"],
                                 "`skips = false` applies to the reference networks (architecture.md), not to \
                                  `arch = \"paper-arch\"`",
+                            ));
+                        }
+                        if pc.fuse_kernel != 1
+                            && (pc.fuse_kernel.is_multiple_of(2)
+                                || pc.state != StateKind::Conv
+                                || pc.arch != crate::models::predictor::Architecture::Reference)
+                        {
+                            return Err(p.err(
+                                &["variants", &v.name, "predictor", "fuse_kernel"],
+                                format!(
+                                    "fuse_kernel = {} : the fusion's kernel is 1 (architecture.md) or an odd side such \
+                                     as 3, and only for the reference networks' conv state (a linear state has no \
+                                     map to move)",
+                                    pc.fuse_kernel
+                                ),
                             ));
                         }
                         let (train_table, train_path) = if v.kind == Kind::Critic {
@@ -196,7 +213,11 @@ pub fn resolve_all(spec: &SweepSpec, p: &Parser) -> Result<Vec<PlannedRun>, Spec
                         };
                         let layers =
                             [(d("predictor_train"), vec!["defaults", "predictor_train"]), (train_table, train_path)];
-                        let pt = p.resolve(&crate::kinds::train_defaults(Kind::Predictor, preset), &layers)?;
+                        let pt = p.resolve_with(
+                            &crate::kinds::train_defaults(Kind::Predictor, preset),
+                            &layers,
+                            TrainConfig::OPTIONAL_KEYS,
+                        )?;
                         // A predictor variant is named after itself; a critic's predictor after its
                         // model (one predictor serves every critic of that model), unless the critic
                         // gives its predictor settings of its own: then after the critic, so that two
@@ -396,6 +417,45 @@ mod tests {
                   train = { off_path_states = 64 }\n";
         let e = plan(&SweepSpec::parse(Path::new("s.toml"), bc).unwrap()).unwrap_err().to_string();
         assert!(e.contains("s.toml:6") && e.contains("off_path_states"), "{e}");
+    }
+
+    #[test]
+    fn lr_schedule_is_written_only_when_not_constant() {
+        let text = "name = \"z\"\n[datasets.lab]\npreset = \"lab\"\n[variants.c]\nkind = \"critic\"\n\
+                    predictor = { state = \"conv\", stochastic = false }\n";
+        let on = format!("{text}predictor_train = {{ lr_schedule = \"cosine\" }}\n");
+        let (off, on) = (plan_of(text), plan_of(&on));
+        let predictor = |p: &Plan| p.runs.iter().find(|r| r.kind == Kind::Predictor).unwrap().clone();
+        let (p_off, p_on) = (predictor(&off), predictor(&on));
+        assert_eq!(p_on.config.as_ref().unwrap().train().unwrap().lr_schedule, crate::train::LrSchedule::Cosine);
+        assert!(p_on.config.as_ref().unwrap().to_toml().contains("lr_schedule = \"cosine\""));
+        // Constant, the key is not written: runs planned before it existed keep their ids.
+        assert!(!p_off.config.as_ref().unwrap().to_toml().contains("lr_schedule"));
+        assert_ne!(p_on.id, p_off.id);
+        // A misspelt schedule is refused at its line.
+        let bad = format!("{text}predictor_train = {{ lr_schedule = \"cosin\" }}\n");
+        let e = plan(&SweepSpec::parse(Path::new("s.toml"), &bad).unwrap()).unwrap_err().to_string();
+        assert!(e.contains("s.toml:7") && e.contains("lr_schedule"), "{e}");
+    }
+
+    #[test]
+    fn fuse_kernel_is_written_only_when_wider_and_only_for_the_conv_state() {
+        let text = |state: &str, extra: &str| {
+            format!(
+                "name = \"z\"\n[datasets.lab]\npreset = \"lab\"\n[variants.p]\nkind = \"predictor\"\n\
+                 predictor = {{ state = \"{state}\", stochastic = false{extra} }}\n"
+            )
+        };
+        let id = |t: &str| plan_of(t).runs.iter().find(|r| r.kind == Kind::Predictor).unwrap().clone();
+        let (one, three) = (id(&text("conv", "")), id(&text("conv", ", fuse_kernel = 3")));
+        assert!(!one.config.as_ref().unwrap().to_toml().contains("fuse_kernel"));
+        assert!(three.config.as_ref().unwrap().to_toml().contains("fuse_kernel = 3"));
+        assert_ne!(one.id, three.id);
+        assert_eq!(one.id, id(&text("conv", ", fuse_kernel = 1")).id);
+        for bad in [text("linear", ", fuse_kernel = 3"), text("conv", ", fuse_kernel = 2")] {
+            let e = plan(&SweepSpec::parse(Path::new("s.toml"), &bad).unwrap()).unwrap_err().to_string();
+            assert!(e.contains("s.toml:6") && e.contains("fuse_kernel"), "{e}");
+        }
     }
 
     #[test]

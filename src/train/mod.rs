@@ -137,15 +137,51 @@ pub struct TrainConfig {
     /// so the runs that leave it off keep their ids.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub off_path_states: usize,
+    /// How the learning rate moves over the steps: the paper's constant `lr` (default), or an
+    /// extension. Not written when constant, so the runs that leave it keep their ids.
+    #[serde(default, skip_serializing_if = "LrSchedule::is_constant")]
+    pub lr_schedule: LrSchedule,
 }
 
 fn is_zero(n: &usize) -> bool {
     *n == 0
 }
 
+/// The learning rate at each step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LrSchedule {
+    /// `lr` at every step (the paper and its code).
+    #[default]
+    Constant,
+    /// Half a cosine from `lr` at the first step to zero after the last (Loshchilov and Hutter
+    /// 2017, without restarts): large steps while the model finds the action, small ones to
+    /// settle it in a short schedule.
+    Cosine,
+}
+
+impl LrSchedule {
+    fn is_constant(&self) -> bool {
+        *self == LrSchedule::Constant
+    }
+
+    /// The rate for the step that follows `done` of `steps` steps.
+    pub fn at(self, lr: f32, done: u64, steps: u64) -> f32 {
+        match self {
+            LrSchedule::Constant => lr,
+            LrSchedule::Cosine => {
+                let t = done as f64 / steps.max(1) as f64;
+                (lr as f64 * 0.5 * (1.0 + (std::f64::consts::PI * t).cos())) as f32
+            }
+        }
+    }
+}
+
 impl TrainConfig {
+    /// Keys every config writes only when they are not the default.
+    pub const OPTIONAL_KEYS: &'static [&'static str] = &["lr_schedule"];
     /// Keys a critic's config writes only when they are not the default.
-    pub const CRITIC_OPTIONAL_KEYS: &'static [&'static str] = &["off_path_states"];
+    pub const CRITIC_OPTIONAL_KEYS: &'static [&'static str] = &["off_path_states", "lr_schedule"];
 
     /// The paper's hyperparameters shared by every model (20,000 steps of batch 60 on pairs at
     /// lr 1e-3); each run kind overrides what differs for it. `skip` makes the expert move
@@ -179,6 +215,7 @@ impl TrainConfig {
             fc_lambda: 1.0,
             counterfactual_pairs: 0,
             off_path_states: 0,
+            lr_schedule: LrSchedule::Constant,
         }
     }
 }
@@ -247,7 +284,7 @@ pub fn train_loop(
             bail!(
                 "step {step}: parameter `{p}` is not finite after the update (lr {}); not checkpointed, so a retry \
                  resumes from the last finite checkpoint",
-                cfg.lr
+                adam.lr
             );
         }
         let meta =
@@ -266,6 +303,7 @@ pub fn train_loop(
             run.log(&message);
             return Ok(Ended::Stopped);
         }
+        adam.lr = cfg.lr_schedule.at(cfg.lr, step, cfg.steps);
         let (loss, terms) = obj.loss(ps, ds, Split::Train, mix64(seed ^ mix64(step)), true);
         let total = loss.array();
         for (name, v) in terms.iter().chain([&("loss", total)]) {
@@ -286,7 +324,7 @@ pub fn train_loop(
                 step: done,
                 split: MetricSplit::Train,
                 loss: total as f64,
-                lr: Some(cfg.lr),
+                lr: Some(adam.lr),
                 samples_per_s: Some(rate),
                 time_s: elapsed(),
                 terms: terms.iter().map(|(n, v)| (n.to_string(), *v as f64)).collect(),
@@ -338,4 +376,20 @@ pub fn train_loop(
     run.progress(cfg.steps, cfg.steps, None, Some(0.0))?;
     run.log(&format!("training finished: {} steps in {:.1} s", cfg.steps - start, t0.elapsed().as_secs_f64()));
     Ok(Ended::Finished)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::LrSchedule;
+
+    #[test]
+    fn cosine_schedule_runs_from_lr_to_zero_and_constant_stays() {
+        let steps = 2000;
+        assert_eq!(LrSchedule::Cosine.at(2e-3, 0, steps), 2e-3);
+        assert!((LrSchedule::Cosine.at(2e-3, steps / 2, steps) - 1e-3).abs() < 1e-9);
+        assert!(LrSchedule::Cosine.at(2e-3, steps - 1, steps) > 0.0);
+        let rates: Vec<f32> = (0..steps).map(|s| LrSchedule::Cosine.at(2e-3, s, steps)).collect();
+        assert!(rates.windows(2).all(|w| w[1] < w[0]), "the cosine decreases at every step");
+        assert!((0..steps).all(|s| LrSchedule::Constant.at(2e-3, s, steps) == 2e-3));
+    }
 }

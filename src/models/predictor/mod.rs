@@ -99,8 +99,20 @@ pub struct PredictorConfig {
     /// varies from one action to the next; an extension (e.g. [5, 50, 10]) brings a 0.2 m step,
     /// 2 cm sideways and 0.1 rad to about 1.
     pub action_scale: [f32; 3],
+    /// Side of Fuse's two kernels at the conv state's 8x8: 1 (architecture.md and the official
+    /// code) or 3, an extension. A 1x1 fusion mixes the action into the state where it stands;
+    /// a turn pans the view by about a pixel per degree (two cells of 8x8 for 15 degrees), so
+    /// with 1x1 only the decoder's 4x4 kernels can move content that far. Not written when 1, so
+    /// the runs that leave it keep their ids.
+    #[serde(skip_serializing_if = "is_one")]
+    pub fuse_kernel: usize,
     /// Widths of `arch = "paper-arch"`.
     pub vgg: VggWidths,
+}
+
+impl PredictorConfig {
+    /// Keys a config writes only when they are not the default.
+    pub const OPTIONAL_KEYS: &'static [&'static str] = &["fuse_kernel"];
 }
 
 impl Default for PredictorConfig {
@@ -118,9 +130,14 @@ impl Default for PredictorConfig {
             init: WeightInit::Paper,
             skips: true,
             action_scale: [1.0; 3],
+            fuse_kernel: 1,
             vgg: VggWidths::default(),
         }
     }
+}
+
+fn is_one(n: &usize) -> bool {
+    *n == 1
 }
 
 /// The shapes the parts of a predictor exchange, derived from its config.
@@ -390,8 +407,9 @@ impl Predictor {
         let act = ActionEncoder::new(&mut s.sub("act"), cfg);
         let prior = cfg.stochastic.then(|| Gaussian::new(&mut s.sub("prior"), cfg));
         let post = cfg.stochastic.then(|| Gaussian::new(&mut s.sub("post"), cfg));
-        let fuse1 = Conv2d::new(&mut s.sub("fuse1"), fuse_in, fuse_mid, ConvGeom::new(1, 1, 0));
-        let fuse2 = Conv2d::new(&mut s.sub("fuse2"), fuse_mid, d.state, ConvGeom::new(1, 1, 0));
+        let k = cfg.fuse_kernel;
+        let fuse1 = Conv2d::new(&mut s.sub("fuse1"), fuse_in, fuse_mid, ConvGeom::new(k, 1, k / 2));
+        let fuse2 = Conv2d::new(&mut s.sub("fuse2"), fuse_mid, d.state, ConvGeom::new(k, 1, k / 2));
         let dec = match cfg.arch {
             Architecture::Reference => Decoder::Reference(reference::Decoder::new(&mut s.sub("dec"), cfg)),
             Architecture::PaperArch => Decoder::Vgg(vgg::VggDecoder::new(&mut s.sub("dec"), &cfg.vgg)),
@@ -601,6 +619,41 @@ mod tests {
         let unscaled = p.predict_candidates(&mut ps, frames, &a, 2, &mut rng, Mode::Eval).as_vec();
         let moved = unscaled.iter().zip(&got).map(|(x, y)| (x - y).abs()).fold(0f32, f32::max);
         assert!(moved > 10.0 * worst.max(1e-7), "the scale changes the prediction: {moved} against {worst}");
+    }
+
+    /// Fuse with `fuse_kernel = 1` changes the fused state only where the state changed; with
+    /// 3, two convolutions reach two cells on either side and no farther.
+    #[test]
+    fn a_wider_fusion_reaches_neighbouring_cells() {
+        let mut rng = StdRng::seed_from_u64(9);
+        for (k, reach) in [(1usize, 0usize), (3, 2)] {
+            let cfg = PredictorConfig { nf: 8, cs: 4, ac: 2, stochastic: false, fuse_kernel: k, ..Default::default() };
+            let mut ps = ParamStore::new(1);
+            let p = Predictor::new(&mut ps.scope("pred"), &cfg);
+            let dev = ps.device().clone();
+            let mut state: Vec<f32> = (0..4 * 64).map(|_| rng.gen_range(-0.5..0.5)).collect();
+            let fuse = |ps: &ParamStore, state: &[f32]| {
+                let a = actions_tensor(&dev, &[0.2, 0.0, 0.1], 1);
+                p.fuse(ps, tensor(&dev, state.to_vec(), [4, 1, 8, 8]), a, None).as_vec()
+            };
+            let before = fuse(&ps, &state);
+            // One cell of the state's first channel, at row 4, column 4.
+            state[4 * 8 + 4] += 0.5;
+            let after = fuse(&ps, &state);
+            for c in 0..4 {
+                for (y, x) in (0..8usize).flat_map(|y| (0..8usize).map(move |x| (y, x))) {
+                    let i = c * 64 + y * 8 + x;
+                    let within = y.abs_diff(4) <= reach && x.abs_diff(4) <= reach;
+                    let moved = (after[i] - before[i]).abs() > 1e-7;
+                    if !within {
+                        assert!(!moved, "fuse_kernel {k}: cell ({y}, {x}) moved beyond the reach {reach}");
+                    }
+                    if c == 0 && (y, x) == (4 + reach, 4 + reach) {
+                        assert!(moved, "fuse_kernel {k}: the farthest cell in reach did not move");
+                    }
+                }
+            }
+        }
     }
 
     /// Dec over a frame's candidates with each skip's share computed once is Dec over the
