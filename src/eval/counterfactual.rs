@@ -9,7 +9,10 @@
 //!   (a predictor that beats "nothing moves" only on the expert's action has not learned turns);
 //! - the horizontal image shift of the prediction and of the truth against the current frame
 //!   (a turn pans the view: about a pixel per degree at 64 pixels over 60 degrees);
-//! - action sensitivity, |I(+15) - I(-15)| per pixel, predicted and true.
+//! - action sensitivity, |I(+15) - I(-15)| per pixel, predicted and true;
+//! - a control that only pans: the current frame moved by the true shift, its revealed edge
+//!   filled with the edge column. It knows how far each turn pans and nothing the turn brings
+//!   into view, so its sensitivity is what panning alone can reach.
 
 use super::metrics::{ssim, SsimConvention};
 use super::MeanStd;
@@ -46,6 +49,9 @@ pub struct OffsetQuality {
     /// Horizontal shift (pixels, content moving right positive) from the current frame.
     pub shift_px: MeanStd,
     pub true_shift_px: MeanStd,
+    /// The pan-only control against the rendered truth (absent from older runs).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pan_ssim: Option<MeanStd>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -58,6 +64,9 @@ pub struct Counterfactual {
     /// Mean |I(+15) - I(-15)| per pixel in [0, 1], predicted and rendered.
     pub sensitivity: MeanStd,
     pub true_sensitivity: MeanStd,
+    /// The pan-only control's |I(+15) - I(-15)| (absent from older runs).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pan_sensitivity: Option<MeanStd>,
 }
 
 impl Counterfactual {
@@ -174,21 +183,26 @@ impl Probe {
             &images[at * one..(at + 1) * one]
         }
         let truth = &self.truth.images;
-        // Per (state, offset): ssim, l1, copy ssim, predicted shift, true shift.
-        let cells: Vec<[f64; 5]> = (0..states * k)
+        // Per (state, offset): ssim, l1, copy ssim, predicted shift, true shift, pan-only ssim;
+        // and the pan-only image.
+        let (cells, panned): (Vec<[f64; 6]>, Vec<Vec<u8>>) = (0..states * k)
             .into_par_iter()
             .map(|c| {
                 let i = c / k;
                 let (p, t, cur) = (cut(pred, c, one), cut(truth, c, one), &self.current[i]);
-                [
+                let true_shift = horizontal_shift(cur, t, size);
+                let pan = panned_by(cur, true_shift, size);
+                let row = [
                     ssim_u8(p, t, size),
                     mean_abs(p, t),
                     ssim_u8(cur, t, size),
                     horizontal_shift(cur, p, size) as f64,
-                    horizontal_shift(cur, t, size) as f64,
-                ]
+                    true_shift as f64,
+                    ssim_u8(&pan, t, size),
+                ];
+                (row, pan)
             })
-            .collect();
+            .unzip();
         let column = |j: usize, m: usize| MeanStd::of(&(0..states).map(|i| cells[i * k + j][m]).collect::<Vec<_>>());
         let offsets = (0..k)
             .map(|j| OffsetQuality {
@@ -198,25 +212,25 @@ impl Probe {
                 copy_ssim: column(j, 2),
                 shift_px: column(j, 3),
                 true_shift_px: column(j, 4),
+                pan_ssim: Some(column(j, 5)),
             })
             .collect();
         let at = |d: f32| OFFSETS_DEG.iter().position(|&o| o == d).expect("+-15 is an offset");
         let (l, r) = (at(-15.0), at(15.0));
-        let sens = |images: &[u8]| {
-            MeanStd::of(
-                &(0..states)
-                    .map(|i| mean_abs(cut(images, i * k + l, one), cut(images, i * k + r, one)))
-                    .collect::<Vec<_>>(),
-            )
-        };
         Counterfactual {
             split: self.split.name().into(),
             states,
             offsets,
-            sensitivity: sens(pred),
-            true_sensitivity: sens(truth),
+            sensitivity: sensitivity(states, |i, j| cut(pred, i * k + j, one), l, r),
+            true_sensitivity: sensitivity(states, |i, j| cut(truth, i * k + j, one), l, r),
+            pan_sensitivity: Some(sensitivity(states, |i, j| &panned[i * k + j], l, r)),
         }
     }
+}
+
+/// Mean |I(state, r) - I(state, l)| per pixel over the states, `image(state, offset)`.
+fn sensitivity<'a>(states: usize, image: impl Fn(usize, usize) -> &'a [u8], l: usize, r: usize) -> MeanStd {
+    MeanStd::of(&(0..states).map(|i| mean_abs(image(i, l), image(i, r))).collect::<Vec<_>>())
 }
 
 fn to_unit(planes: &[u8]) -> Vec<f64> {
@@ -229,6 +243,19 @@ fn ssim_u8(a: &[u8], b: &[u8], size: usize) -> f64 {
 
 fn mean_abs(a: &[u8], b: &[u8]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x.abs_diff(*y) as f64).sum::<f64>() / (a.len() as f64 * 255.0)
+}
+
+/// `planes` (3 x size x size) moved `s` pixels right (`to(x + s) = from(x)`, as
+/// [`horizontal_shift`] measures), the columns it reveals repeating the edge column.
+pub fn panned_by(planes: &[u8], s: i32, size: usize) -> Vec<u8> {
+    let w = size as i32;
+    let mut out = vec![0u8; planes.len()];
+    for (row_out, row_in) in out.chunks_exact_mut(size).zip(planes.chunks_exact(size)) {
+        for (x, v) in row_out.iter_mut().enumerate() {
+            *v = row_in[(x as i32 - s).clamp(0, w - 1) as usize];
+        }
+    }
+    out
 }
 
 /// The horizontal shift `s` (pixels) that best maps `from` onto `to`, `to(x + s) ~ from(x)`
@@ -292,6 +319,20 @@ mod tests {
         assert_eq!(horizontal_shift(&flat, &flat, 64), 0);
     }
 
+    /// Panning moves every row by the shift that `horizontal_shift` reads back, and the
+    /// revealed columns repeat the edge column.
+    #[test]
+    fn a_panned_frame_moves_by_its_shift_and_repeats_its_edge() {
+        let ramp: Vec<u8> = (0..3 * 64 * 64).map(|i| (i % 64 * 4) as u8).collect();
+        for s in [-9, 0, 12] {
+            let p = panned_by(&ramp, s, 64);
+            assert_eq!(horizontal_shift(&striped(64, 0), &panned_by(&striped(64, 0), s, 64), 64), s);
+            for (x, &v) in p[..64].iter().enumerate() {
+                assert_eq!(v, ramp[(x as i32 - s).clamp(0, 63) as usize], "shift {s}, column {x}");
+            }
+        }
+    }
+
     fn lab(dir: &std::path::Path) -> Dataset {
         let mut o = GenerateOptions::paper_defaults(Preset::Lab);
         (o.per_class, o.test_per_class, o.out) = (2, 1, dir.join("ds"));
@@ -337,5 +378,11 @@ mod tests {
         // Copying the current frame is worse than the truth at every offset, most at +-30.
         let copy = |d: f32| c.offsets.iter().find(|o| o.offset_deg == d).unwrap().copy_ssim.mean;
         assert!(copy(30.0) < copy(0.0) && copy(-30.0) < copy(0.0) && copy(0.0) < 1.0);
+        // Panning alone recovers much of a turn, not what it brings into view.
+        let pan = |d: f32| c.offsets.iter().find(|o| o.offset_deg == d).unwrap().pan_ssim.as_ref().unwrap().mean;
+        // (here: SSIM about 0.5 at +-20 against copying's 0.26, and 88% of the true sensitivity).
+        assert!(pan(20.0) > copy(20.0) + 0.1 && pan(-20.0) > copy(-20.0) + 0.1 && pan(20.0) < 0.9);
+        let pan_sens = c.pan_sensitivity.as_ref().unwrap().mean;
+        assert!(pan_sens > 0.5 * c.true_sensitivity.mean && pan_sens < c.true_sensitivity.mean);
     }
 }

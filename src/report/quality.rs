@@ -114,13 +114,20 @@ pub fn counterfactual_section(recs: &[Record], md: &mut String) -> Vec<Table> {
     }
     let _ = writeln!(md, "## Counterfactual quality: predicted futures of turns against the rendered truth\n");
     let states = recs.iter().find_map(counterfactual_of).map(|c| c.states).unwrap_or(0);
+    let pan_row = if recs.iter().filter_map(counterfactual_of).any(|c| c.pan_sensitivity.is_some()) {
+        ", and the pan control the current frame moved by the true shift, its revealed edge repeating the edge column \
+         (it knows how far each turn pans and nothing the turn brings into view: its sensitivity is what panning alone \
+         reaches)"
+    } else {
+        ""
+    };
     let _ = writeln!(
         md,
         "Test SSIM scores only the expert's action; the critic ranks candidates, so it depends on how well the futures of \
          other actions are predicted. On {states} held-out states (the same for every predictor of a dataset), each \
          heading change below is applied at the expert's step length and the prediction is scored against the view the \
          simulator renders for it (a recorded dataset cannot measure this). SSIM (Wang et al. 2004) per heading change, \
-         mean over states; the copy row scores the current frame against the same truths. Pan: the horizontal image \
+         mean over states; the copy row scores the current frame against the same truths{pan_row}. Pan: the horizontal image \
          shift (pixels) from the current frame at +20 degrees, predicted / true, and the slope of predicted on true \
          shift over all heading changes (1: the prediction pans as far as the view does; 0: not at all). Sensitivity: \
          mean |I(+15 deg) - I(-15 deg)| per pixel, predicted / true, and their ratio.\n"
@@ -172,6 +179,28 @@ pub fn counterfactual_section(recs: &[Record], md: &mut String) -> Vec<Table> {
         cells.push(if copies.is_empty() { NO_DATA.into() } else { "0".into() });
         cells.push(if copies.is_empty() { NO_DATA.into() } else { "0 (ignores the action)".into() });
         t.rows.push(cells);
+        // The pan-only control, from runs that measured it (older runs did not).
+        let panned = one_per_seed(recs, d, |r| counterfactual_of(r).is_some_and(|c| c.pan_sensitivity.is_some()));
+        if !panned.is_empty() {
+            let mut cells = vec!["Pan the current frame by the true shift (control)".to_string()];
+            for &o in &SHOWN_DEG {
+                cells.push(num(mean_over(&panned, |c| offset(c, o).pan_ssim.as_ref().map_or(f64::NAN, |m| m.mean))));
+            }
+            let n = OFFSETS_DEG.len() as f64;
+            cells.push(num(mean_over(&panned, |c| {
+                c.offsets.iter().map(|o| o.pan_ssim.as_ref().map_or(f64::NAN, |m| m.mean)).sum::<f64>() / n
+            })));
+            let true_pan = mean_over(&panned, |c| offset(c, 20.0).true_shift_px.mean);
+            cells.push(true_pan.map_or(NO_DATA.into(), |t| format!("{t:.1} / {t:.1}")));
+            cells.push("1".into());
+            let sens = mean_over(&panned, |c| c.pan_sensitivity.as_ref().map_or(f64::NAN, |m| m.mean));
+            let true_sens = mean_over(&panned, |c| c.true_sensitivity.mean);
+            cells.push(match (sens, true_sens) {
+                (Some(s), Some(t)) => format!("{s:.4} / {t:.4} ({:.0}%)", 100.0 * s / t),
+                _ => NO_DATA.into(),
+            });
+            t.rows.push(cells);
+        }
         let _ = writeln!(md, "**`{d}`**\n\n{}", t.markdown());
         for s in skipped {
             let _ = writeln!(md, "- not measured, {s}");
@@ -180,9 +209,10 @@ pub fn counterfactual_section(recs: &[Record], md: &mut String) -> Vec<Table> {
     }
     // The CSV keeps every offset.
     let mut all = Table { name: "counterfactual_offsets".into(), header: vec![], rows: vec![] };
-    all.header = ["dataset", "model", "seed", "offset_deg", "ssim", "l1", "copy_ssim", "shift_px", "true_shift_px"]
-        .map(String::from)
-        .to_vec();
+    all.header =
+        ["dataset", "model", "seed", "offset_deg", "ssim", "l1", "copy_ssim", "shift_px", "true_shift_px", "pan_ssim"]
+            .map(String::from)
+            .to_vec();
     for r in recs {
         let Some(c) = counterfactual_of(r) else { continue };
         let label = rows.iter().find(|row| row.holds(r)).map_or(r.model.clone(), |row| row.label.clone());
@@ -197,6 +227,7 @@ pub fn counterfactual_section(recs: &[Record], md: &mut String) -> Vec<Table> {
                 format!("{:.4}", o.copy_ssim.mean),
                 format!("{:.2}", o.shift_px.mean),
                 format!("{:.2}", o.true_shift_px.mean),
+                o.pan_ssim.as_ref().map_or(NO_DATA.into(), |m| format!("{:.4}", m.mean)),
             ]);
         }
     }
