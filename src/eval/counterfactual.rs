@@ -78,6 +78,12 @@ impl Counterfactual {
         (p, c)
     }
 
+    /// Mean over offsets of the pan-only control's SSIM; NaN for runs made before it.
+    pub fn mean_pan_ssim(&self) -> f64 {
+        let n = self.offsets.len() as f64;
+        self.offsets.iter().map(|o| o.pan_ssim.as_ref().map_or(f64::NAN, |m| m.mean)).sum::<f64>() / n
+    }
+
     /// Least-squares slope of the predicted shift on the true shift over the offsets: 1 when
     /// the predictor pans the view as far as the turn does, 0 when it does not pan at all.
     pub fn shift_slope(&self) -> f64 {

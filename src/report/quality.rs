@@ -186,10 +186,7 @@ pub fn counterfactual_section(recs: &[Record], md: &mut String) -> Vec<Table> {
             for &o in &SHOWN_DEG {
                 cells.push(num(mean_over(&panned, |c| offset(c, o).pan_ssim.as_ref().map_or(f64::NAN, |m| m.mean))));
             }
-            let n = OFFSETS_DEG.len() as f64;
-            cells.push(num(mean_over(&panned, |c| {
-                c.offsets.iter().map(|o| o.pan_ssim.as_ref().map_or(f64::NAN, |m| m.mean)).sum::<f64>() / n
-            })));
+            cells.push(num(mean_over(&panned, Counterfactual::mean_pan_ssim)));
             let true_pan = mean_over(&panned, |c| offset(c, 20.0).true_shift_px.mean);
             cells.push(true_pan.map_or(NO_DATA.into(), |t| format!("{t:.1} / {t:.1}")));
             cells.push("1".into());

@@ -368,19 +368,29 @@ mod tests {
         plan(&SweepSpec::parse(Path::new("s.toml"), text).unwrap()).unwrap()
     }
 
+    /// The message of the plan error that `text` (parsed as s.toml) gives.
+    fn plan_error(text: &str) -> String {
+        plan(&SweepSpec::parse(Path::new("s.toml"), text).unwrap()).unwrap_err().to_string()
+    }
+
+    /// The plan's first run of `kind`.
+    fn first_of(p: &Plan, kind: Kind) -> PlannedRun {
+        p.runs.iter().find(|r| r.kind == kind).unwrap().clone()
+    }
+
     #[test]
     fn trial_protocols_must_include_the_standard_one() {
         let text = "name = \"z\"\n[datasets.lab]\npreset = \"lab\"\n[variants.bc]\nkind = \"bc\"\neval = { protocols = [\"hard\"] }\n";
-        let e = plan(&SweepSpec::parse(Path::new("s.toml"), text).unwrap()).unwrap_err().to_string();
+        let e = plan_error(text);
         assert!(e.contains("s.toml:6") && e.contains("must include \"standard\""), "{e}");
         let both = plan_of(&text.replace("[\"hard\"]", "[\"standard\", \"hard\"]"));
-        let bc = both.runs.iter().find(|r| r.kind == Kind::Bc).unwrap();
+        let bc = first_of(&both, Kind::Bc);
         let protocols = &bc.config.as_ref().unwrap().eval().unwrap().protocols;
         assert_eq!(protocols, &[crate::sim::TrialProtocol::Standard, crate::sim::TrialProtocol::Hard]);
         assert!(bc.config.as_ref().unwrap().to_toml().contains("protocols"));
         // Standard alone is not written, so runs planned before protocols existed keep their ids.
         let standard = plan_of(&text.replace("eval = { protocols = [\"hard\"] }\n", ""));
-        let bc = standard.runs.iter().find(|r| r.kind == Kind::Bc).unwrap();
+        let bc = first_of(&standard, Kind::Bc);
         assert!(!bc.config.as_ref().unwrap().to_toml().contains("protocols"));
     }
 
@@ -390,13 +400,12 @@ mod tests {
                     predictor = { state = \"conv\", stochastic = false }\n";
         let off = format!("{text}eval = {{ shadow_every = 0 }}\n");
         let (on, off) = (plan_of(text), plan_of(&off));
-        let run = |p: &Plan, kind: Kind| p.runs.iter().find(|r| r.kind == kind).unwrap().clone();
-        let (c_on, c_off) = (run(&on, Kind::Critic), run(&off, Kind::Critic));
+        let (c_on, c_off) = (first_of(&on, Kind::Critic), first_of(&off, Kind::Critic));
         assert_eq!(c_on.config.as_ref().unwrap().eval().unwrap().shadow_every, 4);
         assert!(!c_on.config.as_ref().unwrap().to_toml().contains("shadow_every"));
         assert!(c_off.config.as_ref().unwrap().to_toml().contains("shadow_every = 0"));
         assert_ne!(c_on.id, c_off.id);
-        assert_eq!(run(&on, Kind::Predictor).id, run(&off, Kind::Predictor).id);
+        assert_eq!(first_of(&on, Kind::Predictor).id, first_of(&off, Kind::Predictor).id);
     }
 
     #[test]
@@ -405,8 +414,7 @@ mod tests {
                     predictor = { state = \"conv\", stochastic = false }\n";
         let on = format!("{text}train = {{ off_path_states = 64 }}\n");
         let (off, on) = (plan_of(text), plan_of(&on));
-        let critic = |p: &Plan| p.runs.iter().find(|r| r.kind == Kind::Critic).unwrap().clone();
-        let (c_off, c_on) = (critic(&off), critic(&on));
+        let (c_off, c_on) = (first_of(&off, Kind::Critic), first_of(&on, Kind::Critic));
         assert_eq!(c_on.config.as_ref().unwrap().train().unwrap().off_path_states, 64);
         assert!(c_on.config.as_ref().unwrap().to_toml().contains("off_path_states = 64"));
         // Off, the key is not written: critics planned before it existed keep their ids.
@@ -415,7 +423,7 @@ mod tests {
         // Another kind refuses it, at its line.
         let bc = "name = \"z\"\n[datasets.lab]\npreset = \"lab\"\n[variants.b]\nkind = \"bc\"\n\
                   train = { off_path_states = 64 }\n";
-        let e = plan(&SweepSpec::parse(Path::new("s.toml"), bc).unwrap()).unwrap_err().to_string();
+        let e = plan_error(bc);
         assert!(e.contains("s.toml:6") && e.contains("off_path_states"), "{e}");
     }
 
@@ -425,8 +433,7 @@ mod tests {
                     predictor = { state = \"conv\", stochastic = false }\n";
         let on = format!("{text}predictor_train = {{ lr_schedule = \"cosine\" }}\n");
         let (off, on) = (plan_of(text), plan_of(&on));
-        let predictor = |p: &Plan| p.runs.iter().find(|r| r.kind == Kind::Predictor).unwrap().clone();
-        let (p_off, p_on) = (predictor(&off), predictor(&on));
+        let (p_off, p_on) = (first_of(&off, Kind::Predictor), first_of(&on, Kind::Predictor));
         assert_eq!(p_on.config.as_ref().unwrap().train().unwrap().lr_schedule, crate::train::LrSchedule::Cosine);
         assert!(p_on.config.as_ref().unwrap().to_toml().contains("lr_schedule = \"cosine\""));
         // Constant, the key is not written: runs planned before it existed keep their ids.
@@ -434,7 +441,7 @@ mod tests {
         assert_ne!(p_on.id, p_off.id);
         // A misspelt schedule is refused at its line.
         let bad = format!("{text}predictor_train = {{ lr_schedule = \"cosin\" }}\n");
-        let e = plan(&SweepSpec::parse(Path::new("s.toml"), &bad).unwrap()).unwrap_err().to_string();
+        let e = plan_error(&bad);
         assert!(e.contains("s.toml:7") && e.contains("lr_schedule"), "{e}");
     }
 
@@ -446,14 +453,14 @@ mod tests {
                  predictor = {{ state = \"{state}\", stochastic = false{extra} }}\n"
             )
         };
-        let id = |t: &str| plan_of(t).runs.iter().find(|r| r.kind == Kind::Predictor).unwrap().clone();
+        let id = |t: &str| first_of(&plan_of(t), Kind::Predictor);
         let (one, three) = (id(&text("conv", "")), id(&text("conv", ", fuse_kernel = 3")));
         assert!(!one.config.as_ref().unwrap().to_toml().contains("fuse_kernel"));
         assert!(three.config.as_ref().unwrap().to_toml().contains("fuse_kernel = 3"));
         assert_ne!(one.id, three.id);
         assert_eq!(one.id, id(&text("conv", ", fuse_kernel = 1")).id);
         for bad in [text("linear", ", fuse_kernel = 3"), text("conv", ", fuse_kernel = 2")] {
-            let e = plan(&SweepSpec::parse(Path::new("s.toml"), &bad).unwrap()).unwrap_err().to_string();
+            let e = plan_error(&bad);
             assert!(e.contains("s.toml:6") && e.contains("fuse_kernel"), "{e}");
         }
     }
@@ -477,8 +484,7 @@ mod tests {
     fn the_counterfactual_curve_is_written_only_off_its_default() {
         let text = "name = \"z\"\n[datasets.lab]\npreset = \"lab\"\n[variants.p]\nkind = \"predictor\"\n";
         let toml_of = |text: &str| {
-            let p = plan_of(text);
-            let run = p.runs.iter().find(|r| r.kind == Kind::Predictor).unwrap().config.clone().unwrap();
+            let run = first_of(&plan_of(text), Kind::Predictor).config.unwrap();
             (run.eval().unwrap().counterfactual_curve_states, run.to_toml())
         };
         // The default is not written, so runs planned before the curve existed keep their ids.
@@ -487,7 +493,7 @@ mod tests {
         let (n, toml) = toml_of(&format!("{text}eval = {{ counterfactual_curve_states = 0 }}\n"));
         assert!(n == 0 && toml.contains("counterfactual_curve_states = 0"), "{toml}");
         let bad = format!("{text}eval = {{ counterfactual_curve_states = \"many\" }}\n");
-        let e = plan(&SweepSpec::parse(Path::new("s.toml"), &bad).unwrap()).unwrap_err().to_string();
+        let e = plan_error(&bad);
         assert!(e.contains("s.toml:6") && e.contains("counterfactual_curve_states"), "{e}");
     }
 
