@@ -329,7 +329,9 @@ fn deviations(r: &Record) -> Vec<String> {
     if let (Some(have), Some(want)) = (table(&c.predictor), table(&reference)) {
         for (k, v) in &have {
             // The latent and its recurrent cell exist only in the stochastic models.
-            if !c.predictor.stochastic && (k == "zc" || k == "hid") || k == "skips" || k == "action_scale" {
+            if !c.predictor.stochastic && (k == "zc" || k == "hid")
+                || ["skips", "action_scale", "fuse_kernel", "mix_kernel"].contains(&k.as_str())
+            {
                 continue;
             }
             if want.get(k) != Some(v) {
@@ -343,6 +345,17 @@ fn deviations(r: &Record) -> Vec<String> {
     }
     if !c.predictor.skips {
         out.push("no U-Net skips: the decoder sees only the fused state (skips = false, a control)".into());
+    }
+    let k = c.predictor.fuse_kernel;
+    if k != 1 {
+        out.push(format!("Fuse's two convolutions {k}x{k} instead of 1x1, moving the 8x8 state (fuse_kernel)"));
+    }
+    let k = c.predictor.mix_kernel;
+    if k != 0 {
+        out.push(format!(
+            "Mix: two {k}x{k} convolutions over the decoded state and the e3 skip before d3, moving the skip \
+             (mix_kernel)"
+        ));
     }
     if c.predictor.action_scale != [1.0; 3] {
         let [x, y, t] = c.predictor.action_scale;

@@ -177,27 +177,8 @@ pub fn resolve_all(spec: &SweepSpec, p: &Parser) -> Result<Vec<PlannedRun>, Spec
                             &[(d("predictor"), vec!["defaults", "predictor"]), (&v.predictor, vp("predictor"))],
                             PredictorConfig::OPTIONAL_KEYS,
                         )?;
-                        if !pc.skips && pc.arch != crate::models::predictor::Architecture::Reference {
-                            return Err(p.err(
-                                &["variants", &v.name, "predictor", "skips"],
-                                "`skips = false` applies to the reference networks (architecture.md), not to \
-                                 `arch = \"paper-arch\"`",
-                            ));
-                        }
-                        if pc.fuse_kernel != 1
-                            && (pc.fuse_kernel.is_multiple_of(2)
-                                || pc.state != StateKind::Conv
-                                || pc.arch != crate::models::predictor::Architecture::Reference)
-                        {
-                            return Err(p.err(
-                                &["variants", &v.name, "predictor", "fuse_kernel"],
-                                format!(
-                                    "fuse_kernel = {} : the fusion's kernel is 1 (architecture.md) or an odd side such \
-                                     as 3, and only for the reference networks' conv state (a linear state has no \
-                                     map to move)",
-                                    pc.fuse_kernel
-                                ),
-                            ));
+                        if let Err((key, why)) = pc.check() {
+                            return Err(p.err(&["variants", &v.name, "predictor", key], why));
                         }
                         let (train_table, train_path) = if v.kind == Kind::Critic {
                             (&v.predictor_train, vp("predictor_train"))
@@ -462,6 +443,30 @@ mod tests {
         for bad in [text("linear", ", fuse_kernel = 3"), text("conv", ", fuse_kernel = 2")] {
             let e = plan_error(&bad);
             assert!(e.contains("s.toml:6") && e.contains("fuse_kernel"), "{e}");
+        }
+    }
+
+    #[test]
+    fn mix_kernel_is_written_only_when_set_and_only_for_the_linear_state() {
+        let text = |state: &str, extra: &str| {
+            format!(
+                "name = \"z\"\n[datasets.lab]\npreset = \"lab\"\n[variants.p]\nkind = \"predictor\"\n\
+                 predictor = {{ state = \"{state}\", stochastic = false{extra} }}\n"
+            )
+        };
+        let id = |t: &str| first_of(&plan_of(t), Kind::Predictor);
+        let (none, three) = (id(&text("linear", "")), id(&text("linear", ", mix_kernel = 3")));
+        assert!(!none.config.as_ref().unwrap().to_toml().contains("mix_kernel"));
+        assert!(three.config.as_ref().unwrap().to_toml().contains("mix_kernel = 3"));
+        assert_ne!(none.id, three.id);
+        assert_eq!(none.id, id(&text("linear", ", mix_kernel = 0")).id);
+        for bad in [
+            text("conv", ", mix_kernel = 3"),
+            text("linear", ", mix_kernel = 2"),
+            text("linear", ", mix_kernel = 3, skips = false"),
+        ] {
+            let e = plan_error(&bad);
+            assert!(e.contains("s.toml:6") && e.contains("mix_kernel"), "{e}");
         }
     }
 

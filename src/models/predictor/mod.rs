@@ -106,13 +106,60 @@ pub struct PredictorConfig {
     /// the runs that leave it keep their ids.
     #[serde(skip_serializing_if = "is_one")]
     pub fuse_kernel: usize,
+    /// Side of Mix's two kernels, for the linear state: 0 (none: architecture.md) or an odd side
+    /// such as 3, an extension. A vector state reaches every cell of the decoder's 8x8, but
+    /// the e3 skip beside it holds the current frame's content where it stands, so a pan has
+    /// to be drawn through the g-vector or moved by the 4x4 up layers. Mix, two convolutions
+    /// with Tanh over [the decoded state, e3] before d3, lets the action carried by the state
+    /// move the skip's content by up to a cell per convolution. Not written when 0.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub mix_kernel: usize,
     /// Widths of `arch = "paper-arch"`.
     pub vgg: VggWidths,
 }
 
 impl PredictorConfig {
     /// Keys a config writes only when they are not the default.
-    pub const OPTIONAL_KEYS: &'static [&'static str] = &["fuse_kernel"];
+    pub const OPTIONAL_KEYS: &'static [&'static str] = &["fuse_kernel", "mix_kernel"];
+
+    /// Refuses combinations the networks cannot build: the key at fault and why.
+    pub fn check(&self) -> Result<(), (&'static str, String)> {
+        let reference = self.arch == Architecture::Reference;
+        if !self.skips && !reference {
+            return Err((
+                "skips",
+                "`skips = false` applies to the reference networks (architecture.md), not to \
+                 `arch = \"paper-arch\"`"
+                    .into(),
+            ));
+        }
+        if self.fuse_kernel != 1 && (self.fuse_kernel.is_multiple_of(2) || self.state != StateKind::Conv || !reference)
+        {
+            return Err((
+                "fuse_kernel",
+                format!(
+                    "fuse_kernel = {} : the fusion's kernel is 1 (architecture.md) or an odd side such as 3, and \
+                     only for the reference networks' conv state (a linear state has no map to move; see \
+                     mix_kernel)",
+                    self.fuse_kernel
+                ),
+            ));
+        }
+        if self.mix_kernel != 0
+            && (self.mix_kernel.is_multiple_of(2) || self.state != StateKind::Linear || !reference || !self.skips)
+        {
+            return Err((
+                "mix_kernel",
+                format!(
+                    "mix_kernel = {} : Mix is 0 (none, architecture.md) or an odd side such as 3, and only for the \
+                     reference networks' linear state with its skips (the conv state widens its fusion with \
+                     fuse_kernel)",
+                    self.mix_kernel
+                ),
+            ));
+        }
+        Ok(())
+    }
 }
 
 impl Default for PredictorConfig {
@@ -131,6 +178,7 @@ impl Default for PredictorConfig {
             skips: true,
             action_scale: [1.0; 3],
             fuse_kernel: 1,
+            mix_kernel: 0,
             vgg: VggWidths::default(),
         }
     }
@@ -138,6 +186,10 @@ impl Default for PredictorConfig {
 
 fn is_one(n: &usize) -> bool {
     *n == 1
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 /// The shapes the parts of a predictor exchange, derived from its config.
@@ -662,8 +714,22 @@ mod tests {
     #[test]
     fn candidates_share_their_frames_skips() {
         let mut rng = StdRng::seed_from_u64(3);
-        for (state, with_skips) in [(StateKind::Conv, true), (StateKind::Linear, true), (StateKind::Linear, false)] {
-            let cfg = PredictorConfig { state, nf: 8, cs: 16, g: 32, ac: 4, skips: with_skips, ..Default::default() };
+        for (state, with_skips, mix) in [
+            (StateKind::Conv, true, 0),
+            (StateKind::Linear, true, 0),
+            (StateKind::Linear, false, 0),
+            (StateKind::Linear, true, 3),
+        ] {
+            let cfg = PredictorConfig {
+                state,
+                nf: 8,
+                cs: 16,
+                g: 32,
+                ac: 4,
+                skips: with_skips,
+                mix_kernel: mix,
+                ..Default::default()
+            };
             let mut ps = ParamStore::new(1);
             let p = Predictor::new(&mut ps.scope("pred"), &cfg);
             let dev = ps.device().clone();
@@ -678,7 +744,7 @@ mod tests {
                 let got = p.dec.forward_candidates(&mut ps, fused.clone(), skips.share(), k, mode).as_vec();
                 assert_eq!(got.len(), want.len());
                 let worst = got.iter().zip(&want).map(|(a, b)| (a - b).abs()).fold(0f32, f32::max);
-                assert!(worst < 1e-5, "{state:?} skips {with_skips} {mode:?}: off by {worst}");
+                assert!(worst < 1e-5, "{state:?} skips {with_skips} mix {mix} {mode:?}: off by {worst}");
             }
         }
     }

@@ -3,7 +3,7 @@
 //! the skips.
 
 use super::{PredictorConfig, Skips, StateKind};
-use crate::nn::layers::{ConvBn, ConvTBn, Mode};
+use crate::nn::layers::{Conv2d, ConvBn, ConvTBn, Mode};
 use crate::nn::params::{ParamStore, Scope};
 use crate::nn::tensor::*;
 use crate::nn::{ops, Act, ConvGeom};
@@ -53,6 +53,9 @@ impl Encoder {
 pub struct Decoder {
     /// linear state only: ConvTranspose 4x4 valid (g -> 8nf) + BN + LReLU, then up(8nf, 4nf).
     stem: Vec<ConvTBn>,
+    /// linear state with `mix_kernel`: Conv kxk (8nf -> 4nf) Tanh, Conv kxk (4nf -> 4nf) Tanh
+    /// over [stem, e3], the map d3 takes beside e3.
+    mix: Vec<Conv2d>,
     d3: ConvTBn,
     d2: ConvTBn,
     d1: ConvTBn,
@@ -73,10 +76,19 @@ impl Decoder {
                 4 * nf,
             ),
         };
+        let k = c.mix_kernel;
+        let mix = match k {
+            0 => vec![],
+            _ => vec![
+                Conv2d::new(&mut s.sub("mix1"), 8 * nf, 4 * nf, ConvGeom::new(k, 1, k / 2)),
+                Conv2d::new(&mut s.sub("mix2"), 4 * nf, 4 * nf, ConvGeom::new(k, 1, k / 2)),
+            ],
+        };
         // Input channels from the layer below, plus the skip's when there are skips.
         let with_skip = |below: usize, skip: usize| below + if c.skips { skip } else { 0 };
         Decoder {
             stem,
+            mix,
             d3: ConvTBn::up(&mut s.sub("d3"), with_skip(c_in, 4 * nf), 2 * nf, false),
             d2: ConvTBn::up(&mut s.sub("d2"), with_skip(2 * nf, 2 * nf), nf, false),
             d1: ConvTBn::up(&mut s.sub("d1"), with_skip(nf, nf), 3, true),
@@ -95,9 +107,17 @@ impl Decoder {
             return self.d1.forward(ps, d, mode);
         }
         let [e1, e2, e3]: [T4<T>; 3] = skips.0.try_into().unwrap_or_else(|_| panic!("the encoder keeps three skips"));
+        let d = self.mixed(ps, d, &e3);
         let d = self.d3.forward(ps, ops::concat(vec![d, e3]), mode);
         let d = self.d2.forward(ps, ops::concat(vec![d, e2]), mode);
         self.d1.forward(ps, ops::concat(vec![d, e1]), mode)
+    }
+
+    /// Mix([d, e3]) when the decoder has one, else `d`.
+    fn mixed<T: Tape<f32, Cpu>>(&self, ps: &ParamStore, d: T4<T>, e3: &T4<T>) -> T4<T> {
+        let Some((first, rest)) = self.mix.split_first() else { return d };
+        let m = first.forward(ps, ops::concat(vec![d, share(e3)]), Act::Tanh);
+        rest.iter().fold(m, |m, conv| conv.forward(ps, m, Act::Tanh))
     }
 
     /// `forward` over `k` states per frame (a frame's candidates, adjacent) with the frames'
@@ -112,8 +132,49 @@ impl Decoder {
             d = layer.forward(ps, d, mode);
         }
         let [e1, e2, e3] = &skips.0[..] else { panic!("the encoder keeps three skips") };
+        if !self.mix.is_empty() {
+            d = self.mixed(ps, d, &ops::repeat_batch(e3.clone(), k));
+        }
         let d = self.d3.forward_shared_skip(ps, d, e3, k, mode);
         let d = self.d2.forward_shared_skip(ps, d, e2, k, mode);
         self.d1.forward_shared_skip(ps, d, e1, k, mode)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::nn::params::ParamStore;
+    use rand::{rngs::StdRng, Rng, SeedableRng};
+
+    /// Without Mix, d3's map is the stem's alone; with `mix_kernel = 3`, a change in one cell of
+    /// e3 reaches two cells on either side of it (two 3x3 convolutions) and no farther.
+    #[test]
+    fn mix_moves_the_skip_by_its_reach() {
+        let mut rng = StdRng::seed_from_u64(5);
+        for (k, reach) in [(0usize, None), (3, Some(2usize))] {
+            let cfg = PredictorConfig { state: StateKind::Linear, nf: 4, g: 8, mix_kernel: k, ..Default::default() };
+            let mut ps = ParamStore::new(1);
+            let dec = Decoder::new(&mut ps.scope("dec"), &cfg);
+            let dev = ps.device().clone();
+            let mut noise = |n: usize| (0..n).map(|_| rng.gen_range(-0.5f32..0.5)).collect::<Vec<_>>();
+            let d = tensor(&dev, noise(16 * 64), [16, 1, 8, 8]);
+            let mut e3 = noise(16 * 64);
+            let mixed = |e3: &[f32]| dec.mixed(&ps, d.clone(), &tensor(&dev, e3.to_vec(), [16, 1, 8, 8])).as_vec();
+            let before = mixed(&e3);
+            e3[4 * 8 + 4] += 0.5;
+            let after = mixed(&e3);
+            let moved: Vec<(usize, usize)> = (0..before.len())
+                .filter(|&i| (after[i] - before[i]).abs() > 1e-7)
+                .map(|i| ((i % 64) / 8, i % 8))
+                .collect();
+            match reach {
+                None => assert!(moved.is_empty(), "without Mix the skip does not enter the stem's map"),
+                Some(r) => {
+                    assert!(moved.iter().all(|&(y, x)| y.abs_diff(4) <= r && x.abs_diff(4) <= r), "{moved:?}");
+                    assert!(moved.contains(&(4 + r, 4 - r)), "the farthest cell in reach did not move");
+                }
+            }
+        }
     }
 }
