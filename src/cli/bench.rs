@@ -35,7 +35,7 @@ pub enum ModelArg {
 
 impl ModelArg {
     /// The predictor to time and the width to report as `nf`; the critic is not a predictor.
-    fn config(self, nf: Option<usize>) -> Result<(PredictorConfig, usize)> {
+    fn config(self, nf: Option<usize>, fuse_kernel: usize, mix_kernel: usize) -> Result<(PredictorConfig, usize)> {
         let (state, stochastic) = match self {
             ModelArg::DetConv => (StateKind::Conv, false),
             ModelArg::DetLinear => (StateKind::Linear, false),
@@ -44,14 +44,25 @@ impl ModelArg {
             ModelArg::Critic => {
                 bail!("--decision times a predictor and the critic together: name the predictor with --model")
             }
+            ModelArg::PaperArch => (StateKind::Conv, true),
+        };
+        let (c, nf) = match self {
             ModelArg::PaperArch => {
                 let mut c = PredictorConfig::paper_arch();
                 c.vgg.width = nf.unwrap_or(c.vgg.width);
-                return Ok((c.clone(), c.vgg.width));
+                let width = c.vgg.width;
+                (c, width)
+            }
+            _ => {
+                let nf = nf.unwrap_or(16);
+                (PredictorConfig { nf, ..PredictorConfig::variant(state, stochastic) }, nf)
             }
         };
-        let nf = nf.unwrap_or(16);
-        Ok((PredictorConfig { nf, ..PredictorConfig::variant(state, stochastic) }, nf))
+        let c = PredictorConfig { fuse_kernel, mix_kernel, ..c };
+        if let Err((key, why)) = c.check() {
+            bail!("--{}: {why}", key.replace('_', "-"));
+        }
+        Ok((c, nf))
     }
 }
 
@@ -64,6 +75,14 @@ pub struct BenchArgs {
     /// Base width of the networks [default: 16; paper-arch: 64].
     #[arg(long)]
     nf: Option<usize>,
+    /// Side of Fuse's kernels (the predictor key `fuse_kernel`; conv state): 3 for the
+    /// ablation's conv-state predictors.
+    #[arg(long, default_value_t = 1)]
+    fuse_kernel: usize,
+    /// Side of Mix's kernels (the predictor key `mix_kernel`; linear state, 0 for none): 3 for
+    /// the ablation's linear-state predictors.
+    #[arg(long, default_value_t = 0)]
+    mix_kernel: usize,
     #[arg(long, default_value_t = 32)]
     batch: usize,
     /// Frames per training sequence (T).
@@ -178,10 +197,23 @@ fn bench_critic(a: &BenchArgs) -> Result<i32> {
     Ok(0)
 }
 
+/// The predictor's name, with the kernel options it is timed with when they are not
+/// architecture.md's.
+fn model_label(c: &PredictorConfig) -> String {
+    let mut label = c.name();
+    if c.fuse_kernel != 1 {
+        label += &format!(" (fuse_kernel {})", c.fuse_kernel);
+    }
+    if c.mix_kernel != 0 {
+        label += &format!(" (mix_kernel {})", c.mix_kernel);
+    }
+    label
+}
+
 /// A decision on a random frame with untrained networks: the time does not depend on the
 /// weights, only on the shapes.
 fn bench_decision(a: &BenchArgs) -> Result<i32> {
-    let (pc, nf) = a.model.config(a.nf)?;
+    let (pc, nf) = a.model.config(a.nf, a.fuse_kernel, a.mix_kernel)?;
     let mut ps = ParamStore::new(0);
     let predictor = Predictor::new(&mut ps.scope("pred"), &pc);
     let mut critic_ps = ParamStore::new(1);
@@ -201,7 +233,7 @@ fn bench_decision(a: &BenchArgs) -> Result<i32> {
         println!(
             "{}",
             serde_json::json!({
-                "bench": "decision", "model": pc.name(), "nf": nf, "candidates": k, "threads": a.threads,
+                "bench": "decision", "model": pc.name(), "fuse_kernel": pc.fuse_kernel, "mix_kernel": pc.mix_kernel, "nf": nf, "candidates": k, "threads": a.threads,
                 "kernels": crate::nn::isa::isa().name(), "decision_ms_median": median * 1e3,
                 "decision_ms_min": min * 1e3, "gflop": per_decision / 1e9, "peak_memory_mib": process_peak_memory_mib(),
             })
@@ -210,7 +242,7 @@ fn bench_decision(a: &BenchArgs) -> Result<i32> {
         println!(
             "decision: {} predictor and critic, nf {nf}, {k} candidates, threads {}: {:.1} ms median, {:.1} ms min; \
              {:.2} GFLOP of gemm work at {:.1} GFLOP/s; {}",
-            pc.name(),
+            model_label(&pc),
             a.threads,
             median * 1e3,
             min * 1e3,
@@ -234,7 +266,7 @@ fn random_batch(n: usize, frames: usize, rng: &mut StdRng) -> SequenceBatch {
 }
 
 fn bench_predictor(a: &BenchArgs) -> Result<i32> {
-    let (cfg, nf) = a.model.config(a.nf)?;
+    let (cfg, nf) = a.model.config(a.nf, a.fuse_kernel, a.mix_kernel)?;
     let mut ps = ParamStore::new(0);
     let model = Predictor::new(&mut ps.scope("pred"), &cfg);
     let mut adam = Adam::new(1e-3);
@@ -252,7 +284,7 @@ fn bench_predictor(a: &BenchArgs) -> Result<i32> {
         println!(
             "{}",
             serde_json::json!({
-                "model": cfg.name(), "nf": nf, "batch": a.batch, "frames": a.frames, "threads": a.threads,
+                "model": cfg.name(), "fuse_kernel": cfg.fuse_kernel, "mix_kernel": cfg.mix_kernel, "nf": nf, "batch": a.batch, "frames": a.frames, "threads": a.threads,
                 "kernels": crate::nn::isa::isa().name(),
                 "params": ps.trainable_count(), "iteration_s_median": median, "iteration_s_min": min,
                 "gflops": gflops, "gemm_gflop_per_iteration": flops as f64 / 1e9,
@@ -263,7 +295,7 @@ fn bench_predictor(a: &BenchArgs) -> Result<i32> {
         println!(
             "{}: nf {} batch {} frames {} threads {}: {} parameters; one iteration {:.3} s median, {:.3} s min; \
              {:.1} GFLOP of gemm work at {gflops:.1} GFLOP/s; {}",
-            cfg.name(),
+            model_label(&cfg),
             nf,
             a.batch,
             a.frames,
