@@ -36,26 +36,23 @@ pub enum ModelArg {
 impl ModelArg {
     /// The predictor to time and the width to report as `nf`; the critic is not a predictor.
     fn config(self, nf: Option<usize>, fuse_kernel: usize, mix_kernel: usize) -> Result<(PredictorConfig, usize)> {
-        let (state, stochastic) = match self {
-            ModelArg::DetConv => (StateKind::Conv, false),
-            ModelArg::DetLinear => (StateKind::Linear, false),
-            ModelArg::StochConv => (StateKind::Conv, true),
-            ModelArg::StochLinear => (StateKind::Linear, true),
-            ModelArg::Critic => {
-                bail!("--decision times a predictor and the critic together: name the predictor with --model")
-            }
-            ModelArg::PaperArch => (StateKind::Conv, true),
+        let variant = |state, stochastic| {
+            let nf = nf.unwrap_or(16);
+            (PredictorConfig { nf, ..PredictorConfig::variant(state, stochastic) }, nf)
         };
         let (c, nf) = match self {
+            ModelArg::DetConv => variant(StateKind::Conv, false),
+            ModelArg::DetLinear => variant(StateKind::Linear, false),
+            ModelArg::StochConv => variant(StateKind::Conv, true),
+            ModelArg::StochLinear => variant(StateKind::Linear, true),
             ModelArg::PaperArch => {
                 let mut c = PredictorConfig::paper_arch();
                 c.vgg.width = nf.unwrap_or(c.vgg.width);
                 let width = c.vgg.width;
                 (c, width)
             }
-            _ => {
-                let nf = nf.unwrap_or(16);
-                (PredictorConfig { nf, ..PredictorConfig::variant(state, stochastic) }, nf)
+            ModelArg::Critic => {
+                bail!("--decision times a predictor and the critic together: name the predictor with --model")
             }
         };
         let c = PredictorConfig { fuse_kernel, mix_kernel, ..c };

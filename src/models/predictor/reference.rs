@@ -122,7 +122,8 @@ impl Decoder {
 
     /// `forward` over `k` states per frame (a frame's candidates, adjacent) with the frames'
     /// own skips, without a tape: each skip's share of its up layer is computed once per frame
-    /// ([`ConvTBn::forward_shared_skip`]), not once per candidate.
+    /// ([`ConvTBn::forward_shared_skip`]), not once per candidate. Mix, where there is one,
+    /// takes e3 repeated for each candidate.
     pub fn forward_candidates(&self, ps: &mut ParamStore, h: T4, skips: &Skips<NoneTape>, k: usize, mode: Mode) -> T4 {
         if !self.skips {
             return self.forward(ps, h, Skips(vec![]), mode);
