@@ -145,6 +145,7 @@ fn models_overfit_a_handful_of_samples() {
         cfg: tc,
         counterfactual: None,
         probe: None,
+        done: 0,
     };
     let (a, b) = overfit(&mut pred, &mut ps, &ds, 80, 3e-3);
     println!("predictor overfit: {a} -> {b}");
@@ -319,6 +320,7 @@ fn after_brief_training_the_critic_scores_follow_the_true_distance() {
         cfg: tc,
         counterfactual: None,
         probe: None,
+        done: 0,
     };
     train(&mut pred, &mut pps, &ds, 800, 2e-3);
 

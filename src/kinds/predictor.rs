@@ -31,7 +31,7 @@ pub fn execute(run: &RunDir, cfg: &RunConfig, c: &PredictorRun) -> Result<Ended>
     let batches = Batches::new(&ds, tc.seq_len, tc.skip, tc.batch)?;
     let counterfactual = counterfactual_pool(run, &ds, tc, ec, cfg.seed)?;
     let probe = curve_probe(run, &ds, tc.skip, ec.counterfactual_curve_states);
-    let mut obj = PredictorObjective { model, batches, cfg: tc.clone(), counterfactual, probe };
+    let mut obj = PredictorObjective { model, batches, cfg: tc.clone(), counterfactual, probe, done: 0 };
     let Some(train_s) = super::train(run, tc, cfg.seed, &mut ps, &ds, &mut obj)? else {
         return Ok(Ended::Stopped);
     };

@@ -367,6 +367,12 @@ fn deviations(r: &Record) -> Vec<String> {
             c.train.counterfactual_pairs, c.train.cache_states
         ));
     }
+    if c.predictor.stochastic && c.train.beta_warmup > 0 {
+        out.push(format!(
+            "the KL weight rises from 0 to beta over the first {} steps (beta_warmup)",
+            c.train.beta_warmup
+        ));
+    }
     if c.train.lr_schedule == crate::train::LrSchedule::Cosine {
         out.push(format!(
             "the learning rate decays from {:e} to 0 over the steps (lr_schedule = \"cosine\")",

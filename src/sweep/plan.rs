@@ -199,6 +199,20 @@ pub fn resolve_all(spec: &SweepSpec, p: &Parser) -> Result<Vec<PlannedRun>, Spec
                             &layers,
                             TrainConfig::OPTIONAL_KEYS,
                         )?;
+                        if pt.beta_warmup > 0 && (!pc.stochastic || pt.beta_warmup > pt.steps) {
+                            // The layer that set it last: the variant's table, else the defaults'.
+                            let set_in = layers.iter().rev().find(|(t, _)| t.contains_key("beta_warmup"));
+                            let mut at = set_in.map_or(&layers[1].1, |(_, path)| path).clone();
+                            at.push("beta_warmup");
+                            return Err(p.err(
+                                &at,
+                                format!(
+                                    "beta_warmup = {} : the KL weight's warm-up applies to a stochastic predictor \
+                                     and takes at most its {} steps",
+                                    pt.beta_warmup, pt.steps
+                                ),
+                            ));
+                        }
                         // A predictor variant is named after itself; a critic's predictor after its
                         // model (one predictor serves every critic of that model), unless the critic
                         // gives its predictor settings of its own: then after the critic, so that two
@@ -443,6 +457,26 @@ mod tests {
         for bad in [text("linear", ", fuse_kernel = 3"), text("conv", ", fuse_kernel = 2")] {
             let e = plan_error(&bad);
             assert!(e.contains("s.toml:6") && e.contains("fuse_kernel"), "{e}");
+        }
+    }
+
+    #[test]
+    fn beta_warmup_is_written_only_when_set_and_only_for_stochastic_predictors() {
+        let text = |stochastic: bool, train: &str| {
+            format!(
+                "name = \"z\"\n[datasets.lab]\npreset = \"lab\"\n[variants.p]\nkind = \"predictor\"\n\
+                 predictor = {{ state = \"conv\", stochastic = {stochastic} }}\ntrain = {{ steps = 100{train} }}\n"
+            )
+        };
+        let id = |t: &str| first_of(&plan_of(t), Kind::Predictor);
+        let (off, on) = (id(&text(true, "")), id(&text(true, ", beta_warmup = 50")));
+        assert!(!off.config.as_ref().unwrap().to_toml().contains("beta_warmup"));
+        assert!(on.config.as_ref().unwrap().to_toml().contains("beta_warmup = 50"));
+        assert_ne!(off.id, on.id);
+        assert_eq!(off.id, id(&text(true, ", beta_warmup = 0")).id);
+        for bad in [text(false, ", beta_warmup = 50"), text(true, ", beta_warmup = 101")] {
+            let e = plan_error(&bad);
+            assert!(e.contains("s.toml:7") && e.contains("beta_warmup"), "{e}");
         }
     }
 

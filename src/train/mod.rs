@@ -141,9 +141,19 @@ pub struct TrainConfig {
     /// extension. Not written when constant, so the runs that leave it keep their ids.
     #[serde(default, skip_serializing_if = "LrSchedule::is_constant")]
     pub lr_schedule: LrSchedule,
+    /// Stochastic predictors, an extension (the paper: 0): the KL weight rises linearly from 0
+    /// to `beta` over this many steps (KL annealing, Bowman et al. 2016), so the decoder learns
+    /// to read z before the prior is asked to match the posterior. Held-out rows use `beta`
+    /// throughout, so curves compare. Not written when 0.
+    #[serde(default, skip_serializing_if = "is_zero_u64")]
+    pub beta_warmup: u64,
 }
 
 fn is_zero(n: &usize) -> bool {
+    *n == 0
+}
+
+fn is_zero_u64(n: &u64) -> bool {
     *n == 0
 }
 
@@ -179,9 +189,17 @@ impl LrSchedule {
 
 impl TrainConfig {
     /// Keys every config writes only when they are not the default.
-    pub const OPTIONAL_KEYS: &'static [&'static str] = &["lr_schedule"];
+    pub const OPTIONAL_KEYS: &'static [&'static str] = &["lr_schedule", "beta_warmup"];
     /// Keys a critic's config writes only when they are not the default.
-    pub const CRITIC_OPTIONAL_KEYS: &'static [&'static str] = &["off_path_states", "lr_schedule"];
+    pub const CRITIC_OPTIONAL_KEYS: &'static [&'static str] = &["off_path_states", "lr_schedule", "beta_warmup"];
+
+    /// The KL weight for the step that follows `done` steps: `beta`, or its warm-up ramp.
+    pub fn beta_at(&self, done: u64) -> f32 {
+        match self.beta_warmup {
+            0 => self.beta,
+            n => self.beta * ((done + 1) as f32 / n as f32).min(1.0),
+        }
+    }
 
     /// The paper's hyperparameters shared by every model (20,000 steps of batch 60 on pairs at
     /// lr 1e-3); each run kind overrides what differs for it. `skip` makes the expert move
@@ -216,6 +234,7 @@ impl TrainConfig {
             counterfactual_pairs: 0,
             off_path_states: 0,
             lr_schedule: LrSchedule::Constant,
+            beta_warmup: 0,
         }
     }
 }
@@ -238,6 +257,8 @@ pub trait Objective {
     fn probe(&mut self, _ps: &mut ParamStore, _ds: &Dataset) -> Vec<(&'static str, f64)> {
         Vec::new()
     }
+    /// Told before each training step how many steps are done (for schedules inside the loss).
+    fn at_step(&mut self, _done: u64) {}
 }
 
 /// How a training loop ended.
@@ -304,6 +325,7 @@ pub fn train_loop(
             return Ok(Ended::Stopped);
         }
         adam.lr = cfg.lr_schedule.at(cfg.lr, step, cfg.steps);
+        obj.at_step(step);
         let (loss, terms) = obj.loss(ps, ds, Split::Train, mix64(seed ^ mix64(step)), true);
         let total = loss.array();
         for (name, v) in terms.iter().chain([&("loss", total)]) {
@@ -380,7 +402,18 @@ pub fn train_loop(
 
 #[cfg(test)]
 mod tests {
-    use super::LrSchedule;
+    use super::{LrSchedule, TrainConfig};
+
+    #[test]
+    fn beta_warms_up_linearly_then_holds() {
+        let mut cfg = TrainConfig { beta: 0.01, ..TrainConfig::paper(crate::sim::Preset::Lab) };
+        assert_eq!(cfg.beta_at(0), 0.01);
+        cfg.beta_warmup = 100;
+        assert!((cfg.beta_at(0) - 0.0001).abs() < 1e-9, "the first step weighs 1/100");
+        assert!((cfg.beta_at(49) - 0.005).abs() < 1e-9);
+        assert_eq!(cfg.beta_at(99), 0.01);
+        assert_eq!(cfg.beta_at(5000), 0.01);
+    }
 
     #[test]
     fn cosine_schedule_runs_from_lr_to_zero_and_constant_stays() {

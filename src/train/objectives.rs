@@ -68,6 +68,8 @@ pub struct PredictorObjective {
     pub counterfactual: Option<CandidateSet>,
     /// Measures the model at each test evaluation (see [`Objective::probe`]).
     pub probe: Option<PredictorProbe>,
+    /// Training steps done, for the KL weight's warm-up ([`TrainConfig::beta_at`]).
+    pub done: u64,
 }
 
 /// A measurement of a predictor between training steps, named terms for its metrics row.
@@ -83,19 +85,24 @@ impl Objective for PredictorObjective {
         train: bool,
     ) -> (Scalar<Taped>, Vec<(&'static str, f32)>) {
         let (b, mut rng) = self.batches.draw(ds, split, seed);
-        let (mut loss, parts) =
-            self.model.sequence_loss(ps, &b, self.cfg.beta, self.cfg.distance, &mut rng, mode(train));
+        let beta = match split {
+            Split::Train => self.cfg.beta_at(self.done),
+            Split::Test => self.cfg.beta,
+        };
+        let (mut loss, parts) = self.model.sequence_loss(ps, &b, beta, self.cfg.distance, &mut rng, mode(train));
         let mut terms = vec![("recon", parts.recon)];
         if self.model.cfg.stochastic {
             terms.push(("kl", parts.kl));
+            if self.cfg.beta_warmup > 0 && split == Split::Train {
+                terms.push(("beta", beta));
+            }
         }
         // Held-out rows stay the paper's loss on expert pairs, comparable with and without.
         if let (Some(pool), Split::Train) = (&self.counterfactual, split) {
             let picks: Vec<usize> =
                 (0..self.cfg.counterfactual_pairs).map(|_| rng.gen_range(0..pool.len() * pool.k)).collect();
             let pairs = pool.pairs(ds, Split::Train, &picks);
-            let (extra, p) =
-                self.model.sequence_loss(ps, &pairs, self.cfg.beta, self.cfg.distance, &mut rng, mode(train));
+            let (extra, p) = self.model.sequence_loss(ps, &pairs, beta, self.cfg.distance, &mut rng, mode(train));
             terms.push(("counterfactual_recon", p.recon));
             loss = loss + extra;
         }
@@ -109,6 +116,9 @@ impl Objective for PredictorObjective {
             Some(probe) => probe(&self.model, ps, ds),
             None => Vec::new(),
         }
+    }
+    fn at_step(&mut self, done: u64) {
+        self.done = done;
     }
 }
 
