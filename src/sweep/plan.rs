@@ -373,6 +373,37 @@ mod tests {
         p.runs.iter().find(|r| r.kind == kind).unwrap().clone()
     }
 
+    /// A spec of one deterministic predictor variant on `lab`, its predictor table at line 6
+    /// with `extra` keys after the state.
+    fn det_predictor_spec(state: &str, extra: &str) -> String {
+        format!(
+            "name = \"z\"\n[datasets.lab]\npreset = \"lab\"\n[variants.p]\nkind = \"predictor\"\n\
+             predictor = {{ state = \"{state}\", stochastic = false{extra} }}\n"
+        )
+    }
+
+    /// An optional key's contract: absent and set to its default, the key is not written and
+    /// the id is the same; set, it is written (`written`) and the id differs; each of `bad`
+    /// is refused at `line` of s.toml, naming the key.
+    fn assert_written_only_when_set(
+        key: &str,
+        [absent, default, set]: [&str; 3],
+        written: &str,
+        bad: &[String],
+        line: &str,
+    ) {
+        let id = |t: &str| first_of(&plan_of(t), Kind::Predictor);
+        let (off, on) = (id(absent), id(set));
+        assert!(!off.config.as_ref().unwrap().to_toml().contains(key));
+        assert!(on.config.as_ref().unwrap().to_toml().contains(written));
+        assert_ne!(off.id, on.id);
+        assert_eq!(off.id, id(default).id);
+        for bad in bad {
+            let e = plan_error(bad);
+            assert!(e.contains(line) && e.contains(key), "{e}");
+        }
+    }
+
     #[test]
     fn trial_protocols_must_include_the_standard_one() {
         let text = "name = \"z\"\n[datasets.lab]\npreset = \"lab\"\n[variants.bc]\nkind = \"bc\"\neval = { protocols = [\"hard\"] }\n";
@@ -442,22 +473,17 @@ mod tests {
 
     #[test]
     fn fuse_kernel_is_written_only_when_wider_and_only_for_the_conv_state() {
-        let text = |state: &str, extra: &str| {
-            format!(
-                "name = \"z\"\n[datasets.lab]\npreset = \"lab\"\n[variants.p]\nkind = \"predictor\"\n\
-                 predictor = {{ state = \"{state}\", stochastic = false{extra} }}\n"
-            )
-        };
-        let id = |t: &str| first_of(&plan_of(t), Kind::Predictor);
-        let (one, three) = (id(&text("conv", "")), id(&text("conv", ", fuse_kernel = 3")));
-        assert!(!one.config.as_ref().unwrap().to_toml().contains("fuse_kernel"));
-        assert!(three.config.as_ref().unwrap().to_toml().contains("fuse_kernel = 3"));
-        assert_ne!(one.id, three.id);
-        assert_eq!(one.id, id(&text("conv", ", fuse_kernel = 1")).id);
-        for bad in [text("linear", ", fuse_kernel = 3"), text("conv", ", fuse_kernel = 2")] {
-            let e = plan_error(&bad);
-            assert!(e.contains("s.toml:6") && e.contains("fuse_kernel"), "{e}");
-        }
+        assert_written_only_when_set(
+            "fuse_kernel",
+            [
+                &det_predictor_spec("conv", ""),
+                &det_predictor_spec("conv", ", fuse_kernel = 1"),
+                &det_predictor_spec("conv", ", fuse_kernel = 3"),
+            ],
+            "fuse_kernel = 3",
+            &[det_predictor_spec("linear", ", fuse_kernel = 3"), det_predictor_spec("conv", ", fuse_kernel = 2")],
+            "s.toml:6",
+        );
     }
 
     #[test]
@@ -468,40 +494,32 @@ mod tests {
                  predictor = {{ state = \"conv\", stochastic = {stochastic} }}\ntrain = {{ steps = 100{train} }}\n"
             )
         };
-        let id = |t: &str| first_of(&plan_of(t), Kind::Predictor);
-        let (off, on) = (id(&text(true, "")), id(&text(true, ", beta_warmup = 50")));
-        assert!(!off.config.as_ref().unwrap().to_toml().contains("beta_warmup"));
-        assert!(on.config.as_ref().unwrap().to_toml().contains("beta_warmup = 50"));
-        assert_ne!(off.id, on.id);
-        assert_eq!(off.id, id(&text(true, ", beta_warmup = 0")).id);
-        for bad in [text(false, ", beta_warmup = 50"), text(true, ", beta_warmup = 101")] {
-            let e = plan_error(&bad);
-            assert!(e.contains("s.toml:7") && e.contains("beta_warmup"), "{e}");
-        }
+        assert_written_only_when_set(
+            "beta_warmup",
+            [&text(true, ""), &text(true, ", beta_warmup = 0"), &text(true, ", beta_warmup = 50")],
+            "beta_warmup = 50",
+            &[text(false, ", beta_warmup = 50"), text(true, ", beta_warmup = 101")],
+            "s.toml:7",
+        );
     }
 
     #[test]
     fn mix_kernel_is_written_only_when_set_and_only_for_the_linear_state() {
-        let text = |state: &str, extra: &str| {
-            format!(
-                "name = \"z\"\n[datasets.lab]\npreset = \"lab\"\n[variants.p]\nkind = \"predictor\"\n\
-                 predictor = {{ state = \"{state}\", stochastic = false{extra} }}\n"
-            )
-        };
-        let id = |t: &str| first_of(&plan_of(t), Kind::Predictor);
-        let (none, three) = (id(&text("linear", "")), id(&text("linear", ", mix_kernel = 3")));
-        assert!(!none.config.as_ref().unwrap().to_toml().contains("mix_kernel"));
-        assert!(three.config.as_ref().unwrap().to_toml().contains("mix_kernel = 3"));
-        assert_ne!(none.id, three.id);
-        assert_eq!(none.id, id(&text("linear", ", mix_kernel = 0")).id);
-        for bad in [
-            text("conv", ", mix_kernel = 3"),
-            text("linear", ", mix_kernel = 2"),
-            text("linear", ", mix_kernel = 3, skips = false"),
-        ] {
-            let e = plan_error(&bad);
-            assert!(e.contains("s.toml:6") && e.contains("mix_kernel"), "{e}");
-        }
+        assert_written_only_when_set(
+            "mix_kernel",
+            [
+                &det_predictor_spec("linear", ""),
+                &det_predictor_spec("linear", ", mix_kernel = 0"),
+                &det_predictor_spec("linear", ", mix_kernel = 3"),
+            ],
+            "mix_kernel = 3",
+            &[
+                det_predictor_spec("conv", ", mix_kernel = 3"),
+                det_predictor_spec("linear", ", mix_kernel = 2"),
+                det_predictor_spec("linear", ", mix_kernel = 3, skips = false"),
+            ],
+            "s.toml:6",
+        );
     }
 
     #[test]
