@@ -50,7 +50,7 @@ impl Act {
 
 #[inline(always)]
 pub fn sigmoid(z: f32) -> f32 {
-    1.0 / (1.0 + (-z).exp())
+    1.0 / (1.0 + exp(-z))
 }
 
 /// tanh through one exp: libm's tanhf is several times slower and this is on the hot path.
@@ -58,7 +58,35 @@ pub fn sigmoid(z: f32) -> f32 {
 #[inline(always)]
 pub fn tanh(z: f32) -> f32 {
     let z = z.clamp(-15.0, 15.0);
-    1.0 - 2.0 / ((2.0 * z).exp() + 1.0)
+    1.0 - 2.0 / (exp(2.0 * z) + 1.0)
+}
+
+/// e^z for the activations: Cody-Waite reduction to r = z - n ln 2 with |r| <= ln 2 / 2 and
+/// Cephes' degree-7 polynomial for e^r, scaled by 2^n through the exponent bits.
+///
+/// libm's expf is a call per element, so the loops of tanh and sigmoid did not vectorise
+/// (a tenth of a closed-loop decision went to it). This is plain multiplies and adds, no
+/// table, no branch and no fused multiply-add (Rust never contracts a*b+c), so those loops
+/// vectorise at whatever width the compiler targets and give the same bits on every CPU.
+/// Relative error under 1e-7 of e^z (within an ulp); z is clamped to [-87, 88], where e^z stays a normal
+/// float (the activations saturate long before).
+#[inline(always)]
+pub fn exp(z: f32) -> f32 {
+    // 1.5 * 2^23: adding it rounds to an integer held in the low bits of the mantissa.
+    const ROUND: f32 = 12_582_912.0;
+    // ln 2 split so that n * LN2_HI is exact for the n here (|n| <= 127).
+    const LN2_HI: f32 = 0.693_359_4;
+    const LN2_LO: f32 = -2.121_944_4e-4;
+    let z = z.clamp(-87.0, 88.0);
+    let shifted = z * std::f32::consts::LOG2_E + ROUND;
+    let n = shifted - ROUND;
+    let r = (z - n * LN2_HI) - n * LN2_LO;
+    let p =
+        ((((1.987_569_2e-4 * r + 1.398_2e-3) * r + 8.333_452e-3) * r + 4.166_579_6e-2) * r + 0.166_666_65) * r + 0.5;
+    let e_r = p * (r * r) + r + 1.0;
+    // 2^n: n + 127 in the exponent field (n is the low bits of `shifted`, as two's complement).
+    let two_n = f32::from_bits((shifted.to_bits().wrapping_sub(ROUND.to_bits()).wrapping_add(127)) << 23);
+    e_r * two_n
 }
 
 /// out[i] = act(pre(i)), with the match on the activation outside the loop so that each arm
@@ -99,24 +127,44 @@ pub fn bias_affine_act(y: &mut [f32], bias: Option<&[f32]>, affine: Option<&Chan
     if bias.is_none() && affine.is_none() && act == Act::Identity {
         return;
     }
-    let f = |(c, row): (usize, &mut [f32])| {
-        let b = bias.map_or(0.0, |b| b[c]);
-        match (affine, bias.is_some()) {
-            (None, _) => apply_in_place(row, act, |v| v + b),
-            (Some(af), true) => {
-                let (s, t) = (af.scale[c], af.shift[c]);
-                apply_in_place(row, act, |v| (v + b) * s + t)
-            }
-            (Some(af), false) => {
-                let (s, t) = (af.scale[c], af.shift[c]);
-                apply_in_place(row, act, |v| v * s + t)
-            }
-        }
-    };
+    let f = |(c, row): (usize, &mut [f32])| bias_affine_act_channel(row, c, bias, affine, act);
     if y.len() >= PAR_MIN {
         y.par_chunks_mut(plane).enumerate().for_each(f);
     } else {
         y.chunks_mut(plane).enumerate().for_each(f);
+    }
+}
+
+/// [`bias_affine_act`] on elements of channel `c` only (any run of that channel's plane):
+/// for ops that finish their output a piece at a time and pass over each piece while it is
+/// still in cache.
+pub fn bias_affine_act_channel(
+    row: &mut [f32],
+    c: usize,
+    bias: Option<&[f32]>,
+    affine: Option<&ChannelAffine>,
+    act: Act,
+) {
+    let scale_shift = affine.map(|af| (af.scale[c], af.shift[c]));
+    affine_act_on(super::isa::isa(), row, bias.map(|b| b[c]), scale_shift, act)
+}
+
+super::isa::vectorized_fn! {
+    /// row = act(affine(row + b)) at the width of `set` (see [`affine_act`]).
+    pub(crate) fn affine_act_on = affine_act(row: &mut [f32], b: Option<f32>, scale_shift: Option<(f32, f32)>, act: Act)
+}
+
+/// The loops of [`affine_act_on`]: act((row + b) * s + t), each part skipped where absent,
+/// except that a missing bias is added as 0 without the affine, as the bias pass did.
+#[inline(always)]
+fn affine_act(row: &mut [f32], b: Option<f32>, scale_shift: Option<(f32, f32)>, act: Act) {
+    match (scale_shift, b) {
+        (None, b) => {
+            let b = b.unwrap_or(0.0);
+            apply_in_place(row, act, |v| v + b)
+        }
+        (Some((s, t)), Some(b)) => apply_in_place(row, act, |v| (v + b) * s + t),
+        (Some((s, t)), None) => apply_in_place(row, act, |v| v * s + t),
     }
 }
 
@@ -135,7 +183,8 @@ fn apply_in_place(row: &mut [f32], act: Act, pre: impl Fn(f32) -> f32) {
 }
 
 /// dz = dy * act'(y), in place, on the calling thread. One loop per activation so that each
-/// vectorises.
+/// vectorises (inlined, at the width of its caller: see [`act_backward`]).
+#[inline(always)]
 pub fn act_backward_serial(d: &mut [f32], y: &[f32], act: Act) {
     match act {
         Act::Identity => {}
@@ -150,11 +199,17 @@ pub fn act_backward(dy: &mut [f32], y: &[f32], act: Act) {
     if act == Act::Identity {
         return;
     }
+    let set = super::isa::isa();
     if dy.len() >= PAR_MIN {
-        dy.par_chunks_mut(PAR_MIN).zip(y.par_chunks(PAR_MIN)).for_each(|(d, y)| act_backward_serial(d, y, act));
+        dy.par_chunks_mut(PAR_MIN).zip(y.par_chunks(PAR_MIN)).for_each(|(d, y)| act_backward_on(set, d, y, act));
     } else {
-        act_backward_serial(dy, y, act);
+        act_backward_on(set, dy, y, act);
     }
+}
+
+super::isa::vectorized_fn! {
+    /// [`act_backward_serial`] at the width of `set`.
+    fn act_backward_on = act_backward_serial(d: &mut [f32], y: &[f32], act: Act)
 }
 
 /// db[c] += sum of dz over channel c's plane.
@@ -166,5 +221,59 @@ pub fn bias_grad(db: &mut [f32], dz: &[f32], plane: usize) {
     };
     for (d, s) in db.iter_mut().zip(sums) {
         *d += s;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every 97th float bit pattern between two values (about a million points over [-87, 88]).
+    fn grid(lo: f32, hi: f32) -> impl Iterator<Item = f32> {
+        let span = |x: f32| if x < 0.0 { -(x.abs().to_bits() as i64) } else { x.to_bits() as i64 };
+        (span(lo)..span(hi)).step_by(97).map(|b| {
+            if b < 0 {
+                -f32::from_bits((-b) as u32)
+            } else {
+                f32::from_bits(b as u32)
+            }
+        })
+    }
+
+    #[test]
+    fn exp_is_within_an_ulp_over_its_range() {
+        let mut worst = 0f64;
+        for z in grid(-87.0, 88.0) {
+            let truth = (z as f64).exp();
+            worst = worst.max(((exp(z) as f64) - truth).abs() / truth);
+        }
+        assert!(worst < 1.2e-7, "largest relative error {worst:e}");
+        assert_eq!(exp(0.0), 1.0);
+        assert!(exp(-1e4) > 0.0 && exp(-1e4) < 1e-37, "clamped below, still a normal float");
+        assert!(exp(1e4).is_finite() && exp(f32::NAN).is_nan());
+    }
+
+    #[test]
+    fn tanh_and_sigmoid_match_f64_within_a_few_ulp_of_one() {
+        let (mut t_err, mut s_err) = (0f64, 0f64);
+        for z in grid(-40.0, 40.0) {
+            let zd = z as f64;
+            t_err = t_err.max((tanh(z) as f64 - zd.tanh()).abs());
+            s_err = s_err.max((sigmoid(z) as f64 - 1.0 / (1.0 + (-zd).exp())).abs());
+        }
+        assert!(t_err < 3e-7 && s_err < 1.5e-7, "tanh {t_err:e}, sigmoid {s_err:e}");
+        assert_eq!((tanh(100.0), tanh(-100.0), sigmoid(-200.0) < 1e-37), (1.0, -1.0, true));
+    }
+
+    #[test]
+    fn vectorised_activation_loops_give_the_scalar_bits() {
+        let zs: Vec<f32> = grid(-20.0, 20.0).collect();
+        for act in [Act::Tanh, Act::Sigmoid] {
+            let mut out = vec![0f32; zs.len()];
+            apply_into(&mut out, act, |i| zs[i]);
+            for (z, o) in zs.iter().zip(&out) {
+                assert_eq!(o.to_bits(), act.apply(std::hint::black_box(*z)).to_bits(), "{act:?} at {z}");
+            }
+        }
     }
 }

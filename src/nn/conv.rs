@@ -11,7 +11,7 @@
 //! Weight gradients sum over a task's chunks into the task's own buffer, and the tasks' sums
 //! are added in a fixed order. Bias and activation are fused into the output pass.
 
-use super::act::{act_backward, bias_act, bias_affine_act, bias_grad, Act, ChannelAffine};
+use super::act::{act_backward, bias_affine_act_channel, bias_grad, Act, ChannelAffine};
 use super::gemm::{matmul, matmul_abt_into, matmul_new, matmul_serial, Strided};
 use super::shared::SharedMut;
 use super::tensor::*;
@@ -309,16 +309,32 @@ fn window(op: WindowOp, wo: usize, cols: &mut [f32], plane: &mut [f32], rs: usiz
     }
 }
 
-/// Buffers a task reuses from chunk to chunk: allocating and zeroing them for every chunk
-/// cost about as much as filling them.
+/// Buffers a thread reuses from chunk to chunk and from layer to layer (see [`with_scratch`]):
+/// allocating and zeroing them for every chunk cost about as much as filling them, and fresh
+/// ones for every layer still put a twentieth of a training step into zeroing.
 #[derive(Default)]
 struct Scratch {
     /// Phases of the input being im2col'd (their zero padding kept from chunk to chunk).
     split: Vec<f32>,
+    /// Where `split`'s zero padding is: (input height, width, stride, pad). Every plane has it
+    /// at the same places for one layout, so a buffer is reused as it is only for that layout.
+    split_layout: Option<(usize, usize, usize, usize)>,
     /// Phases col2im accumulates into (zeroed for every chunk).
     acc: Vec<f32>,
     /// The chunk's im2col matrix, or a product of that shape.
     cols: Vec<f32>,
+}
+
+thread_local! {
+    static SCRATCH: std::cell::RefCell<Scratch> = std::cell::RefCell::new(Scratch::default());
+}
+
+/// Runs `f` with this thread's scratch buffers (an empty set if `f` itself asks again).
+fn with_scratch<R>(f: impl FnOnce(&mut Scratch) -> R) -> R {
+    let mut sc = SCRATCH.with(|s| s.take());
+    let r = f(&mut sc);
+    SCRATCH.with(|s| s.replace(sc));
+    r
 }
 
 impl Scratch {
@@ -332,6 +348,11 @@ impl Scratch {
 /// cols[(c, kh, kw), (b, oh, ow)] = x[c, b, oh*s + kh - p, ow*s + kw - p] (0 outside), for the
 /// images `imgs` only, into `sc.cols`.
 fn im2col(x: &[f32], e: Extents, g: ConvGeom, imgs: Range<usize>, sc: &mut Scratch) {
+    let layout = (e.h, e.w, g.stride, g.pad);
+    if sc.split_layout != Some(layout) {
+        sc.split.clear();
+        sc.split_layout = Some(layout);
+    }
     let mut ph = Phases::split(x, e, g, imgs.clone(), std::mem::take(&mut sc.split));
     let (px, wq) = (e.ho * e.wo, ph.wq);
     let row = imgs.len() * px;
@@ -377,32 +398,63 @@ fn output_grad(grads: &mut Grads, y: &T4, b: &T4, act: Act, plane: usize) -> Vec
     dz
 }
 
-/// conv(x, w) without bias or activation, (Cout, N, Ho, Wo) as a flat buffer. Each task
-/// writes the output columns of its own images.
-fn conv2d_product(x: &T4, w: &T4, g: ConvGeom) -> (Vec<f32>, [usize; 4]) {
+/// What a convolution does to its product before it is done: act(affine(z + bias)), per
+/// output channel. Applied to each chunk's outputs as soon as they are final, while they are
+/// still in cache, instead of in a pass over the whole output after (with the same arithmetic
+/// per element, so the same bits).
+#[derive(Clone, Copy)]
+struct Epilogue<'a> {
+    bias: &'a [f32],
+    affine: Option<&'a ChannelAffine>,
+    act: Act,
+}
+
+impl Epilogue<'_> {
+    /// Applies it to elements `start..start + len` of each of the `channels` planes of
+    /// `plane_len` in `y`.
+    fn apply(&self, y: &SharedMut<'_>, channels: usize, plane_len: usize, start: usize, len: usize) {
+        for c in 0..channels {
+            // SAFETY: the caller's task alone owns these elements of every channel.
+            let run = unsafe { y.part(c * plane_len + start, len) };
+            bias_affine_act_channel(run, c, Some(self.bias), self.affine, self.act);
+        }
+    }
+}
+
+/// conv(x, w) then `ep`, (Cout, N, Ho, Wo) as a flat buffer. Each task writes the output
+/// columns of its own images.
+fn conv2d_product(x: &T4, w: &T4, g: ConvGeom, ep: Epilogue<'_>) -> (Vec<f32>, [usize; 4]) {
     let [cin, n, h, wd] = dims(x);
     let [cout, wcin, k, k2] = dims(w);
     assert!(wcin == cin && k == g.k && k2 == g.k, "conv2d: weight {:?} for input {:?} and {g:?}", dims(w), dims(x));
     let (ho, wo) = (g.out(h), g.out(wd));
     if g.pointwise() {
         // The input is already its own im2col matrix.
-        return (matmul_new(cout, n * h * wd, cin, data(w), false, data(x), false), [cout, n, h, wd]);
+        let mut y = matmul_new(cout, n * h * wd, cin, data(w), false, data(x), false);
+        ep.apply(&SharedMut::new(&mut y), cout, n * h * wd, 0, n * h * wd);
+        return (y, [cout, n, h, wd]);
     }
     let e = Extents { c: cin, n, h, w: wd, ho, wo };
     let (px, npx, ckk) = (ho * wo, n * ho * wo, cin * k * k);
     let groups = image_groups(n, ckk * px);
-    let mut y = vec![0f32; cout * npx];
-    let out = SharedMut::new(&mut y);
+    let mut y: Vec<f32> = Vec::with_capacity(cout * npx);
+    // SAFETY: y's capacity holds cout * npx elements, and the tasks write each once (below).
+    let out = unsafe { SharedMut::from_raw(y.as_mut_ptr(), cout * npx) };
     each_group(&groups, cout * npx * ckk, |chunks| {
-        let mut sc = Scratch::default();
-        for imgs in chunks {
-            im2col(data(x), e, g, imgs.clone(), &mut sc);
-            let (j0, nc) = (imgs.start * px, imgs.len() * px);
-            let (wm, cm) = (Strided::rows(data(w), cout, ckk), Strided::rows(&sc.cols, ckk, nc));
-            // SAFETY: each task writes the output columns of its own images only.
-            unsafe { matmul_serial(cout, nc, ckk, wm, cm, columns(&out, cout, npx, j0, nc), npx, false) };
-        }
+        with_scratch(|sc| {
+            for imgs in chunks {
+                im2col(data(x), e, g, imgs.clone(), sc);
+                let (j0, nc) = (imgs.start * px, imgs.len() * px);
+                let (wm, cm) = (Strided::rows(data(w), cout, ckk), Strided::rows(&sc.cols, ckk, nc));
+                // SAFETY: each task writes the output columns of its own images only.
+                unsafe { matmul_serial(cout, nc, ckk, wm, cm, columns(&out, cout, npx, j0, nc), npx, false) };
+                ep.apply(&out, cout, npx, j0, nc);
+            }
+        })
     });
+    // SAFETY: the chunks cover every image, so the products wrote all cout * npx elements
+    // (a product without accumulation reads none of them first).
+    unsafe { y.set_len(cout * npx) };
     (y, [cout, n, ho, wo])
 }
 
@@ -411,8 +463,7 @@ fn conv2d_product(x: &T4, w: &T4, g: ConvGeom) -> (Vec<f32>, [usize; 4]) {
 /// [`conv2d`] then [`super::norm::batch_norm`] with running statistics, bit for bit, with one
 /// pass over the output and one buffer where those take two.
 pub fn conv2d_affine(x: &T4, w: &T4, b: &T4, g: ConvGeom, affine: &ChannelAffine, act: Act) -> T4 {
-    let (mut y, d) = conv2d_product(x, w, g);
-    bias_affine_act(&mut y, Some(data(b)), Some(affine), d[1] * d[2] * d[3], act);
+    let (y, d) = conv2d_product(x, w, g, Epilogue { bias: data(b), affine: Some(affine), act });
     tensor(x.device(), y, d)
 }
 
@@ -421,7 +472,7 @@ pub fn conv2d_affine(x: &T4, w: &T4, b: &T4, g: ConvGeom, affine: &ChannelAffine
 /// whose input is data).
 pub fn conv2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom, act: Act, input_grad: bool) -> T4<T> {
     let (x, mut tape) = split(x);
-    let (mut y, [cout, n, ho, wo]) = conv2d_product(&x, w, g);
+    let (y, [cout, n, ho, wo]) = conv2d_product(&x, w, g, Epilogue { bias: data(b), affine: None, act });
     if g.pointwise() {
         return pointwise_conv(x, tape, w, b, y, act, input_grad);
     }
@@ -430,7 +481,6 @@ pub fn conv2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom, act: Act
     let e = Extents { c: cin, n, h, w: wd, ho, wo };
     let (px, npx, ckk) = (ho * wo, n * ho * wo, cin * k * k);
     let groups = image_groups(n, ckk * px);
-    bias_act(&mut y, Some(data(b)), npx, act);
     let y = tensor(x.device(), y, [cout, n, ho, wo]);
     if T::OWNS_TAPE {
         let (w, b, y) = (w.clone(), b.clone(), y.clone());
@@ -440,21 +490,23 @@ pub fn conv2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom, act: Act
             let dx_out = dx.as_deref_mut().map(SharedMut::new);
             // Per group: dW += dZ cols^T over its images, and dX += col2im(W^T dZ).
             let partials = each_group(&groups, 2 * cout * npx * ckk, |chunks| {
-                let (mut dw, mut sc) = (vec![0f32; cout * ckk], Scratch::default());
-                for imgs in chunks {
-                    im2col(data(&x), e, g, imgs.clone(), &mut sc);
-                    let (j0, nc) = (imgs.start * px, imgs.len() * px);
-                    matmul_abt_into(cout, ckk, nc, &dz[j0..], npx, &sc.cols, nc, &mut dw, ckk);
-                    let dzm = Strided::columns(&dz, cout, npx, j0, nc);
-                    if let Some(dx_out) = dx_out {
-                        // dcols = W^T dZ, in place of the columns (no longer needed).
-                        let wt = Strided::rows(data(&w), cout, ckk).t();
-                        let dcols = sc.cols(ckk * nc).as_mut_ptr();
-                        // SAFETY: the columns buffer holds ckk x nc elements, all written.
-                        unsafe { matmul_serial(ckk, nc, cout, wt, dzm, dcols, nc, false) };
-                        col2im(e, g, imgs.clone(), &mut sc, dx_out);
+                let mut dw = vec![0f32; cout * ckk];
+                with_scratch(|sc| {
+                    for imgs in chunks {
+                        im2col(data(&x), e, g, imgs.clone(), sc);
+                        let (j0, nc) = (imgs.start * px, imgs.len() * px);
+                        matmul_abt_into(cout, ckk, nc, &dz[j0..], npx, &sc.cols, nc, &mut dw, ckk);
+                        let dzm = Strided::columns(&dz, cout, npx, j0, nc);
+                        if let Some(dx_out) = dx_out {
+                            // dcols = W^T dZ, in place of the columns (no longer needed).
+                            let wt = Strided::rows(data(&w), cout, ckk).t();
+                            let dcols = sc.cols(ckk * nc).as_mut_ptr();
+                            // SAFETY: the columns buffer holds ckk x nc elements, all written.
+                            unsafe { matmul_serial(ckk, nc, cout, wt, dzm, dcols, nc, false) };
+                            col2im(e, g, imgs.clone(), sc, dx_out);
+                        }
                     }
-                }
+                });
                 dw
             });
             add_partials(grad_mut(grads, &w), partials);
@@ -467,21 +519,20 @@ pub fn conv2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom, act: Act
     y.put_tape(tape)
 }
 
-/// A 1x1 convolution's bias, activation and backward, given its product `y` (the input is
-/// already its own im2col matrix, so [`conv2d_product`] is one matrix product).
+/// A 1x1 convolution's backward, given its output `y` (the input is already its own im2col
+/// matrix, so [`conv2d_product`] is one matrix product).
 fn pointwise_conv<T: Tape<f32, Cpu>>(
     x: T4,
     mut tape: T,
     w: &T4,
     b: &T4,
-    mut y: Vec<f32>,
+    y: Vec<f32>,
     act: Act,
     input_grad: bool,
 ) -> T4<T> {
     let [cin, n, h, wd] = dims(&x);
     let cout = dims(w)[0];
     let npx = n * h * wd;
-    bias_act(&mut y, Some(data(b)), npx, act);
     let y = tensor(x.device(), y, [cout, n, h, wd]);
     if T::OWNS_TAPE {
         let (w, b, y) = (w.clone(), b.clone(), y.clone());
@@ -497,8 +548,8 @@ fn pointwise_conv<T: Tape<f32, Cpu>>(
     y.put_tape(tape)
 }
 
-/// conv_transpose(x, w) without bias or activation, (Cout, N, Ho, Wo) as a flat buffer.
-fn conv_transpose2d_product(x: &T4, w: &T4, g: ConvGeom) -> (Vec<f32>, [usize; 4]) {
+/// conv_transpose(x, w) then `ep`, (Cout, N, Ho, Wo) as a flat buffer.
+fn conv_transpose2d_product(x: &T4, w: &T4, g: ConvGeom, ep: Epilogue<'_>) -> (Vec<f32>, [usize; 4]) {
     let [cin, n, h, wd] = dims(x);
     let [wcin, cout, k, k2] = dims(w);
     assert!(wcin == cin && k == g.k && k2 == g.k, "conv_transpose2d: weight {:?} for input {:?}", dims(w), dims(x));
@@ -512,15 +563,19 @@ fn conv_transpose2d_product(x: &T4, w: &T4, g: ConvGeom) -> (Vec<f32>, [usize; 4
     let out = SharedMut::new(&mut y);
     // Per chunk of images: cols = W^T x, scattered into the output by col2im.
     each_group(&groups, cout * nin * ckk, |chunks| {
-        let mut sc = Scratch::default();
-        for imgs in chunks {
-            let (j0, nc) = (imgs.start * px, imgs.len() * px);
-            let (wt, xm) = (Strided::rows(data(w), cin, ckk).t(), Strided::columns(data(x), cin, nin, j0, nc));
-            let cols = sc.cols(ckk * nc).as_mut_ptr();
-            // SAFETY: the columns buffer holds ckk x nc elements, all of which the product writes.
-            unsafe { matmul_serial(ckk, nc, cin, wt, xm, cols, nc, false) };
-            col2im(e, g, imgs.clone(), &mut sc, out);
-        }
+        with_scratch(|sc| {
+            for imgs in chunks {
+                let (j0, nc) = (imgs.start * px, imgs.len() * px);
+                let (wt, xm) = (Strided::rows(data(w), cin, ckk).t(), Strided::columns(data(x), cin, nin, j0, nc));
+                let cols = sc.cols(ckk * nc).as_mut_ptr();
+                // SAFETY: the columns buffer holds ckk x nc elements, all of which the product writes.
+                unsafe { matmul_serial(ckk, nc, cin, wt, xm, cols, nc, false) };
+                col2im(e, g, imgs.clone(), sc, out);
+                // The chunk's images are final: each is the plane of one image in every channel.
+                let plane = ho * wo;
+                ep.apply(&out, cout, n * plane, imgs.start * plane, imgs.len() * plane);
+            }
+        })
     });
     (y, [cout, n, ho, wo])
 }
@@ -528,8 +583,7 @@ fn conv_transpose2d_product(x: &T4, w: &T4, g: ConvGeom) -> (Vec<f32>, [usize; 4
 /// act(affine(conv_transpose(x, w) + b)) without a tape: an eval-mode BatchNorm folded into
 /// the output pass, as [`conv2d_affine`].
 pub fn conv_transpose2d_affine(x: &T4, w: &T4, b: &T4, g: ConvGeom, affine: &ChannelAffine, act: Act) -> T4 {
-    let (mut y, d) = conv_transpose2d_product(x, w, g);
-    bias_affine_act(&mut y, Some(data(b)), Some(affine), d[1] * d[2] * d[3], act);
+    let (y, d) = conv_transpose2d_product(x, w, g, Epilogue { bias: data(b), affine: Some(affine), act });
     tensor(x.device(), y, d)
 }
 
@@ -537,13 +591,12 @@ pub fn conv_transpose2d_affine(x: &T4, w: &T4, b: &T4, g: ConvGeom, affine: &Cha
 /// stores it; the output is (Cout, N, (H-1)s - 2p + K, ...).
 pub fn conv_transpose2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom, act: Act) -> T4<T> {
     let (x, mut tape) = split(x);
-    let (mut y, [cout, n, ho, wo]) = conv_transpose2d_product(&x, w, g);
+    let (y, [cout, n, ho, wo]) = conv_transpose2d_product(&x, w, g, Epilogue { bias: data(b), affine: None, act });
     let [cin, _, h, wd] = dims(&x);
     let k = g.k;
     let e = Extents { c: cout, n, h: ho, w: wo, ho: h, wo: wd };
     let (px, nin, ckk) = (h * wd, n * h * wd, cout * k * k);
     let groups = image_groups(n, ckk * px);
-    bias_act(&mut y, Some(data(b)), n * ho * wo, act);
     let y = tensor(x.device(), y, [cout, n, ho, wo]);
     if T::OWNS_TAPE {
         let (w, b, y) = (w.clone(), b.clone(), y.clone());
@@ -553,15 +606,19 @@ pub fn conv_transpose2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom
             let dx_out = SharedMut::new(&mut dx);
             // Per group: cols = im2col(dZ); dX += W cols and dW += x cols^T over its images.
             let partials = each_group(&groups, 2 * cout * nin * ckk, |chunks| {
-                let (mut dw, mut sc) = (vec![0f32; cin * ckk], Scratch::default());
-                for imgs in chunks {
-                    im2col(&dz, e, g, imgs.clone(), &mut sc);
-                    let (j0, nc) = (imgs.start * px, imgs.len() * px);
-                    let (colsm, wm) = (Strided::rows(&sc.cols, ckk, nc), Strided::rows(data(&w), cin, ckk));
-                    // SAFETY: this task owns the dX columns of its images.
-                    unsafe { matmul_serial(cin, nc, ckk, wm, colsm, columns(&dx_out, cin, nin, j0, nc), nin, true) };
-                    matmul_abt_into(cin, ckk, nc, &data(&x)[j0..], nin, &sc.cols, nc, &mut dw, ckk);
-                }
+                let mut dw = vec![0f32; cin * ckk];
+                with_scratch(|sc| {
+                    for imgs in chunks {
+                        im2col(&dz, e, g, imgs.clone(), sc);
+                        let (j0, nc) = (imgs.start * px, imgs.len() * px);
+                        let (colsm, wm) = (Strided::rows(&sc.cols, ckk, nc), Strided::rows(data(&w), cin, ckk));
+                        // SAFETY: this task owns the dX columns of its images.
+                        unsafe {
+                            matmul_serial(cin, nc, ckk, wm, colsm, columns(&dx_out, cin, nin, j0, nc), nin, true)
+                        };
+                        matmul_abt_into(cin, ckk, nc, &data(&x)[j0..], nin, &sc.cols, nc, &mut dw, ckk);
+                    }
+                });
                 dw
             });
             add_partials(grad_mut(grads, &w), partials);

@@ -137,6 +137,24 @@ fn conv2d_forward_matches_direct_loops() {
 }
 
 #[test]
+fn conv2d_scratch_reused_across_layers_keeps_each_layouts_padding() {
+    // A thread keeps its im2col buffers from layer to layer: a layer without padding fills
+    // the cells that the next layer's padding must find zero, and back.
+    let dev = Dev::default();
+    let mut rng = StdRng::seed_from_u64(3);
+    let x = randn(&dev, [2, 2, 6, 6], 1.0, &mut rng);
+    for &(k, s, p) in &[(3, 1, 0), (3, 1, 1), (2, 1, 0), (3, 1, 1), (4, 2, 0), (4, 2, 1), (3, 2, 1)] {
+        let wt = randn(&dev, [3, 2, k, k], 0.5, &mut rng);
+        let b = randn(&dev, [3, 1, 1, 1], 0.5, &mut rng);
+        let y = conv2d(x.clone(), &wt, &b, ConvGeom::new(k, s, p), Act::Identity, true);
+        let want = conv::reference::conv2d(data(&x), dims(&x), data(&wt), dims(&wt), data(&b), s, p);
+        for (a, e) in data(&y).iter().zip(&want) {
+            assert!((a - e).abs() < 1e-4, "k{k} s{s} p{p}: {a} vs {e}");
+        }
+    }
+}
+
+#[test]
 fn conv_transpose2d_forward_matches_direct_loops() {
     // Whole batch as one chunk, then one image per chunk (several tasks, partial sums).
     for budget in [usize::MAX, 1] {

@@ -82,6 +82,40 @@ pub fn isa() -> Isa {
     })
 }
 
+/// Defines `fn $name(set: Isa, args) -> R`, which runs the `#[inline(always)]` function
+/// `$imp(args)` compiled for the kernel set `set`: its loops then vectorise at that set's
+/// width, where the crate's baseline build stops at 4 lanes. For plain float arithmetic,
+/// which Rust never contracts into fused multiply-adds, every width gives the same bits.
+/// `set` must not exceed the CPU's ([`isa`] never does; the function asserts it).
+macro_rules! vectorized_fn {
+    ($(#[$meta:meta])* $vis:vis fn $name:ident = $imp:ident($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)?) => {
+        $(#[$meta])*
+        $vis fn $name(set: $crate::nn::isa::Isa, $($arg: $ty),*) $(-> $ret)? {
+            assert!(set <= $crate::nn::isa::detected(), "kernel set {:?} beyond this CPU's", set);
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx512f")]
+                unsafe fn avx512($($arg: $ty),*) $(-> $ret)? {
+                    $imp($($arg),*)
+                }
+                #[target_feature(enable = "avx2")]
+                unsafe fn avx2($($arg: $ty),*) $(-> $ret)? {
+                    $imp($($arg),*)
+                }
+                match set {
+                    // SAFETY: the CPU has the set (asserted above).
+                    $crate::nn::isa::Isa::Avx512 => return unsafe { avx512($($arg),*) },
+                    // SAFETY: as above.
+                    $crate::nn::isa::Isa::Avx2 => return unsafe { avx2($($arg),*) },
+                    $crate::nn::isa::Isa::Portable => {}
+                }
+            }
+            $imp($($arg),*)
+        }
+    };
+}
+pub(crate) use vectorized_fn;
+
 /// One line for benchmarks and run logs: what is in use and why.
 pub fn describe() -> String {
     let (used, cpu) = (isa(), detected());

@@ -6,6 +6,7 @@
 //! statistics, exactly as if the layer had run on them one after the other.
 
 use super::act::{Act, ChannelAffine, PAR_MIN};
+use super::isa::isa;
 use super::tensor::*;
 use dfdx::prelude::*;
 use rayon::prelude::*;
@@ -60,6 +61,71 @@ fn sums2(a: &[f32], b: &[f32], f: impl Fn(f32, f32) -> (f32, f32)) -> (f64, f64)
     (t0, t1)
 }
 
+super::isa::vectorized_fn! {
+    /// A plane's mean and biased variance, at the width of `set`.
+    fn plane_moments_on = plane_moments(p: &[f32]) -> (f32, f32)
+}
+
+#[inline(always)]
+fn plane_moments(p: &[f32]) -> (f32, f32) {
+    let m = p.len() as f64;
+    let mu = (sums2(p, p, |v, _| (v, 0.0)).0 / m) as f32;
+    let var = (sums2(p, p, |v, _| ((v - mu) * (v - mu), 0.0)).0 / m) as f32;
+    (mu, var)
+}
+
+super::isa::vectorized_fn! {
+    /// out = act(x * scale + shift), at the width of `set`.
+    fn normalise_on = normalise(out: &mut [f32], x: &[f32], scale: f32, shift: f32, act: Act)
+}
+
+#[inline(always)]
+fn normalise(out: &mut [f32], x: &[f32], scale: f32, shift: f32, act: Act) {
+    super::act::apply_into(out, act, |i| x[i] * scale + shift);
+}
+
+super::isa::vectorized_fn! {
+    /// d *= act'(y) in place, then (sum d, sum d (x - mu)), at the width of `set`.
+    fn backward_sums_on = backward_sums(d: &mut [f32], y: &[f32], x: &[f32], mu: f32, act: Act) -> (f64, f64)
+}
+
+#[inline(always)]
+fn backward_sums(d: &mut [f32], y: &[f32], x: &[f32], mu: f32, act: Act) -> (f64, f64) {
+    super::act::act_backward_serial(d, y, act);
+    sums2(d, x, |g, v| (g, g * (v - mu)))
+}
+
+super::isa::vectorized_fn! {
+    /// One plane of dL/dx: with batch statistics (`means` of dz and dz * xhat) or running ones.
+    #[allow(clippy::too_many_arguments)]
+    fn input_grad_on = input_grad(
+        out: &mut [f32],
+        dz: &[f32],
+        x: &[f32],
+        mu: f32,
+        iv: f32,
+        ga: f32,
+        means: Option<(f32, f32)>,
+    )
+}
+
+#[inline(always)]
+fn input_grad(out: &mut [f32], dz: &[f32], x: &[f32], mu: f32, iv: f32, ga: f32, means: Option<(f32, f32)>) {
+    match means {
+        Some((s, sx)) => {
+            for ((o, &gz), &v) in out.iter_mut().zip(dz).zip(x) {
+                let xhat = (v - mu) * iv;
+                *o += ga * iv * (gz - s - xhat * sx);
+            }
+        }
+        None => {
+            for (o, &gz) in out.iter_mut().zip(dz) {
+                *o += ga * iv * gz;
+            }
+        }
+    }
+}
+
 fn for_channels<F: Fn(usize, &mut [f32]) + Sync + Send>(buf: &mut [f32], plane: usize, f: F) {
     if buf.len() >= PAR_MIN {
         buf.par_chunks_mut(plane).enumerate().for_each(|(c, r)| f(c, r));
@@ -109,15 +175,8 @@ pub fn batch_norm<T: Tape<f32, Cpu>>(
     let xs = data(&x);
     let (mean, inv, moments) = match stats {
         BnStats::Batch { .. } => {
-            let per: Vec<(f32, f32)> = (0..planes)
-                .into_par_iter()
-                .map(|pl| {
-                    let p = &xs[pl * m..(pl + 1) * m];
-                    let mu = (sums2(p, p, |v, _| (v, 0.0)).0 / m as f64) as f32;
-                    let var = (sums2(p, p, |v, _| ((v - mu) * (v - mu), 0.0)).0 / m as f64) as f32;
-                    (mu, var)
-                })
-                .collect();
+            let per: Vec<(f32, f32)> =
+                (0..planes).into_par_iter().map(|pl| plane_moments_on(isa(), &xs[pl * m..(pl + 1) * m])).collect();
             let mean: Vec<f32> = per.iter().map(|p| p.0).collect();
             let inv: Vec<f32> = per.iter().map(|p| 1.0 / (p.1 + BN_EPS).sqrt()).collect();
             let unbiased = per.iter().map(|p| p.1 * m as f32 / (m.max(2) - 1) as f32).collect();
@@ -129,8 +188,7 @@ pub fn batch_norm<T: Tape<f32, Cpu>>(
     let mut y = vec![0f32; xs.len()];
     for_channels(&mut y, m, |pl, out| {
         let (scale, shift) = fold(g[pl / segments], bt[pl / segments], mean[pl], inv[pl]);
-        let xc = &xs[pl * m..(pl + 1) * m];
-        super::act::apply_into(out, act, |i| xc[i] * scale + shift);
+        normalise_on(isa(), out, &xs[pl * m..(pl + 1) * m], scale, shift, act);
     });
     let y = tensor(x.device(), y, d);
     let batch_stats = matches!(stats, BnStats::Batch { .. });
@@ -141,9 +199,8 @@ pub fn batch_norm<T: Tape<f32, Cpu>>(
             let (xs, ys) = (data(&x), data(&y));
             // Per plane: dz *= act'(y) in place, then sum(dz) and sum(dz * xhat) in one pass.
             let plane_sums = |(pl, d): (usize, &mut [f32])| {
-                super::act::act_backward_serial(d, &ys[pl * m..(pl + 1) * m], act);
-                let mu = mean[pl];
-                let (s, sx) = sums2(d, &xs[pl * m..(pl + 1) * m], |g, v| (g, g * (v - mu)));
+                let span = pl * m..(pl + 1) * m;
+                let (s, sx) = backward_sums_on(isa(), d, &ys[span.clone()], &xs[span], mean[pl], act);
                 (s as f32, (sx * inv[pl] as f64) as f32)
             };
             let sums: Vec<(f32, f32)> = if dz.len() >= PAR_MIN {
@@ -166,20 +223,9 @@ pub fn batch_norm<T: Tape<f32, Cpu>>(
             let g = data(&gamma);
             let dx = grad_mut(grads, &x);
             for_channels(dx, m, |pl, out| {
-                let (mu, iv, ga) = (mean[pl], inv[pl], g[pl / segments]);
-                let dzc = &dz[pl * m..(pl + 1) * m];
-                let xc = &xs[pl * m..(pl + 1) * m];
-                if batch_stats {
-                    let (s, sx) = (sums[pl].0 / m as f32, sums[pl].1 / m as f32);
-                    for ((o, &gz), &v) in out.iter_mut().zip(dzc).zip(xc) {
-                        let xhat = (v - mu) * iv;
-                        *o += ga * iv * (gz - s - xhat * sx);
-                    }
-                } else {
-                    for (o, &gz) in out.iter_mut().zip(dzc) {
-                        *o += ga * iv * gz;
-                    }
-                }
+                let span = pl * m..(pl + 1) * m;
+                let means = batch_stats.then(|| (sums[pl].0 / m as f32, sums[pl].1 / m as f32));
+                input_grad_on(isa(), out, &dz[span.clone()], &xs[span], mean[pl], inv[pl], g[pl / segments], means);
             });
             Ok(())
         });

@@ -3,6 +3,7 @@
 //! reparameterisation. Each is one pass forward and one pass backward.
 
 use super::act::{sigmoid, tanh, Act, PAR_MIN};
+use super::isa::isa;
 use super::tensor::*;
 use dfdx::prelude::*;
 use rayon::prelude::*;
@@ -332,16 +333,7 @@ pub fn lstm_update<T: Tape<f32, Cpu>>(gates: T4<T>, c_prev: T4<T>) -> (T4<T>, T4
     let mut act = vec![0f32; 4 * m];
     let mut c = vec![0f32; m];
     let mut h = vec![0f32; m];
-    for k in 0..m {
-        let (i, f, o, gg) = (sigmoid(g[k]), sigmoid(g[m + k]), sigmoid(g[2 * m + k]), tanh(g[3 * m + k]));
-        let cn = f * cp[k] + i * gg;
-        act[k] = i;
-        act[m + k] = f;
-        act[2 * m + k] = o;
-        act[3 * m + k] = gg;
-        c[k] = cn;
-        h[k] = o * tanh(cn);
-    }
+    lstm_forward_on(isa(), g, cp, &mut act, &mut c, &mut h);
     let dev = gates.device().clone();
     let h = tensor(&dev, h, cd);
     let c = tensor(&dev, c, cd);
@@ -354,22 +346,67 @@ pub fn lstm_update<T: Tape<f32, Cpu>>(gates: T4<T>, c_prev: T4<T>) -> (T4<T>, T4
             let cp = data(&c_prev);
             let mut dg = vec![0f32; 4 * m];
             let mut dcp = vec![0f32; m];
-            for k in 0..m {
-                let (i, f, o, gg) = (act[k], act[m + k], act[2 * m + k], act[3 * m + k]);
-                let tc = tanh(cn[k]);
-                let dct = dc[k] + dh[k] * o * (1.0 - tc * tc);
-                dg[k] = dct * gg * i * (1.0 - i);
-                dg[m + k] = dct * cp[k] * f * (1.0 - f);
-                dg[2 * m + k] = dh[k] * tc * o * (1.0 - o);
-                dg[3 * m + k] = dct * i * (1.0 - gg * gg);
-                dcp[k] = dct * f;
-            }
+            lstm_backward_on(isa(), &act, cn, cp, &dh, &dc, &mut dg, &mut dcp);
             add_into(grad_mut(grads, &gates), &dg);
             add_into(grad_mut(grads, &c_prev), &dcp);
             Ok(())
         });
     }
     (h.put_tape(tape), c.put_tape(T::default()))
+}
+
+super::isa::vectorized_fn! {
+    /// The gates' activations `act` ([i, f, o, g] blocks), the new cell `c` and hidden `h`.
+    fn lstm_forward_on = lstm_forward(g: &[f32], cp: &[f32], act: &mut [f32], c: &mut [f32], h: &mut [f32])
+}
+
+#[inline(always)]
+fn lstm_forward(g: &[f32], cp: &[f32], act: &mut [f32], c: &mut [f32], h: &mut [f32]) {
+    let m = c.len();
+    let (g, cp, h) = (&g[..4 * m], &cp[..m], &mut h[..m]);
+    let (ai, rest) = act[..4 * m].split_at_mut(m);
+    let (af, rest) = rest.split_at_mut(m);
+    let (ao, ag) = rest.split_at_mut(m);
+    for k in 0..m {
+        let (i, f, o, gg) = (sigmoid(g[k]), sigmoid(g[m + k]), sigmoid(g[2 * m + k]), tanh(g[3 * m + k]));
+        let cn = f * cp[k] + i * gg;
+        (ai[k], af[k], ao[k], ag[k]) = (i, f, o, gg);
+        c[k] = cn;
+        h[k] = o * tanh(cn);
+    }
+}
+
+super::isa::vectorized_fn! {
+    /// dL/dgates `dg` and dL/dc_prev `dcp` from the kept activations and the new cell `cn`.
+    #[allow(clippy::too_many_arguments)]
+    fn lstm_backward_on = lstm_backward(
+        act: &[f32],
+        cn: &[f32],
+        cp: &[f32],
+        dh: &[f32],
+        dc: &[f32],
+        dg: &mut [f32],
+        dcp: &mut [f32],
+    )
+}
+
+#[inline(always)]
+fn lstm_backward(act: &[f32], cn: &[f32], cp: &[f32], dh: &[f32], dc: &[f32], dg: &mut [f32], dcp: &mut [f32]) {
+    let m = dcp.len();
+    let (act, cn, cp, dh, dc) = (&act[..4 * m], &cn[..m], &cp[..m], &dh[..m], &dc[..m]);
+    let (di, rest) = dg[..4 * m].split_at_mut(m);
+    let (df, rest) = rest.split_at_mut(m);
+    let (dout, dgg) = rest.split_at_mut(m);
+    for k in 0..m {
+        let (i, f, o, gg) = (act[k], act[m + k], act[2 * m + k], act[3 * m + k]);
+        let tc = tanh(cn[k]);
+        let dct = dc[k] + dh[k] * o * (1.0 - tc * tc);
+        di[k] = dct * gg * i * (1.0 - i);
+        df[k] = dct * cp[k] * f * (1.0 - f);
+        dout[k] = dh[k] * tc * o * (1.0 - o);
+        dgg[k] = dct * i * (1.0 - gg * gg);
+        dcp[k] = dct * f;
+    }
 }
 
 /// z = mu + exp(logvar / 2) * eps, with `eps` standard normal noise (data, no gradient).
