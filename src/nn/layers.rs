@@ -50,6 +50,42 @@ impl Conv2d {
     pub fn forward<T: Tape<f32, Cpu>>(&self, ps: &ParamStore, x: T4<T>, act: Act) -> T4<T> {
         conv2d(x, ps.get(self.w), ps.get(self.b), self.geom, act, self.input_grad)
     }
+
+    /// `forward(concat([x, repeat_batch(skip, k)]))` without a tape, with the skip's share
+    /// computed once per frame, as [`ConvTBn::forward_shared_skip`].
+    pub fn forward_shared_skip(&self, ps: &ParamStore, x: T4, skip: &T4, k: usize, act: Act) -> T4 {
+        let ([cx, nk, _, _], [cs, n, _, _]) = (dims(&x), dims(skip));
+        assert_eq!(nk, n * k, "{k} candidates for each of {n} frames");
+        let w = ps.get(self.w);
+        let [cout, cin, kh, kw] = dims(w);
+        assert_eq!(cin, cx + cs, "the layer's input is [x, skip]");
+        let dev = w.device().clone();
+        // The weight is (cout, cin, k, k): each output channel's rows split at cx.
+        let taps = kh * kw;
+        let (mut w_x, mut w_skip) = (Vec::with_capacity(cout * cx * taps), Vec::with_capacity(cout * cs * taps));
+        for rows in data(w).chunks_exact(cin * taps) {
+            w_x.extend_from_slice(&rows[..cx * taps]);
+            w_skip.extend_from_slice(&rows[cx * taps..]);
+        }
+        let (w_x, w_skip) = (tensor(&dev, w_x, [cout, cx, kh, kw]), tensor(&dev, w_skip, [cout, cs, kh, kw]));
+        let mut z = conv2d(x, &w_x, &zeros(&dev, [cout, 1, 1, 1]), self.geom, Act::Identity, true);
+        let shared = conv2d(skip.clone(), &w_skip, ps.get(self.b), self.geom, Act::Identity, true);
+        add_per_frame(&mut z, &shared, k);
+        ops::activation(z, act)
+    }
+}
+
+/// Adds plane (c, b) of `shared` to planes (c, b*k + j) of `z` for every j < k: a frame's
+/// share of a layer to each of its k candidates (adjacent along N).
+fn add_per_frame(z: &mut T4, shared: &T4, k: usize) {
+    let plane = dims(shared)[2] * dims(shared)[3];
+    let (s, zd) = (data(shared), data_mut(z));
+    for (frame_plane, src) in s.chunks_exact(plane).enumerate() {
+        let first = frame_plane * k;
+        for dst in zd[first * plane..(first + k) * plane].chunks_exact_mut(plane) {
+            dst.iter_mut().zip(src).for_each(|(d, v)| *d += v);
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -241,15 +277,8 @@ impl ConvTBn {
         let geom = self.conv.geom;
         let mut z = conv_transpose2d(x, &w_x, &zeros(&dev, [cout, 1, 1, 1]), geom, Act::Identity);
         let shared = conv_transpose2d(skip.clone(), &w_skip, ps.get(self.conv.b), geom, Act::Identity);
+        add_per_frame(&mut z, &shared, k);
         let plane = dims(&shared)[2] * dims(&shared)[3];
-        let (s, zd) = (data(&shared), data_mut(&mut z));
-        for (frame_plane, src) in s.chunks_exact(plane).enumerate() {
-            // Plane (c, b) of the skip's share goes to planes (c, b*k + j) for every candidate j.
-            let first = frame_plane * k;
-            for dst in zd[first * plane..(first + k) * plane].chunks_exact_mut(plane) {
-                dst.iter_mut().zip(src).for_each(|(d, v)| *d += v);
-            }
-        }
         match &self.bn {
             Some(bn) if mode == Mode::Eval => {
                 let affine = bn.running_affine(ps);

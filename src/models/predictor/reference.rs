@@ -133,8 +133,9 @@ impl Decoder {
             d = layer.forward(ps, d, mode);
         }
         let [e1, e2, e3] = &skips.0[..] else { panic!("the encoder keeps three skips") };
-        if !self.mix.is_empty() {
-            d = self.mixed(ps, d, &ops::repeat_batch(e3.clone(), k));
+        if let Some((first, rest)) = self.mix.split_first() {
+            let m = first.forward_shared_skip(ps, d, e3, k, Act::Tanh);
+            d = rest.iter().fold(m, |m, conv| conv.forward(ps, m, Act::Tanh));
         }
         let d = self.d3.forward_shared_skip(ps, d, e3, k, mode);
         let d = self.d2.forward_shared_skip(ps, d, e2, k, mode);
