@@ -68,8 +68,8 @@ pub fn tanh(z: f32) -> f32 {
 /// (a tenth of a closed-loop decision went to it). This is plain multiplies and adds, no
 /// table, no branch and no fused multiply-add (Rust never contracts a*b+c), so those loops
 /// vectorise at whatever width the compiler targets and give the same bits on every CPU.
-/// Relative error under 1e-7 of e^z (within an ulp); z is clamped to [-87, 88], where e^z stays a normal
-/// float (the activations saturate long before).
+/// Relative error under 1e-7 of e^z (within an ulp). z is clamped to [-87, 88], where e^z
+/// stays a normal float (the activations saturate long before).
 #[inline(always)]
 pub fn exp(z: f32) -> f32 {
     // 1.5 * 2^23: adding it rounds to an integer held in the low bits of the mantissa.
@@ -266,13 +266,18 @@ mod tests {
     }
 
     #[test]
-    fn vectorised_activation_loops_give_the_scalar_bits() {
+    fn vectorised_activation_loops_give_the_scalar_bits_at_every_width() {
+        use crate::nn::isa::{detected, Isa};
         let zs: Vec<f32> = grid(-20.0, 20.0).collect();
-        for act in [Act::Tanh, Act::Sigmoid] {
-            let mut out = vec![0f32; zs.len()];
-            apply_into(&mut out, act, |i| zs[i]);
-            for (z, o) in zs.iter().zip(&out) {
-                assert_eq!(o.to_bits(), act.apply(std::hint::black_box(*z)).to_bits(), "{act:?} at {z}");
+        let sets = [Isa::Portable, Isa::Avx2, Isa::Avx512].into_iter().filter(|&s| s <= detected());
+        for set in sets {
+            for act in [Act::Tanh, Act::Sigmoid, Act::LeakyRelu(0.2)] {
+                let mut out = zs.clone();
+                affine_act_on(set, &mut out, Some(0.25), Some((1.5, -0.5)), act);
+                for (z, o) in zs.iter().zip(&out) {
+                    let want = act.apply(std::hint::black_box((z + 0.25) * 1.5 - 0.5));
+                    assert_eq!(o.to_bits(), want.to_bits(), "{act:?} at {z} with {set:?}");
+                }
             }
         }
     }
