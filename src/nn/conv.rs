@@ -11,7 +11,7 @@
 //! Weight gradients sum over a task's chunks into the task's own buffer, and the tasks' sums
 //! are added in a fixed order. Bias and activation are fused into the output pass.
 
-use super::act::{act_backward, bias_affine_act_channel, bias_grad, Act, ChannelAffine};
+use super::act::{act_backward, bias_affine_act, bias_affine_act_channel, bias_grad, Act, ChannelAffine};
 use super::gemm::{matmul, matmul_abt_into, matmul_new, matmul_serial, Strided};
 use super::shared::SharedMut;
 use super::tensor::*;
@@ -430,8 +430,9 @@ fn conv2d_product(x: &T4, w: &T4, g: ConvGeom, ep: Epilogue<'_>) -> (Vec<f32>, [
     let (ho, wo) = (g.out(h), g.out(wd));
     if g.pointwise() {
         // The input is already its own im2col matrix.
+        // One product for the whole batch, so the output pass is the shared (parallel) one.
         let mut y = matmul_new(cout, n * h * wd, cin, data(w), false, data(x), false);
-        ep.apply(&SharedMut::new(&mut y), cout, n * h * wd, 0, n * h * wd);
+        bias_affine_act(&mut y, Some(ep.bias), ep.affine, n * h * wd, ep.act);
         return (y, [cout, n, h, wd]);
     }
     let e = Extents { c: cin, n, h, w: wd, ho, wo };

@@ -111,6 +111,14 @@ fn first_and_rest(v: Vec<T4<Tp>>) -> (T4<Tp>, Vec<T4>) {
     (x, split_all(it.collect()))
 }
 
+/// Every output within 1e-4 of the direct loops' for the geometry (kernel, stride, pad).
+fn assert_matches_reference(got: &[f32], want: &[f32], (k, s, p): (usize, usize, usize)) {
+    assert_eq!(got.len(), want.len(), "k{k} s{s} p{p}: output size");
+    for (a, e) in got.iter().zip(want) {
+        assert!((a - e).abs() < 1e-4, "k{k} s{s} p{p}: {a} vs {e}");
+    }
+}
+
 const GEOMS: [(usize, usize, usize); 5] = [(3, 1, 1), (4, 2, 1), (3, 2, 0), (2, 1, 2), (1, 1, 0)];
 
 #[test]
@@ -127,9 +135,7 @@ fn conv2d_forward_matches_direct_loops() {
                     let b = randn(&dev, [4, 1, 1, 1], 0.5, &mut rng);
                     let y = conv2d(x.clone(), &wt, &b, ConvGeom::new(k, s, p), Act::Identity, true);
                     let want = conv::reference::conv2d(data(&x), dims(&x), data(&wt), dims(&wt), data(&b), s, p);
-                    for (a, e) in data(&y).iter().zip(&want) {
-                        assert!((a - e).abs() < 1e-4, "k{k} s{s} p{p}: {a} vs {e}");
-                    }
+                    assert_matches_reference(data(&y), &want, (k, s, p));
                 }
             }
         });
@@ -148,9 +154,7 @@ fn conv2d_scratch_reused_across_layers_keeps_each_layouts_padding() {
         let b = randn(&dev, [3, 1, 1, 1], 0.5, &mut rng);
         let y = conv2d(x.clone(), &wt, &b, ConvGeom::new(k, s, p), Act::Identity, true);
         let want = conv::reference::conv2d(data(&x), dims(&x), data(&wt), dims(&wt), data(&b), s, p);
-        for (a, e) in data(&y).iter().zip(&want) {
-            assert!((a - e).abs() < 1e-4, "k{k} s{s} p{p}: {a} vs {e}");
-        }
+        assert_matches_reference(data(&y), &want, (k, s, p));
     }
 }
 
@@ -169,10 +173,7 @@ fn conv_transpose2d_forward_matches_direct_loops() {
                     let y = conv_transpose2d(x.clone(), &wt, &b, ConvGeom::new(k, s, p), Act::Identity);
                     let want =
                         conv::reference::conv_transpose2d(data(&x), dims(&x), data(&wt), dims(&wt), data(&b), s, p);
-                    assert_eq!(numel(dims(&y)), want.len());
-                    for (a, e) in data(&y).iter().zip(&want) {
-                        assert!((a - e).abs() < 1e-4, "k{k} s{s} p{p}: {a} vs {e}");
-                    }
+                    assert_matches_reference(data(&y), &want, (k, s, p));
                 }
             }
         });
