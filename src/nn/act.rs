@@ -215,18 +215,84 @@ super::isa::vectorized_fn! {
 /// db[c] += sum of dz over channel c's plane.
 pub fn bias_grad(db: &mut [f32], dz: &[f32], plane: usize) {
     let sums: Vec<f32> = if dz.len() >= PAR_MIN {
-        dz.par_chunks(plane).map(|r| r.iter().sum()).collect()
+        dz.par_chunks(SUM_LANES * plane).flat_map_iter(|g| plane_sums(g, plane)).collect()
     } else {
-        dz.chunks(plane).map(|r| r.iter().sum()).collect()
+        plane_sums(dz, plane)
     };
     for (d, s) in db.iter_mut().zip(sums) {
         *d += s;
     }
 }
 
+/// Most channels [`plane_sums`] adds up side by side.
+const SUM_LANES: usize = 8;
+
+/// Each `plane`-long run of `xs` summed front to back from -0.0, as `iter().sum()` does, so
+/// with the same bits. A sum is a chain of dependent adds, each waiting for the one before;
+/// up to [`SUM_LANES`] channels at a time keep that many chains in flight.
+fn plane_sums(xs: &[f32], plane: usize) -> Vec<f32> {
+    let mut out = Vec::with_capacity(xs.len() / plane.max(1));
+    if plane == 0 {
+        return out;
+    }
+    let mut groups = xs.chunks_exact(SUM_LANES * plane);
+    for g in &mut groups {
+        out.extend_from_slice(&sums_side_by_side::<SUM_LANES>(g, plane));
+    }
+    let rest = groups.remainder();
+    match rest.len() / plane {
+        0 => {}
+        1 => out.push(rest.iter().sum::<f32>()),
+        2 => out.extend_from_slice(&sums_side_by_side::<2>(rest, plane)),
+        3 => out.extend_from_slice(&sums_side_by_side::<3>(rest, plane)),
+        4 => out.extend_from_slice(&sums_side_by_side::<4>(rest, plane)),
+        5 => out.extend_from_slice(&sums_side_by_side::<5>(rest, plane)),
+        6 => out.extend_from_slice(&sums_side_by_side::<6>(rest, plane)),
+        _ => out.extend_from_slice(&sums_side_by_side::<7>(rest, plane)),
+    }
+    out
+}
+
+/// The sums of the `L` runs of `plane` in `g`, each front to back from -0.0.
+fn sums_side_by_side<const L: usize>(g: &[f32], plane: usize) -> [f32; L] {
+    let rows: [&[f32]; L] = std::array::from_fn(|c| &g[c * plane..(c + 1) * plane]);
+    let mut acc = [-0.0f32; L];
+    for i in 0..plane {
+        for (a, r) in acc.iter_mut().zip(&rows) {
+            *a += r[i];
+        }
+    }
+    acc
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The channel sums taken side by side are `iter().sum()`'s, bit for bit: whole groups
+    /// of channels, a remainder, the parallel path (17,000 values), a plane of
+    /// negative zeros (where the starting value shows).
+    #[test]
+    fn side_by_side_channel_sums_are_the_plain_sums() {
+        let mut state = 0x9e37_79b9_u32;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 17;
+            state ^= state << 5;
+            (state as f32 / u32::MAX as f32 - 0.5) * 1e3
+        };
+        for (channels, plane) in [(1, 5), (3, 40), (8, 64), (11, 33), (15, 7), (19, 1), (17, 1000)] {
+            let mut xs: Vec<f32> = (0..channels * plane).map(|_| next()).collect();
+            xs[..plane].fill(-0.0);
+            let want: Vec<u32> = xs.chunks(plane).map(|r| r.iter().sum::<f32>().to_bits()).collect();
+            let got: Vec<u32> = plane_sums(&xs, plane).iter().map(|s| s.to_bits()).collect();
+            assert_eq!(got, want, "{channels} channels of {plane}");
+            let mut db = vec![0.0; channels];
+            bias_grad(&mut db, &xs, plane);
+            let plain: Vec<f32> = xs.chunks(plane).map(|r| 0.0 + r.iter().sum::<f32>()).collect();
+            assert_eq!(db, plain);
+        }
+    }
 
     /// Every 97th float bit pattern between two values (about a million points over [-87, 88]).
     fn grid(lo: f32, hi: f32) -> impl Iterator<Item = f32> {

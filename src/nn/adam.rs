@@ -46,12 +46,37 @@ impl Adam {
             let g = std::mem::take(g);
             let (m, v) = (&mut self.m[i], &mut self.v[i]);
             let p = data_mut(&mut e.tensor);
-            for k in 0..len {
-                m[k] = self.beta1 * m[k] + (1.0 - self.beta1) * g[k];
-                v[k] = self.beta2 * v[k] + (1.0 - self.beta2) * g[k] * g[k];
-                p[k] -= step_size * m[k] / (v[k].sqrt() / bc2_sqrt + self.eps);
-            }
+            assert_eq!(p.len(), len, "Adam: a gradient of {len} values for a tensor of {}", p.len());
+            let h = Step { beta1: self.beta1, beta2: self.beta2, step_size, bc2_sqrt, eps: self.eps };
+            step_on(super::isa::isa(), p, m, v, &g, h);
         }
+    }
+}
+
+/// The constants of one step.
+#[derive(Clone, Copy)]
+struct Step {
+    beta1: f32,
+    beta2: f32,
+    step_size: f32,
+    bc2_sqrt: f32,
+    eps: f32,
+}
+
+super::isa::vectorized_fn! {
+    /// [`step`] at the width of `set`: square roots and divisions are exact at every width,
+    /// so every width gives the same bits.
+    fn step_on = step(p: &mut [f32], m: &mut [f32], v: &mut [f32], g: &[f32], h: Step)
+}
+
+/// One Adam step of a tensor `p` with moments `m`, `v` and gradient `g`.
+#[inline(always)]
+fn step(p: &mut [f32], m: &mut [f32], v: &mut [f32], g: &[f32], h: Step) {
+    let (c1, c2) = (1.0 - h.beta1, 1.0 - h.beta2);
+    for (((p, m), v), &g) in p.iter_mut().zip(m.iter_mut()).zip(v.iter_mut()).zip(g) {
+        *m = h.beta1 * *m + c1 * g;
+        *v = h.beta2 * *v + c2 * g * g;
+        *p -= h.step_size * *m / (v.sqrt() / h.bc2_sqrt + h.eps);
     }
 }
 
@@ -83,6 +108,33 @@ mod tests {
                 let vh = v[k] / (1.0 - 0.999f64.powi(t as i32 + 1));
                 x[k] -= 0.1 * mh / (vh.sqrt() + 1e-8);
                 assert!((ps.data(p)[k] as f64 - x[k]).abs() < 1e-5, "step {t} [{k}]");
+            }
+        }
+    }
+
+    /// Each kernel set's build of the step gives the bits of the one-element-at-a-time
+    /// formula (lengths past a vector's width, so the wide loops and their tails both run).
+    #[test]
+    fn the_step_gives_the_scalar_bits_at_every_width() {
+        use crate::nn::isa::{detected, Isa};
+        let n = 1000;
+        let wave = |f: f32| (0..n).map(move |k| (k as f32 * f).sin() * 0.3).collect::<Vec<f32>>();
+        let (p0, m0, g) = (wave(0.37), wave(0.11), wave(0.73));
+        let v0: Vec<f32> = wave(0.29).iter().map(|x| x * x).collect();
+        let h = Step { beta1: 0.9, beta2: 0.999, step_size: 3e-3, bc2_sqrt: 0.05f32.sqrt(), eps: 1e-8 };
+        for set in [Isa::Portable, Isa::Avx2, Isa::Avx512].into_iter().filter(|&s| s <= detected()) {
+            let (mut p, mut m, mut v) = (p0.clone(), m0.clone(), v0.clone());
+            step_on(set, &mut p, &mut m, &mut v, &g, h);
+            for k in 0..n {
+                let bx = std::hint::black_box;
+                let mk = bx(h.beta1) * m0[k] + bx(1.0 - h.beta1) * g[k];
+                let vk = bx(h.beta2) * v0[k] + bx(1.0 - h.beta2) * g[k] * g[k];
+                let pk = p0[k] - bx(h.step_size) * mk / (vk.sqrt() / bx(h.bc2_sqrt) + bx(h.eps));
+                assert_eq!(
+                    (p[k].to_bits(), m[k].to_bits(), v[k].to_bits()),
+                    (pk.to_bits(), mk.to_bits(), vk.to_bits()),
+                    "[{k}] with {set:?}"
+                );
             }
         }
     }

@@ -200,7 +200,12 @@ impl Phases {
             }
             for &(iw0, count, dst) in segs {
                 let dst = &mut data[dst..dst + count];
-                dst.iter_mut().zip(src[iw0..].iter().step_by(s)).for_each(|(d, v)| *d = *v);
+                if s == 1 {
+                    // A whole row: one copy, where step_by moves an element at a time.
+                    dst.copy_from_slice(&src[iw0..iw0 + count]);
+                } else {
+                    dst.iter_mut().zip(src[iw0..].iter().step_by(s)).for_each(|(d, v)| *d = *v);
+                }
             }
         });
         ph.data = data;
@@ -227,7 +232,12 @@ impl Phases {
             }
             for &(iw0, count, src) in segs {
                 let src = &self.data[src..src + count];
-                dst[iw0..].iter_mut().step_by(s).zip(src).for_each(|(d, v)| *d += v);
+                if s == 1 {
+                    // Contiguous: a loop that vectorises, where step_by adds one at a time.
+                    dst[iw0..iw0 + count].iter_mut().zip(src).for_each(|(d, v)| *d += v);
+                } else {
+                    dst[iw0..].iter_mut().step_by(s).zip(src).for_each(|(d, v)| *d += v);
+                }
             }
         });
     }
