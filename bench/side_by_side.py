@@ -2,8 +2,9 @@
 """fisx against PyTorch on this machine, side by side: the same networks, batch, frames and
 threads, the two programs alternating round by round (timings drift 20-30% within minutes here,
 so only interleaved runs compare). Prints the CPU, its vector features and a Markdown table:
-median of the rounds' medians per program, PyTorch time / fisx time, and that ratio's spread
-over the rounds.
+median of the rounds' medians per program, PyTorch time / fisx time, that ratio's spread
+over the rounds, and the most processor time the hypervisor took from a run (steal, from
+/proc/stat): where it is more than a few percent, rerun.
 
 Setup once (about 4 GB): python3 -m venv .venv-torch && .venv-torch/bin/pip install -r bench/requirements.txt
 Then, after `cargo build --release`:
@@ -46,9 +47,27 @@ def cpu():
     return name, [f for f in wanted if f in flags], os.cpu_count()
 
 
+def cpu_times():
+    """(busy, steal) clock ticks of the whole system from /proc/stat, or None."""
+    try:
+        with open("/proc/stat") as f:
+            v = [int(x) for x in f.readline().split()[1:]]
+        return v[0] + v[1] + v[2] + v[5] + v[6], v[7]
+    except (OSError, ValueError, IndexError):
+        return None
+
+
 def run_json(cmd, env):
+    """The command's last JSON line, and the share of the CPU time it wanted that the
+    hypervisor gave to other machines meanwhile (None where unknown)."""
+    before = cpu_times()
     out = subprocess.run(cmd, env=env, check=True, capture_output=True, text=True).stdout
-    return json.loads([line for line in out.splitlines() if line.startswith("{")][-1])
+    after = cpu_times()
+    stolen = None
+    if before and after:
+        busy, steal = after[0] - before[0], after[1] - before[1]
+        stolen = steal / (busy + steal) if busy + steal > 0 else None
+    return json.loads([line for line in out.splitlines() if line.startswith("{")][-1]), stolen
 
 
 def main():
@@ -79,12 +98,14 @@ def main():
         torch = [a.python, os.path.join(HERE, "torch_models.py")] + targs + [
             "--batch", str(batch), "--threads", str(a.threads), "--iters", str(a.iters)] + (
             ["--frames", str(frames)] if frames else [])
-        f_times, t_times, params = [], [], None
+        f_times, t_times, params, stolen = [], [], None, []
         for r in range(a.rounds):
             # Alternate which program goes first, so neither always runs on a warmer machine.
             order = [("fisx", fisx), ("torch", torch)] if r % 2 == 0 else [("torch", torch), ("fisx", fisx)]
             for who, cmd in order:
-                res = run_json(cmd, env)
+                res, st = run_json(cmd, env)
+                if st is not None:
+                    stolen.append(st)
                 (f_times if who == "fisx" else t_times).append(res["iteration_s_median"])
                 if who == "fisx":
                     params = (res["params"], params[1] if params else None)
@@ -92,12 +113,16 @@ def main():
                     params = (params[0] if params else None, res["params"])
         ratios = [t / f for f, t in zip(f_times, t_times)]
         fm, tm = statistics.median(f_times), statistics.median(t_times)
-        rows.append((model, batch, fm, tm, tm / fm, min(ratios), max(ratios), params))
+        worst = f"{100 * max(stolen):.0f}%" if stolen else "unknown"
+        rows.append((model, batch, fm, tm, tm / fm, min(ratios), max(ratios), params, worst))
     print()
-    print("| model | batch | fisx (s) | PyTorch (s) | PyTorch / fisx | over the rounds | parameters fisx / PyTorch |")
-    print("|---|---|---|---|---|---|---|")
-    for model, batch, fm, tm, ratio, lo, hi, (pf, pt) in rows:
-        print(f"| {model} | {batch} | {fm:.3f} | {tm:.3f} | {ratio:.2f} | {lo:.2f}-{hi:.2f} | {pf:,} / {pt:,} |")
+    # Stolen: on a virtual machine, the processor time the hypervisor gave to other machines
+    # while a program wanted it, the most of any run; above a few percent the timings measured
+    # the neighbours as well.
+    print("| model | batch | fisx (s) | PyTorch (s) | PyTorch / fisx | over the rounds | most stolen in a run | parameters fisx / PyTorch |")
+    print("|---|---|---|---|---|---|---|---|")
+    for model, batch, fm, tm, ratio, lo, hi, (pf, pt), worst in rows:
+        print(f"| {model} | {batch} | {fm:.3f} | {tm:.3f} | {ratio:.2f} | {lo:.2f}-{hi:.2f} | {worst} | {pf:,} / {pt:,} |")
 
 
 if __name__ == "__main__":

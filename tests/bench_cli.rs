@@ -1,5 +1,5 @@
-//! `fisx bench` end to end: it times the networks the spec's keys build, and refuses the
-//! combinations a spec would refuse, naming the flag.
+//! `fisx bench` end to end: it times the networks the spec's keys build, says how much of the
+//! time the hypervisor took, and refuses the combinations a spec would refuse, naming the flag.
 
 mod common;
 use common::*;
@@ -15,6 +15,11 @@ fn bench_times_the_main_jobs_wider_predictors_and_refuses_what_a_spec_refuses() 
     assert_eq!(line["model"], "det-linear");
     assert_eq!(line["mix_kernel"], 3);
     assert_eq!(line["fuse_kernel"], 1);
+    // The hypervisor's share of the time, a fraction, or null when too little ran to tell.
+    let stolen = line.get("stolen_share").expect("the JSON line has stolen_share");
+    assert!(stolen.is_null() || stolen.as_f64().is_some_and(|s| (0.0..=1.0).contains(&s)), "stolen_share {stolen}");
+    let text = ok(dir.path(), &["bench", "--decision", "--model", "det-conv", "--iters", "2"]);
+    assert!(text.contains("stolen"), "the text line names the stolen time: {text}");
     for (model, flag) in [("det-conv", "--mix-kernel"), ("det-linear", "--fuse-kernel"), ("paper-arch", "--mix-kernel")]
     {
         let o = run(dir.path(), &["bench", "--decision", "--model", model, flag, "3", "--iters", "1"]);

@@ -11,6 +11,7 @@ use crate::nn::loss::{distance, Distance};
 use crate::nn::params::ParamStore;
 use crate::nn::tensor::*;
 use crate::nn::{conv, Act, Adam, ConvGeom};
+use crate::rundir::machine::CpuTimes;
 use crate::rundir::results::process_peak_memory_mib;
 use crate::sim::{demonstrate, Preset, Renderer, Scenario, ScenarioSpec};
 use anyhow::{bail, Result};
@@ -138,10 +139,15 @@ fn peak_memory_text() -> String {
     process_peak_memory_mib().map_or("peak memory unknown".into(), |m| format!("peak memory {m:.0} MiB"))
 }
 
-/// Median and fastest of `iters` timed calls of `step`, after one warm-up call.
-fn time_steps(iters: usize, mut step: impl FnMut()) -> (f64, f64) {
+/// Median and fastest of `iters` timed calls of `step`, after one warm-up call, and the
+/// share of the CPU time the hypervisor took meanwhile (see [`stolen_text`]).
+fn time_steps(iters: usize, mut step: impl FnMut()) -> (f64, f64, Option<f64>) {
     let mut times = Vec::new();
+    let mut cpu0 = None;
     for it in 0..=iters {
+        if it == 1 {
+            cpu0 = CpuTimes::now();
+        }
         let t0 = Instant::now();
         step();
         if it > 0 {
@@ -149,7 +155,25 @@ fn time_steps(iters: usize, mut step: impl FnMut()) -> (f64, f64) {
         }
     }
     times.sort_by(f64::total_cmp);
-    (times[times.len() / 2], times[0])
+    (times[times.len() / 2], times[0], stolen_since(cpu0))
+}
+
+/// The share of the CPU time wanted since `cpu0` that the hypervisor gave to other machines.
+fn stolen_since(cpu0: Option<CpuTimes>) -> Option<f64> {
+    cpu0?.stolen_share(&CpuTimes::now()?)
+}
+
+/// Stolen time, for a timing's line: on a shared host a neighbour's load takes processor
+/// time from this machine, and a timing then measures the neighbour too.
+fn stolen_text(stolen: Option<f64>) -> String {
+    match stolen {
+        None => "stolen time unknown".into(),
+        Some(s) if s > 0.05 => format!(
+            "{:.0}% of the CPU time stolen by the hypervisor: this timing is not this machine's alone, repeat it",
+            s * 100.0
+        ),
+        Some(s) => format!("{:.0}% stolen by the hypervisor", s * 100.0),
+    }
 }
 
 fn bench_critic(a: &BenchArgs) -> Result<i32> {
@@ -163,7 +187,7 @@ fn bench_critic(a: &BenchArgs) -> Result<i32> {
     let images = tensor(&dev, (0..3 * n * 64 * 64).map(|_| rng.gen::<f32>()).collect(), [3, n, 64, 64]);
     let target = tensor(&dev, (0..n).map(|_| rng.gen::<f32>()).collect(), [1, n, 1, 1]);
     let f0 = flops_done();
-    let (median, min) = time_steps(a.iters, || {
+    let (median, min, stolen) = time_steps(a.iters, || {
         let v = net.forward(&mut ps, images.clone().leaky_traced(), crate::nn::Mode::Train);
         let mut grads = distance(v, &target, Distance::L1).backward();
         adam.update(&mut ps, &mut grads);
@@ -178,17 +202,19 @@ fn bench_critic(a: &BenchArgs) -> Result<i32> {
                 "kernels": crate::nn::isa::isa().name(), "params": ps.trainable_count(),
                 "iteration_s_median": median, "iteration_s_min": min, "images_per_s": images_s,
                 "gflops": per_step / median / 1e9, "peak_memory_mib": process_peak_memory_mib(),
+                "stolen_share": stolen,
             })
         );
     } else {
         println!(
             "critic: nf {} batch {n} threads {}: {} parameters; one step {median:.4} s median, {min:.4} s min; \
-             {images_s:.0} images/s (forward, backward, Adam); {:.1} GFLOP/s of gemm work; {}",
+             {images_s:.0} images/s (forward, backward, Adam); {:.1} GFLOP/s of gemm work; {}; {}",
             cfg.nf,
             a.threads,
             ps.trainable_count(),
             per_step / median / 1e9,
-            peak_memory_text()
+            peak_memory_text(),
+            stolen_text(stolen)
         );
     }
     Ok(0)
@@ -222,7 +248,7 @@ fn bench_decision(a: &BenchArgs) -> Result<i32> {
     let mut rng = StdRng::seed_from_u64(1);
     let frame: Vec<u8> = (0..64 * 64 * 3).map(|_| rng.gen()).collect();
     let f0 = flops_done();
-    let (median, min) = time_steps(a.iters, || {
+    let (median, min, stolen) = time_steps(a.iters, || {
         policy.scores(&frame);
     });
     let per_decision = (flops_done() - f0) as f64 / (a.iters + 1) as f64;
@@ -233,19 +259,21 @@ fn bench_decision(a: &BenchArgs) -> Result<i32> {
                 "bench": "decision", "model": pc.name(), "fuse_kernel": pc.fuse_kernel, "mix_kernel": pc.mix_kernel, "nf": nf, "candidates": k, "threads": a.threads,
                 "kernels": crate::nn::isa::isa().name(), "decision_ms_median": median * 1e3,
                 "decision_ms_min": min * 1e3, "gflop": per_decision / 1e9, "peak_memory_mib": process_peak_memory_mib(),
+                "stolen_share": stolen,
             })
         );
     } else {
         println!(
             "decision: {} predictor and critic, nf {nf}, {k} candidates, threads {}: {:.1} ms median, {:.1} ms min; \
-             {:.2} GFLOP of gemm work at {:.1} GFLOP/s; {}",
+             {:.2} GFLOP of gemm work at {:.1} GFLOP/s; {}; {}",
             model_label(&pc),
             a.threads,
             median * 1e3,
             min * 1e3,
             per_decision / 1e9,
             per_decision / median / 1e9,
-            peak_memory_text()
+            peak_memory_text(),
+            stolen_text(stolen)
         );
     }
     Ok(0)
@@ -270,7 +298,7 @@ fn bench_predictor(a: &BenchArgs) -> Result<i32> {
     let mut rng = StdRng::seed_from_u64(0);
     let batch = random_batch(a.batch, a.frames, &mut rng);
     let f0 = flops_done();
-    let (median, min) = time_steps(a.iters, || {
+    let (median, min, stolen) = time_steps(a.iters, || {
         let (loss, _) = model.sequence_loss(&mut ps, &batch, 1e-4, Distance::L1, &mut rng, crate::nn::Mode::Train);
         let mut grads = loss.backward();
         adam.update(&mut ps, &mut grads);
@@ -285,13 +313,13 @@ fn bench_predictor(a: &BenchArgs) -> Result<i32> {
                 "kernels": crate::nn::isa::isa().name(),
                 "params": ps.trainable_count(), "iteration_s_median": median, "iteration_s_min": min,
                 "gflops": gflops, "gemm_gflop_per_iteration": flops as f64 / 1e9,
-                "peak_memory_mib": process_peak_memory_mib(),
+                "peak_memory_mib": process_peak_memory_mib(), "stolen_share": stolen,
             })
         );
     } else {
         println!(
             "{}: nf {} batch {} frames {} threads {}: {} parameters; one iteration {:.3} s median, {:.3} s min; \
-             {:.1} GFLOP of gemm work at {gflops:.1} GFLOP/s; {}",
+             {:.1} GFLOP of gemm work at {gflops:.1} GFLOP/s; {}; {}",
             model_label(&cfg),
             nf,
             a.batch,
@@ -301,7 +329,8 @@ fn bench_predictor(a: &BenchArgs) -> Result<i32> {
             median,
             min,
             flops as f64 / 1e9,
-            peak_memory_text()
+            peak_memory_text(),
+            stolen_text(stolen)
         );
     }
     Ok(0)
@@ -353,6 +382,7 @@ fn bench_ops(a: &BenchArgs) -> Result<i32> {
         ("dec.d2 convT 4x4/2", 4 * nf, nf, 16, down, true),
         ("dec.d1 convT 4x4/2", 2 * nf, 3, 32, down, true),
     ];
+    let cpu0 = CpuTimes::now();
     // The machine's fp32 matrix-product rate through the same kernels: what a layer's rate is
     // read against.
     let (peak, side) = (matmul_rate(1024, a.iters.max(3)), 1024);
@@ -390,6 +420,12 @@ fn bench_ops(a: &BenchArgs) -> Result<i32> {
                 tb * 1e3
             );
         }
+    }
+    let stolen = stolen_since(cpu0);
+    if a.json {
+        println!("{}", serde_json::json!({"bench": "ops", "threads": a.threads, "stolen_share": stolen}));
+    } else {
+        println!("over these timings: {}", stolen_text(stolen));
     }
     Ok(0)
 }

@@ -76,6 +76,41 @@ pub fn describe_cpu(cpuinfo: &str) -> String {
     }
 }
 
+/// The whole system's processor time so far, in clock ticks (`/proc/stat`'s first line): what
+/// the processors ran, and what the hypervisor gave to other machines while they wanted to run
+/// ("steal"). A virtual machine's timings drift with its neighbours; the stolen share says
+/// when a timing measured them rather than fisx.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CpuTimes {
+    /// user + nice + system + irq + softirq.
+    pub busy: u64,
+    pub steal: u64,
+}
+
+impl CpuTimes {
+    /// Now, or None where the system has no `/proc/stat`.
+    pub fn now() -> Option<CpuTimes> {
+        CpuTimes::parse(&std::fs::read_to_string("/proc/stat").ok()?)
+    }
+
+    /// The `cpu` line of a `/proc/stat` text: user nice system idle iowait irq softirq steal ...
+    /// (kernels before 2.6.11 have no steal column: None).
+    pub fn parse(stat: &str) -> Option<CpuTimes> {
+        let line = stat.lines().find(|l| l.split_whitespace().next() == Some("cpu"))?;
+        let v: Vec<u64> = line.split_whitespace().skip(1).map(|f| f.parse().ok()).collect::<Option<_>>()?;
+        let at = |i: usize| v.get(i).copied();
+        Some(CpuTimes { busy: at(0)? + at(1)? + at(2)? + at(5)? + at(6)?, steal: at(7)? })
+    }
+
+    /// Of the processor time wanted between `self` and `later`, the share the hypervisor
+    /// took: steal / (busy + steal). None when nothing ran in between.
+    pub fn stolen_share(&self, later: &CpuTimes) -> Option<f64> {
+        let busy = later.busy.saturating_sub(self.busy);
+        let steal = later.steal.saturating_sub(self.steal);
+        (busy + steal > 0).then(|| steal as f64 / (busy + steal) as f64)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -89,6 +124,21 @@ mod tests {
         let epyc = "model name\t: AMD EPYC 7B13\nflags\t\t: fpu avx2 fma\n";
         assert_eq!(describe_cpu(epyc), "AMD EPYC 7B13 (no AMX)");
         assert_eq!(describe_cpu(""), "unknown CPU");
+    }
+
+    /// The counters come from the `cpu` line, and the stolen share is of the time wanted.
+    #[test]
+    fn stolen_time_is_read_from_proc_stat() {
+        let before = "cpu  100 5 20 900 3 1 4 10 0 0\ncpu0 50 2 10 450 1 0 2 5 0 0\n";
+        let after = "cpu  160 5 30 950 3 1 4 80 0 0\ncpu0 80 2 15 475 1 0 2 40 0 0\n";
+        let (a, b) = (CpuTimes::parse(before).unwrap(), CpuTimes::parse(after).unwrap());
+        assert_eq!(a, CpuTimes { busy: 130, steal: 10 });
+        // 70 ticks busy and 70 stolen in between: half of the time wanted.
+        assert_eq!(a.stolen_share(&b), Some(0.5));
+        assert_eq!(a.stolen_share(&a), None);
+        assert_eq!(CpuTimes::parse("cpu  1 2 3 4\n"), None, "no steal column");
+        assert_eq!(CpuTimes::parse("intr 5\n"), None);
+        assert!(CpuTimes::now().is_some(), "this system has /proc/stat");
     }
 
     /// A run without a recorded machine is read from its log's last start line (a resumed run
