@@ -105,7 +105,7 @@ fn fixture(root: &Path) {
         (
             "p1",
             config(Kind::Predictor, "lab/predictor-stoch-conv/seed1", Some(pc.clone())),
-            json!({"format_version": 2, "name": "lab/predictor-stoch-conv/seed1", "kind": "predictor", "model": "stoch-conv", "preset": "lab", "params": 1000, "ssim": {"convention": "wang", "ssim": {"mean": 0.6123, "std": 0.0456, "n": 500}, "ssim_svg": {"mean": 0.8123, "std": 0.0222, "n": 500}, "psnr": {"mean": 21.0, "std": 1.0, "n": 500}, "copy_ssim": {"mean": 0.5555, "std": 0.1, "n": 500}, "copy_ssim_svg": {"mean": 0.7777, "std": 0.05, "n": 500}, "copy_psnr": {"mean": 18.5, "std": 2.0, "n": 500}, "action_sensitivity": {"mean": 0.02, "std": 0.01, "n": 500}}, "counterfactual": counterfactual(), "train_s": 100.0, "eval_s": 5.0, "peak_memory_mib": 812.4, "machine": {"cpu": "Test CPU A", "kernels": "kernels avx2 on a CPU with avx2"}}),
+            json!({"format_version": 2, "name": "lab/predictor-stoch-conv/seed1", "kind": "predictor", "model": "stoch-conv", "preset": "lab", "params": 1000, "ssim": {"convention": "wang", "ssim": {"mean": 0.6123, "std": 0.0456, "n": 500}, "ssim_svg": {"mean": 0.8123, "std": 0.0222, "n": 500}, "psnr": {"mean": 21.0, "std": 1.0, "n": 500}, "copy_ssim": {"mean": 0.5555, "std": 0.1, "n": 500}, "copy_ssim_svg": {"mean": 0.7777, "std": 0.05, "n": 500}, "copy_psnr": {"mean": 18.5, "std": 2.0, "n": 500}, "action_sensitivity": {"mean": 0.02, "std": 0.01, "n": 500}}, "counterfactual": counterfactual(), "train_s": 100.0, "eval_s": 5.0, "peak_memory_mib": 812.4, "stolen_share": 0.0312, "machine": {"cpu": "Test CPU A", "kernels": "kernels avx2 on a CPU with avx2"}}),
         ),
         (
             "c1",
@@ -248,9 +248,10 @@ fn report_cells_hold_the_fixture_numbers_and_figures_are_real() {
     );
     // An honest line where the paper lies outside fisx's interval (BC 37% is inside [17-69]; stoch-conv 94% is outside [40-89]).
     assert!(md.contains("Stoch. Conv State on `lab`: fisx measures 70% where the paper reports 94%"), "{md}");
-    // Peak memory per run kind: recorded by the predictor run, not by results written before it existed.
-    assert!(md.contains("| predictor | 1 | 100 | 5 | 812 |"), "{md}");
-    assert!(md.contains("| bc | 1 | 10 | 2 | not recorded |"), "{md}");
+    // Peak memory and stolen time per run kind: recorded by the predictor run, not by results
+    // written before they existed.
+    assert!(md.contains("| predictor | 1 | 100 | 5 | 812 | 3.1 |"), "{md}");
+    assert!(md.contains("| bc | 1 | 10 | 2 | not recorded | not recorded |"), "{md}");
     let ends = md.lines().find(|l| l.starts_with("| Behavioral Cloning | 10 |")).unwrap();
     assert_eq!(ends, "| Behavioral Cloning | 10 | 4 (40%) | 1 (10%) | 0 (0%) | 5 (50%) |");
     // Paired over the same ten scenarios: 4 both, 3 only the critic, 3 neither.

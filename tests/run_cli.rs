@@ -95,6 +95,8 @@ fn the_same_config_and_seed_give_the_same_numbers() {
     // Each run records where it ran, since its numbers hold bit for bit only there.
     assert!(ra["machine"]["kernels"].as_str().is_some_and(|k| k.starts_with("kernels ")), "{ra}");
     assert!(ra["machine"]["cpu"].as_str().is_some_and(|c| !c.is_empty()), "{ra}");
+    // And how much of the machine's time a hypervisor took meanwhile (Linux has the counters).
+    assert!(ra["stolen_share"].as_f64().is_some_and(|s| (0.0..=1.0).contains(&s)), "{ra}");
 }
 
 #[test]

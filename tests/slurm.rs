@@ -118,8 +118,8 @@ kind = "bc"
     )
 }
 
-/// Keys whose values measure the machine (wall clock, the process's peak memory): they differ
-/// between any two runs.
+/// Keys whose values measure the machine (wall clock, the process's peak memory, the time the
+/// hypervisor took): they differ between any two runs.
 const TIMING: &[&str] = &[
     "decision_ms_median",
     "decision_ms_p90",
@@ -129,6 +129,7 @@ const TIMING: &[&str] = &[
     "samples_per_s",
     "time_s",
     "peak_memory_mib",
+    "stolen_share",
 ];
 
 fn strip_timing(v: &mut serde_json::Value) {

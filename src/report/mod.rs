@@ -367,8 +367,15 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
             "train (s)".into(),
             "evaluate (s)".into(),
             "peak memory (MiB)".into(),
+            "most stolen (%)".into(),
         ],
         rows: vec![],
+    };
+    // The largest value the runs recorded, and how many of them recorded one.
+    let largest = |vals: Vec<f64>, runs: usize, digits: usize| match vals.iter().copied().reduce(f64::max) {
+        None => "not recorded".to_string(),
+        Some(m) if vals.len() < runs => format!("{m:.digits$} ({} of {runs} runs recorded)", vals.len()),
+        Some(m) => format!("{m:.digits$}"),
     };
     for kind in Kind::ALL.into_iter().filter(|k| *k != Kind::Dataset) {
         let rs: Vec<&Record> = recs.iter().filter(|r| r.kind == kind && r.results.is_some()).collect();
@@ -381,23 +388,22 @@ pub fn write(root: &Path, out: &Path, force: bool) -> Result<PathBuf> {
             .map(|r| r.wall_time())
             .fold((0.0, 0.0), |(t, e), (t2, e2)| (t + t2, e + e2));
         let peaks: Vec<f64> = rs.iter().filter_map(|r| r.results.as_ref()?.peak_memory_mib).collect();
-        let peak = match peaks.iter().copied().reduce(f64::max) {
-            None => "not recorded".to_string(),
-            Some(m) if peaks.len() < rs.len() => format!("{m:.0} ({} of {} runs recorded)", peaks.len(), rs.len()),
-            Some(m) => format!("{m:.0}"),
-        };
+        let stolen: Vec<f64> = rs.iter().filter_map(|r| Some(100.0 * r.results.as_ref()?.stolen_share?)).collect();
         stage.rows.push(vec![
             kind.name().into(),
             rs.len().to_string(),
             format!("{train:.0}"),
             format!("{eval:.0}"),
-            peak,
+            largest(peaks, rs.len(), 0),
+            largest(stolen, rs.len(), 1),
         ]);
     }
     let _ = writeln!(
         md,
         "\nWall time per stage, summed over runs (the sweep runs several side by side, so the sums exceed its \
-         wall clock), and the largest peak resident memory of a run of that kind (each run is its own process):\n\n{}",
+         wall clock), the largest peak resident memory of a run of that kind (each run is its own process), and the \
+         most processor time a hypervisor took from the machine while a run of that kind ran (steal, as a share of \
+         the time wanted; above a few percent the times measured the machine's neighbours too):\n\n{}",
         stage.markdown()
     );
     // The span of the done runs' own clocks: the sweep's wall time when it ran in one go.

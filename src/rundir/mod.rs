@@ -96,12 +96,15 @@ pub struct RunDir {
     stop: Arc<AtomicBool>,
     /// What status.json says, kept here so every update starts from the last one.
     status: Mutex<Status>,
+    /// The system's processor time when this process took up the run (for the stolen share
+    /// its results record).
+    cpu_at_start: Option<machine::CpuTimes>,
 }
 
 impl RunDir {
     pub fn new(path: &Path, stop: Arc<AtomicBool>) -> Self {
         let status = Status::read(path).unwrap_or_else(|| Status::new("starting", 0));
-        RunDir { path: path.to_path_buf(), stop, status: Mutex::new(status) }
+        RunDir { path: path.to_path_buf(), stop, status: Mutex::new(status), cpu_at_start: machine::CpuTimes::now() }
     }
 
     /// Resolves a path from this run's config against its folder.
@@ -132,9 +135,12 @@ impl RunDir {
     }
 
     /// Writes a run's results with this process's peak memory (the run's, as each run is its own
-    /// process).
+    /// process), its machine, and the share of the machine's processor time the hypervisor took
+    /// while it ran.
     pub fn write_results(&self, r: Results) -> Result<()> {
-        crate::atomic::write_file(&self.path.join(RESULTS), r.with_peak_memory().with_machine().to_json().as_bytes())
+        let stolen = self.cpu_at_start.and_then(|t0| t0.stolen_share(&machine::CpuTimes::now()?));
+        let r = r.with_peak_memory().with_machine().with_stolen_share(stolen);
+        crate::atomic::write_file(&self.path.join(RESULTS), r.to_json().as_bytes())
     }
 
     pub fn write_trials(&self, lines: &str) -> Result<()> {

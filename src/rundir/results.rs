@@ -25,6 +25,11 @@ pub struct Results {
     /// The CPU and kernel set the run used (absent in runs that predate it).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub machine: Option<super::Machine>,
+    /// Of the processor time the whole system wanted while the run's last process ran, the
+    /// share a hypervisor gave to other machines (steal, [`super::machine::CpuTimes`]): above a
+    /// few percent the run's timings measured its neighbours too. Absent where unknown.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stolen_share: Option<f64>,
     #[serde(flatten)]
     pub measured: Measured,
 }
@@ -114,6 +119,7 @@ impl Results {
             name: name.into(),
             peak_memory_mib: None,
             machine: None,
+            stolen_share: None,
             measured,
         }
     }
@@ -127,6 +133,11 @@ impl Results {
     /// These results with the calling process's machine, as a run records them.
     pub fn with_machine(mut self) -> Results {
         self.machine = Some(super::Machine::here());
+        self
+    }
+
+    pub fn with_stolen_share(mut self, stolen: Option<f64>) -> Results {
+        self.stolen_share = stolen;
         self
     }
 
