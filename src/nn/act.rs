@@ -214,6 +214,7 @@ super::isa::vectorized_fn! {
 
 /// db[c] += sum of dz over channel c's plane.
 pub fn bias_grad(db: &mut [f32], dz: &[f32], plane: usize) {
+    debug_assert_eq!(dz.len(), db.len() * plane, "bias_grad: {} values for {} planes of {plane}", dz.len(), db.len());
     let sums: Vec<f32> = if dz.len() >= PAR_MIN {
         dz.par_chunks(SUM_LANES * plane).flat_map_iter(|g| plane_sums(g, plane)).collect()
     } else {
