@@ -27,3 +27,30 @@ fn bench_times_the_main_jobs_wider_predictors_and_refuses_what_a_spec_refuses() 
         assert!(stderr(&o).contains(flag), "{model} {flag}: {}", stderr(&o));
     }
 }
+
+/// `--ops` names each layer's kernel set and how its forward product runs: straight from the
+/// input (the direct kernels, where the CPU has AVX2 and the rows fill vectors) or through
+/// im2col and gemm.
+#[test]
+fn ops_names_the_kernels_and_the_forward_path_of_each_layer() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = ok(dir.path(), &["bench", "--ops", "--batch", "2", "--iters", "1", "--json"]);
+    let lines: Vec<serde_json::Value> = out.lines().filter_map(|l| serde_json::from_str(l).ok()).collect();
+    let layer = |prefix: &str| {
+        lines
+            .iter()
+            .find(|l| l["layer"].as_str().is_some_and(|n| n.starts_with(prefix)))
+            .unwrap_or_else(|| panic!("no {prefix} line in {out}"))
+    };
+    let (e1, d1) = (layer("enc.e1"), layer("dec.d1"));
+    let want = match e1["kernels"].as_str().unwrap() {
+        "avx512" => "direct, 16 lanes",
+        "avx2" => "direct, 8 lanes",
+        _ => "im2col + gemm",
+    };
+    assert_eq!(e1["forward_path"], want, "{e1}");
+    // Transposed convolutions scatter through col2im.
+    assert_eq!(d1["forward_path"], "im2col + gemm", "{d1}");
+    let text = ok(dir.path(), &["bench", "--ops", "--batch", "2", "--iters", "1"]);
+    assert!(text.contains("(forward: "), "the text names the forward path: {text}");
+}

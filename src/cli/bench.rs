@@ -397,6 +397,7 @@ fn bench_ops(a: &BenchArgs) -> Result<i32> {
     for (name, cin, cout, hw, g, transposed) in layers {
         let x = rand([cin, n, hw, hw]);
         let b = rand([cout, 1, 1, 1]);
+        let path = if transposed { "im2col + gemm" } else { conv::forward_path(cin, g, g.out(hw)) };
         let (tf, tb, gf, gb) = if transposed {
             let w = rand([cin, cout, g.k, g.k]);
             time_layer(&|x| conv::conv_transpose2d(x, &w, &b, g, Act::Identity), &x, a.iters.max(3))
@@ -410,12 +411,12 @@ fn bench_ops(a: &BenchArgs) -> Result<i32> {
             println!(
                 "{}",
                 serde_json::json!({"layer": name, "cin": cin, "cout": cout, "input_hw": hw, "batch": n, "threads": a.threads,
-                    "kernels": crate::nn::isa::isa().name(),
+                    "kernels": crate::nn::isa::isa().name(), "forward_path": path,
                     "forward_s": tf, "backward_s": tb, "forward_gflops": gf, "backward_gflops": gb})
             );
         } else {
             println!(
-                "{name:<26} {cin:>3}->{cout:<3} at {hw:>2}x{hw:<2} batch {n}: forward {:6.2} ms {gf:5.1} GFLOP/s, backward {:6.2} ms {gb:5.1} GFLOP/s",
+                "{name:<26} {cin:>3}->{cout:<3} at {hw:>2}x{hw:<2} batch {n}: forward {:6.2} ms {gf:5.1} GFLOP/s, backward {:6.2} ms {gb:5.1} GFLOP/s (forward: {path})",
                 tf * 1e3,
                 tb * 1e3
             );

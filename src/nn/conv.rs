@@ -12,7 +12,9 @@
 //! are added in a fixed order. Bias and activation are fused into the output pass.
 
 use super::act::{act_backward, bias_affine_act, bias_affine_act_channel, bias_grad, Act, ChannelAffine};
+use super::direct;
 use super::gemm::{matmul, matmul_abt_into, matmul_new, matmul_serial, Strided};
+use super::isa::Isa;
 use super::shared::SharedMut;
 use super::tensor::*;
 use dfdx::prelude::*;
@@ -333,6 +335,8 @@ struct Scratch {
     acc: Vec<f32>,
     /// The chunk's im2col matrix, or a product of that shape.
     cols: Vec<f32>,
+    /// Where each (image, im2col row)'s window starts in `split` (the direct product).
+    offsets: Vec<usize>,
 }
 
 thread_local! {
@@ -355,15 +359,21 @@ impl Scratch {
     }
 }
 
-/// cols[(c, kh, kw), (b, oh, ow)] = x[c, b, oh*s + kh - p, ow*s + kw - p] (0 outside), for the
-/// images `imgs` only, into `sc.cols`.
-fn im2col(x: &[f32], e: Extents, g: ConvGeom, imgs: Range<usize>, sc: &mut Scratch) {
+/// The phases of x's images `imgs` in `sc.split`'s buffer (its padding reused when the layout
+/// is the last one's); give the buffer back with `sc.split = ph.data`.
+fn split_in_scratch(x: &[f32], e: Extents, g: ConvGeom, imgs: Range<usize>, sc: &mut Scratch) -> Phases {
     let layout = (e.h, e.w, g.stride, g.pad);
     if sc.split_layout != Some(layout) {
         sc.split.clear();
         sc.split_layout = Some(layout);
     }
-    let mut ph = Phases::split(x, e, g, imgs.clone(), std::mem::take(&mut sc.split));
+    Phases::split(x, e, g, imgs, std::mem::take(&mut sc.split))
+}
+
+/// cols[(c, kh, kw), (b, oh, ow)] = x[c, b, oh*s + kh - p, ow*s + kw - p] (0 outside), for the
+/// images `imgs` only, into `sc.cols`.
+fn im2col(x: &[f32], e: Extents, g: ConvGeom, imgs: Range<usize>, sc: &mut Scratch) {
+    let mut ph = split_in_scratch(x, e, g, imgs.clone(), sc);
     let (px, wq) = (e.ho * e.wo, ph.wq);
     let row = imgs.len() * px;
     let cols = sc.cols(e.c * g.k * g.k * row);
@@ -373,6 +383,40 @@ fn im2col(x: &[f32], e: Extents, g: ConvGeom, imgs: Range<usize>, sc: &mut Scrat
         window(WindowOp::Copy, e.wo, &mut cols[r * row + i * px..][..px], &mut data[src..src + span], wq);
     });
     sc.split = data;
+}
+
+/// W (cout x cin*k*k) times the im2col matrix of x's images `imgs`, read from their phases
+/// where they lie ([`direct`]), into the columns at `out` (row stride `out_rs`): the values of
+/// im2col then gemm, bit for bit.
+///
+/// # Safety
+/// `isa` is what [`direct::kernel`] chose for this layer, and `out` is valid for the cout rows of
+/// these images' columns, which no other task writes.
+#[allow(clippy::too_many_arguments)]
+unsafe fn direct_product(
+    isa: Isa,
+    x: &[f32],
+    e: Extents,
+    g: ConvGeom,
+    imgs: Range<usize>,
+    sc: &mut Scratch,
+    w: &[f32],
+    cout: usize,
+    out: *mut f32,
+    out_rs: usize,
+) {
+    let ph = split_in_scratch(x, e, g, imgs.clone(), sc);
+    let (terms, px) = (e.c * g.k * g.k, e.ho * e.wo);
+    sc.offsets.resize(imgs.len() * terms, 0);
+    let offsets = &mut sc.offsets;
+    ph.for_each_window(e, g, |r, i, at| offsets[i * terms + r] = at);
+    super::gemm::count_flops(cout * terms * imgs.len() * px);
+    for (i, offsets) in sc.offsets.chunks_exact(terms).enumerate() {
+        let win = direct::Windows { data: &ph.data, offsets, ho: e.ho, wo: e.wo, wq: ph.wq };
+        // SAFETY: the caller's contract; image i's output columns start i * px along.
+        unsafe { direct::forward(isa, &win, w, cout, out.add(i * px), out_rs) };
+    }
+    sc.split = ph.data;
 }
 
 /// The adjoint of im2col for the images `imgs`, with `sc.cols` as cols:
@@ -448,17 +492,25 @@ fn conv2d_product(x: &T4, w: &T4, g: ConvGeom, ep: Epilogue<'_>) -> (Vec<f32>, [
     let e = Extents { c: cin, n, h, w: wd, ho, wo };
     let (px, npx, ckk) = (ho * wo, n * ho * wo, cin * k * k);
     let groups = image_groups(n, ckk * px);
+    let direct = direct::kernel(super::isa::isa(), ckk, wo);
     let mut y: Vec<f32> = Vec::with_capacity(cout * npx);
     // SAFETY: y's capacity holds cout * npx elements, and the tasks write each once (below).
     let out = unsafe { SharedMut::from_raw(y.as_mut_ptr(), cout * npx) };
     each_group(&groups, cout * npx * ckk, |chunks| {
         with_scratch(|sc| {
             for imgs in chunks {
-                im2col(data(x), e, g, imgs.clone(), sc);
                 let (j0, nc) = (imgs.start * px, imgs.len() * px);
-                let (wm, cm) = (Strided::rows(data(w), cout, ckk), Strided::rows(&sc.cols, ckk, nc));
-                // SAFETY: each task writes the output columns of its own images only.
-                unsafe { matmul_serial(cout, nc, ckk, wm, cm, columns(&out, cout, npx, j0, nc), npx, false) };
+                let dst = columns(&out, cout, npx, j0, nc);
+                if let Some(isa) = direct {
+                    // SAFETY: the kernel set suits the layer; each task writes the output
+                    // columns of its own images only.
+                    unsafe { direct_product(isa, data(x), e, g, imgs.clone(), sc, data(w), cout, dst, npx) };
+                } else {
+                    im2col(data(x), e, g, imgs.clone(), sc);
+                    let (wm, cm) = (Strided::rows(data(w), cout, ckk), Strided::rows(&sc.cols, ckk, nc));
+                    // SAFETY: each task writes the output columns of its own images only.
+                    unsafe { matmul_serial(cout, nc, ckk, wm, cm, dst, npx, false) };
+                }
                 ep.apply(&out, cout, npx, j0, nc);
             }
         })
@@ -467,6 +519,20 @@ fn conv2d_product(x: &T4, w: &T4, g: ConvGeom, ep: Epilogue<'_>) -> (Vec<f32>, [
     // (a product without accumulation reads none of them first).
     unsafe { y.set_len(cout * npx) };
     (y, [cout, n, ho, wo])
+}
+
+/// How [`conv2d`]'s forward product runs for `cin` input channels, geometry `g` and output
+/// rows of `wo` on this CPU, for `fisx bench --ops`: straight from the input's phases
+/// ([`direct`]) or through im2col and gemm.
+pub fn forward_path(cin: usize, g: ConvGeom, wo: usize) -> &'static str {
+    if g.pointwise() {
+        return "gemm";
+    }
+    match direct::kernel(super::isa::isa(), cin * g.k * g.k, wo) {
+        Some(Isa::Avx512) => "direct, 16 lanes",
+        Some(_) => "direct, 8 lanes",
+        None => "im2col + gemm",
+    }
 }
 
 /// act(affine(conv(x, w) + b)) without a tape: an eval-mode BatchNorm (`affine`, see
@@ -643,6 +709,63 @@ pub fn conv_transpose2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom
 /// Flop counts (multiply-adds x 2) of the forward pass, for benchmarks.
 pub fn conv2d_flops(cin: usize, cout: usize, k: usize, n: usize, ho: usize, wo: usize) -> f64 {
     2.0 * (cin * cout * k * k * n * ho * wo) as f64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{rngs::StdRng, Rng, SeedableRng};
+
+    /// The direct product gives im2col then gemm's values bit for bit with every kernel set
+    /// this CPU runs, on the layers it takes: the first two of the encoder and the critic
+    /// (4x4, stride 2), a 3x3 at stride 1, channel counts off the block sizes, rows of one
+    /// vector, the longest sum it takes, and several images a chunk.
+    #[test]
+    fn the_direct_product_is_im2col_then_gemm_bit_for_bit() {
+        let mut rng = StdRng::seed_from_u64(7);
+        let mut taken = 0;
+        for (cin, cout, hw, g, n) in [
+            (3, 16, 64, ConvGeom::new(4, 2, 1), 2),
+            (16, 32, 32, ConvGeom::new(4, 2, 1), 3),
+            (3, 5, 64, ConvGeom::new(4, 2, 1), 1),
+            (16, 13, 32, ConvGeom::new(4, 2, 1), 2),
+            (8, 9, 16, ConvGeom::new(3, 1, 1), 2),
+            (32, 7, 16, ConvGeom::new(4, 2, 1), 2),
+            (40, 32, 8, ConvGeom::new(3, 1, 1), 3),
+        ] {
+            let (ho, wo) = (g.out(hw), g.out(hw));
+            let e = Extents { c: cin, n, h: hw, w: hw, ho, wo };
+            let (terms, npx) = (cin * g.k * g.k, n * ho * wo);
+            let x: Vec<f32> = (0..cin * n * hw * hw).map(|_| rng.gen_range(-1.0..1.0)).collect();
+            let w: Vec<f32> = (0..cout * terms).map(|_| rng.gen_range(-1.0..1.0)).collect();
+            let mut sc = Scratch::default();
+            im2col(&x, e, g, 0..n, &mut sc);
+            let mut want = vec![0f32; cout * npx];
+            let (wm, cm) = (Strided::rows(&w, cout, terms), Strided::rows(&sc.cols, terms, npx));
+            // SAFETY: want holds the cout x npx product.
+            unsafe { matmul_serial(cout, npx, terms, wm, cm, want.as_mut_ptr(), npx, false) };
+            for isa in [Isa::Avx2, Isa::Avx512] {
+                if isa > super::super::isa::detected() || direct::kernel(isa, terms, wo) != Some(isa) {
+                    continue;
+                }
+                taken += 1;
+                let mut got = vec![f32::NAN; cout * npx];
+                // SAFETY: the CPU runs `isa`, it suits the layer, and got holds every output.
+                unsafe { direct_product(isa, &x, e, g, 0..n, &mut sc, &w, cout, got.as_mut_ptr(), npx) };
+                let differ = got.iter().zip(&want).filter(|(a, b)| a.to_bits() != b.to_bits()).count();
+                assert_eq!(
+                    differ,
+                    0,
+                    "{isa:?}, {cin}->{cout} at {hw}x{hw}, {g:?}: {differ} of {} outputs differ",
+                    got.len()
+                );
+            }
+        }
+        if super::super::isa::detected() >= Isa::Avx2 {
+            // Every case on 8 lanes, and all but the two with rows of 8 on 16.
+            assert!(taken >= 7, "the direct product took only {taken} of the cases");
+        }
+    }
 }
 
 #[cfg(test)]

@@ -17,6 +17,11 @@ pub fn flops_done() -> u64 {
     FLOPS.load(Ordering::Relaxed)
 }
 
+/// Counts the work of a product done outside gemm (the direct convolution) with gemm's.
+pub(super) fn count_flops(multiply_adds: usize) {
+    FLOPS.fetch_add(2 * multiply_adds as u64, Ordering::Relaxed);
+}
+
 /// C (m x n) = op(A) (m x k) * op(B) (k x n), plus C when `accumulate`.
 /// `a` is stored m x k (or k x m when `a_t`), `b` k x n (or n x k when `b_t`), all row-major.
 #[allow(clippy::too_many_arguments)]

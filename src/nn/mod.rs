@@ -7,6 +7,7 @@ pub mod act;
 pub mod adam;
 pub mod checkpoint;
 pub mod conv;
+mod direct;
 pub mod gemm;
 pub mod isa;
 pub mod layers;
