@@ -716,10 +716,12 @@ mod tests {
     use super::*;
     use rand::{rngs::StdRng, Rng, SeedableRng};
 
-    /// The direct product gives im2col then gemm's values bit for bit with every kernel set
-    /// this CPU runs, on the layers it takes: the first two of the encoder and the critic
-    /// (4x4, stride 2), a 3x3 at stride 1, channel counts off the block sizes, rows of one
-    /// vector, the longest sum it takes, and several images a chunk.
+    /// The direct product gives im2col then gemm's values bit for bit with every kernel set up
+    /// to the one in use (gemm's FMA chains are the same at both widths; its portable kernel,
+    /// under `FISX_ISA=portable`, rounds each product apart, and the direct one is not used),
+    /// on the layers it takes: the first two of the encoder and the critic (4x4, stride 2), a
+    /// 3x3 at stride 1, channel counts off the block sizes, rows of one vector, the longest
+    /// sum it takes, and several images a chunk.
     #[test]
     fn the_direct_product_is_im2col_then_gemm_bit_for_bit() {
         let mut rng = StdRng::seed_from_u64(7);
@@ -745,7 +747,7 @@ mod tests {
             // SAFETY: want holds the cout x npx product.
             unsafe { matmul_serial(cout, npx, terms, wm, cm, want.as_mut_ptr(), npx, false) };
             for isa in [Isa::Avx2, Isa::Avx512] {
-                if isa > super::super::isa::detected() || direct::kernel(isa, terms, wo) != Some(isa) {
+                if isa > super::super::isa::isa() || direct::kernel(isa, terms, wo) != Some(isa) {
                     continue;
                 }
                 taken += 1;
@@ -761,7 +763,7 @@ mod tests {
                 );
             }
         }
-        if super::super::isa::detected() >= Isa::Avx2 {
+        if super::super::isa::isa() >= Isa::Avx2 {
             // Every case on 8 lanes, and all but the two with rows of 8 on 16.
             assert!(taken >= 7, "the direct product took only {taken} of the cases");
         }
