@@ -386,8 +386,9 @@ fn im2col(x: &[f32], e: Extents, g: ConvGeom, imgs: Range<usize>, sc: &mut Scrat
 }
 
 /// W (cout x cin*k*k) times the im2col matrix of x's images `imgs`, read from their phases
-/// where they lie ([`direct`]), into the columns at `out` (row stride `out_rs`): the values of
-/// im2col then gemm, bit for bit.
+/// where they lie ([`direct`]) and summed in blocks of `kc` terms, into the columns at `out`
+/// (row stride `out_rs`): with gemm's block depth for the chunk, the values of im2col then
+/// gemm, bit for bit.
 ///
 /// # Safety
 /// `isa` is what [`direct::kernel`] chose for this layer, and `out` is valid for the cout rows of
@@ -395,6 +396,7 @@ fn im2col(x: &[f32], e: Extents, g: ConvGeom, imgs: Range<usize>, sc: &mut Scrat
 #[allow(clippy::too_many_arguments)]
 unsafe fn direct_product(
     isa: Isa,
+    kc: usize,
     x: &[f32],
     e: Extents,
     g: ConvGeom,
@@ -414,7 +416,7 @@ unsafe fn direct_product(
     for (i, offsets) in sc.offsets.chunks_exact(terms).enumerate() {
         let win = direct::Windows { data: &ph.data, offsets, ho: e.ho, wo: e.wo, wq: ph.wq };
         // SAFETY: the caller's contract; image i's output columns start i * px along.
-        unsafe { direct::forward(isa, &win, w, cout, out.add(i * px), out_rs) };
+        unsafe { direct::forward(isa, &win, kc, w, cout, out.add(i * px), out_rs) };
     }
     sc.split = ph.data;
 }
@@ -492,7 +494,8 @@ fn conv2d_product(x: &T4, w: &T4, g: ConvGeom, ep: Epilogue<'_>) -> (Vec<f32>, [
     let e = Extents { c: cin, n, h, w: wd, ho, wo };
     let (px, npx, ckk) = (ho * wo, n * ho * wo, cin * k * k);
     let groups = image_groups(n, ckk * px);
-    let direct = direct::kernel(super::isa::isa(), ckk, wo);
+    let isa = super::isa::isa();
+    let direct = direct::kernel(isa, wo);
     let mut y: Vec<f32> = Vec::with_capacity(cout * npx);
     // SAFETY: y's capacity holds cout * npx elements, and the tasks write each once (below).
     let out = unsafe { SharedMut::from_raw(y.as_mut_ptr(), cout * npx) };
@@ -501,10 +504,11 @@ fn conv2d_product(x: &T4, w: &T4, g: ConvGeom, ep: Epilogue<'_>) -> (Vec<f32>, [
             for imgs in chunks {
                 let (j0, nc) = (imgs.start * px, imgs.len() * px);
                 let dst = columns(&out, cout, npx, j0, nc);
-                if let Some(isa) = direct {
+                if let Some(set) = direct {
+                    let kc = direct::gemm_depth(isa, nc, cout, ckk);
                     // SAFETY: the kernel set suits the layer; each task writes the output
                     // columns of its own images only.
-                    unsafe { direct_product(isa, data(x), e, g, imgs.clone(), sc, data(w), cout, dst, npx) };
+                    unsafe { direct_product(set, kc, data(x), e, g, imgs.clone(), sc, data(w), cout, dst, npx) };
                 } else {
                     im2col(data(x), e, g, imgs.clone(), sc);
                     let (wm, cm) = (Strided::rows(data(w), cout, ckk), Strided::rows(&sc.cols, ckk, nc));
@@ -521,14 +525,14 @@ fn conv2d_product(x: &T4, w: &T4, g: ConvGeom, ep: Epilogue<'_>) -> (Vec<f32>, [
     (y, [cout, n, ho, wo])
 }
 
-/// How [`conv2d`]'s forward product runs for `cin` input channels, geometry `g` and output
-/// rows of `wo` on this CPU, for `fisx bench --ops`: straight from the input's phases
-/// ([`direct`]) or through im2col and gemm.
-pub fn forward_path(cin: usize, g: ConvGeom, wo: usize) -> &'static str {
+/// How [`conv2d`]'s forward product runs for geometry `g` and output rows of `wo` on this
+/// CPU, for `fisx bench --ops`: straight from the input's phases ([`direct`]) or through
+/// im2col and gemm.
+pub fn forward_path(g: ConvGeom, wo: usize) -> &'static str {
     if g.pointwise() {
         return "gemm";
     }
-    match direct::kernel(super::isa::isa(), cin * g.k * g.k, wo) {
+    match direct::kernel(super::isa::isa(), wo) {
         Some(Isa::Avx512) => "direct, 16 lanes",
         Some(_) => "direct, 8 lanes",
         None => "im2col + gemm",
@@ -720,8 +724,10 @@ mod tests {
     /// to the one in use (gemm's FMA chains are the same at both widths; its portable kernel,
     /// under `FISX_ISA=portable`, rounds each product apart, and the direct one is not used),
     /// on the layers it takes: the first two of the encoder and the critic (4x4, stride 2), a
-    /// 3x3 at stride 1, channel counts off the block sizes, rows of one vector, the longest
-    /// sum it takes, and several images a chunk.
+    /// 3x3 at stride 1, channel counts off the block sizes, rows of one vector, and sums gemm
+    /// takes in one block, in two unequal ones (a small product: 512 terms, then the rest) and in
+    /// the blocks of its cache rule (the encoder head's, the ConvLSTM gates' and Mix's shapes),
+    /// with one image a chunk and several.
     #[test]
     fn the_direct_product_is_im2col_then_gemm_bit_for_bit() {
         let mut rng = StdRng::seed_from_u64(7);
@@ -734,6 +740,10 @@ mod tests {
             (8, 9, 16, ConvGeom::new(3, 1, 1), 2),
             (32, 7, 16, ConvGeom::new(4, 2, 1), 2),
             (40, 32, 8, ConvGeom::new(3, 1, 1), 3),
+            (64, 32, 8, ConvGeom::new(3, 1, 1), 1),
+            (64, 32, 8, ConvGeom::new(3, 1, 1), 3),
+            (64, 128, 8, ConvGeom::new(3, 1, 1), 2),
+            (128, 64, 8, ConvGeom::new(3, 1, 1), 2),
         ] {
             let (ho, wo) = (g.out(hw), g.out(hw));
             let e = Extents { c: cin, n, h: hw, w: hw, ho, wo };
@@ -746,26 +756,30 @@ mod tests {
             let (wm, cm) = (Strided::rows(&w, cout, terms), Strided::rows(&sc.cols, terms, npx));
             // SAFETY: want holds the cout x npx product.
             unsafe { matmul_serial(cout, npx, terms, wm, cm, want.as_mut_ptr(), npx, false) };
+            // gemm's block depth is that of the kernels gemm runs, whichever width the direct
+            // product reads with.
+            let in_use = super::super::isa::isa();
+            let kc = direct::gemm_depth(in_use, npx, cout, terms);
             for isa in [Isa::Avx2, Isa::Avx512] {
-                if isa > super::super::isa::isa() || direct::kernel(isa, terms, wo) != Some(isa) {
+                if isa > in_use || direct::kernel(isa, wo) != Some(isa) {
                     continue;
                 }
                 taken += 1;
                 let mut got = vec![f32::NAN; cout * npx];
                 // SAFETY: the CPU runs `isa`, it suits the layer, and got holds every output.
-                unsafe { direct_product(isa, &x, e, g, 0..n, &mut sc, &w, cout, got.as_mut_ptr(), npx) };
+                unsafe { direct_product(isa, kc, &x, e, g, 0..n, &mut sc, &w, cout, got.as_mut_ptr(), npx) };
                 let differ = got.iter().zip(&want).filter(|(a, b)| a.to_bits() != b.to_bits()).count();
                 assert_eq!(
                     differ,
                     0,
-                    "{isa:?}, {cin}->{cout} at {hw}x{hw}, {g:?}: {differ} of {} outputs differ",
+                    "{isa:?}, {cin}->{cout} at {hw}x{hw}, {g:?}, blocks of {kc}: {differ} of {} outputs differ",
                     got.len()
                 );
             }
         }
         if super::super::isa::isa() >= Isa::Avx2 {
-            // Every case on 8 lanes, and all but the two with rows of 8 on 16.
-            assert!(taken >= 7, "the direct product took only {taken} of the cases");
+            // Every case on 8 lanes (and those with rows of 16 or more on 16).
+            assert!(taken >= 11, "the direct product took only {taken} of the cases");
         }
     }
 }

@@ -3,29 +3,37 @@
 //! reads once; for a decision's 60 images that copy was a fifth of the time. Here the product's
 //! vector loads read the windows where they lie.
 //!
-//! The values are gemm's bit for bit, so which path a layer takes changes no number: gemm sums
-//! each output as one fused multiply-add chain from +0 over the im2col rows in order, as long as
-//! the sum is a single block of its depth (at most [`MAX_TERMS`] terms: its block depth is never
-//! below that), and these kernels build the same chain. Layers with longer sums, output rows
-//! that do not fill whole vectors, or a CPU without FMA keep im2col and gemm.
+//! The values are gemm's bit for bit, so which path a layer takes changes no number. gemm sums
+//! each output over the im2col rows in blocks of its depth `kc`: a fused multiply-add chain from
+//! +0 over each block in order, each block's chain then added to the sum so far. These kernels
+//! build the same chains, with the block depth gemm would choose for the product
+//! ([`gemm_depth`], its own rule and cache parameters). Layers whose output rows do not fill
+//! whole vectors, and CPUs without FMA, keep im2col and gemm.
 
 use super::isa::Isa;
 
-/// Longest sum over (c, kh, kw) taken here: gemm's shortest block depth (`kernel_params` in
-/// gemm-common never picks one below 512), so that gemm too sums it in one chain.
-pub(super) const MAX_TERMS: usize = 512;
-
-/// The kernel set [`forward`] takes a layer with on kernel set `isa`, if any: `terms` is
-/// cin * k * k, `wo` the output rows' length. 16-lane vectors where rows fill them, else 8
-/// (AVX2's width: every CPU with AVX-512 runs it, and gemm's AVX-512 sums are the same chains).
-pub(super) fn kernel(isa: Isa, terms: usize, wo: usize) -> Option<Isa> {
-    if terms > MAX_TERMS {
-        return None;
-    }
+/// The kernel set [`forward`] takes a layer with when the products run on kernel set `isa`,
+/// if any: `wo` is the output rows' length. 16-lane vectors where rows fill them, else 8
+/// (AVX2's width: every CPU with AVX-512 runs it, and gemm's AVX-512 chains are the same).
+pub(super) fn kernel(isa: Isa, wo: usize) -> Option<Isa> {
     match isa {
         Isa::Avx512 if wo.is_multiple_of(16) => Some(Isa::Avx512),
         Isa::Avx512 | Isa::Avx2 if wo.is_multiple_of(8) => Some(Isa::Avx2),
         _ => None,
+    }
+}
+
+/// The block depth gemm sums `terms` in for a product of `pixels` x `cout` outputs on kernel
+/// set `isa` (fisx's products are row-major, so gemm sees the transpose: `pixels` rows of
+/// `cout`). gemm-common's rule: small products take at most 512 terms a block, others what
+/// `kernel_params` gives for the kernel's register block (MR x NR: 64 x 6 with AVX-512, 16 x 6
+/// with FMA).
+pub(super) fn gemm_depth(isa: Isa, pixels: usize, cout: usize, terms: usize) -> usize {
+    let mr = if isa == Isa::Avx512 { 64 } else { 16 };
+    if pixels <= 64 && cout <= 64 {
+        terms.min(512)
+    } else {
+        gemm_common::cache::kernel_params(pixels, cout, terms, mr, 6, std::mem::size_of::<f32>()).kc
     }
 }
 
@@ -40,22 +48,31 @@ pub(super) struct Windows<'a> {
 }
 
 /// out[co * out_rs + oh * wo + ow] = sum over r of w[co * terms + r] * window_r[oh * wq + ow],
-/// for the `cout` output channels of one image: `w` is (cout, terms) row-major.
+/// for the `cout` output channels of one image, summed in blocks of `kc` terms ([`gemm_depth`]):
+/// `w` is (cout, terms) row-major.
 ///
 /// # Safety
 /// `isa` is what [`kernel`] chose (so the CPU has its instructions), every window of `win` lies
 /// inside `win.data`, `w` holds cout * terms values, and `out` is valid for writes of `cout`
 /// rows of ho * wo at stride `out_rs` that nothing else touches meanwhile.
-pub(super) unsafe fn forward(isa: Isa, win: &Windows<'_>, w: &[f32], cout: usize, out: *mut f32, out_rs: usize) {
+pub(super) unsafe fn forward(
+    isa: Isa,
+    win: &Windows<'_>,
+    kc: usize,
+    w: &[f32],
+    cout: usize,
+    out: *mut f32,
+    out_rs: usize,
+) {
     let terms = win.offsets.len();
-    assert!(w.len() >= cout * terms && terms > 0, "direct conv: {} weights for {cout} x {terms}", w.len());
+    assert!(w.len() >= cout * terms && terms > 0 && kc > 0, "direct conv: {} weights for {cout} x {terms}", w.len());
     // SAFETY: the caller's contract (kernel() chose a set the CPU has).
     unsafe {
         match isa {
             #[cfg(target_arch = "x86_64")]
-            Isa::Avx512 => avx512::run(win, w, cout, out, out_rs),
+            Isa::Avx512 => avx512::run(win, kc, w, cout, out, out_rs),
             #[cfg(target_arch = "x86_64")]
-            Isa::Avx2 => avx2::run(win, w, cout, out, out_rs),
+            Isa::Avx2 => avx2::run(win, kc, w, cout, out, out_rs),
             _ => unreachable!("direct conv on {isa:?}: kernel() never chooses it"),
         }
     }
@@ -64,15 +81,15 @@ pub(super) unsafe fn forward(isa: Isa, win: &Windows<'_>, w: &[f32], cout: usize
 /// One kernel set: `$lanes` floats a vector, at most `$nj` output channels a block (with two
 /// vectors of pixels, 2 * $nj sums stay in registers).
 macro_rules! direct_kernel {
-    ($name:ident, $feature:literal, $lanes:literal, $nj:literal, $vec:ty, $zero:ident, $load:ident, $set1:ident, $fmadd:ident, $store:ident) => {
+    ($name:ident, $feature:literal, $lanes:literal, $nj:literal, $vec:ty, $zero:ident, $load:ident, $set1:ident, $fmadd:ident, $add:ident, $store:ident) => {
         #[cfg(target_arch = "x86_64")]
         mod $name {
             use super::Windows;
             use std::arch::x86_64::*;
 
             /// V vectors of pixels (at `load[q]` within each window, stored at `store[q]`) for NJ
-            /// output channels: each sum is a chain of fused multiply-adds from +0 over the
-            /// windows in order, gemm's own.
+            /// output channels: over each block of `kc` windows a chain of fused multiply-adds
+            /// from +0, in order, added to the blocks before: gemm's own sums.
             ///
             /// # Safety
             /// The target features present; the windows hold the loads, `w` NJ rows of
@@ -82,6 +99,7 @@ macro_rules! direct_kernel {
             unsafe fn block<const V: usize, const NJ: usize>(
                 data: *const f32,
                 offsets: &[usize],
+                kc: usize,
                 load: [usize; V],
                 w: *const f32,
                 terms: usize,
@@ -91,20 +109,33 @@ macro_rules! direct_kernel {
             ) {
                 // SAFETY: the caller's contract covers every load and store.
                 unsafe {
-                    let mut acc: [[$vec; NJ]; V] = [[$zero(); NJ]; V];
-                    for (r, &off) in offsets.iter().enumerate() {
-                        let base = data.add(off);
-                        let x: [$vec; V] = std::array::from_fn(|q| $load(base.add(load[q])));
-                        for j in 0..NJ {
-                            let wv = $set1(*w.add(j * terms + r));
+                    let mut sum: [[$vec; NJ]; V] = [[$zero(); NJ]; V];
+                    for (b, offsets) in offsets.chunks(kc).enumerate() {
+                        let k0 = b * kc;
+                        let mut acc: [[$vec; NJ]; V] = [[$zero(); NJ]; V];
+                        for (r, &off) in offsets.iter().enumerate() {
+                            let base = data.add(off);
+                            let x: [$vec; V] = std::array::from_fn(|q| $load(base.add(load[q])));
+                            for j in 0..NJ {
+                                let wv = $set1(*w.add(j * terms + k0 + r));
+                                for q in 0..V {
+                                    acc[q][j] = $fmadd(x[q], wv, acc[q][j]);
+                                }
+                            }
+                        }
+                        if b == 0 {
+                            sum = acc;
+                        } else {
                             for q in 0..V {
-                                acc[q][j] = $fmadd(x[q], wv, acc[q][j]);
+                                for j in 0..NJ {
+                                    sum[q][j] = $add(sum[q][j], acc[q][j]);
+                                }
                             }
                         }
                     }
                     for q in 0..V {
                         for j in 0..NJ {
-                            $store(out.add(j * out_rs + store[q]), acc[q][j]);
+                            $store(out.add(j * out_rs + store[q]), sum[q][j]);
                         }
                     }
                 }
@@ -120,6 +151,7 @@ macro_rules! direct_kernel {
                 nj: usize,
                 data: *const f32,
                 offsets: &[usize],
+                kc: usize,
                 load: [usize; V],
                 w: *const f32,
                 terms: usize,
@@ -130,14 +162,14 @@ macro_rules! direct_kernel {
                 // SAFETY: the caller's contract.
                 unsafe {
                     match nj {
-                        1 => block::<V, 1>(data, offsets, load, w, terms, out, out_rs, store),
-                        2 => block::<V, 2>(data, offsets, load, w, terms, out, out_rs, store),
-                        3 => block::<V, 3>(data, offsets, load, w, terms, out, out_rs, store),
-                        4 => block::<V, 4>(data, offsets, load, w, terms, out, out_rs, store),
-                        5 => block::<V, 5>(data, offsets, load, w, terms, out, out_rs, store),
-                        6 => block::<V, 6>(data, offsets, load, w, terms, out, out_rs, store),
-                        7 => block::<V, 7>(data, offsets, load, w, terms, out, out_rs, store),
-                        8 => block::<V, 8>(data, offsets, load, w, terms, out, out_rs, store),
+                        1 => block::<V, 1>(data, offsets, kc, load, w, terms, out, out_rs, store),
+                        2 => block::<V, 2>(data, offsets, kc, load, w, terms, out, out_rs, store),
+                        3 => block::<V, 3>(data, offsets, kc, load, w, terms, out, out_rs, store),
+                        4 => block::<V, 4>(data, offsets, kc, load, w, terms, out, out_rs, store),
+                        5 => block::<V, 5>(data, offsets, kc, load, w, terms, out, out_rs, store),
+                        6 => block::<V, 6>(data, offsets, kc, load, w, terms, out, out_rs, store),
+                        7 => block::<V, 7>(data, offsets, kc, load, w, terms, out, out_rs, store),
+                        8 => block::<V, 8>(data, offsets, kc, load, w, terms, out, out_rs, store),
                         _ => unreachable!("blocks of 1 to 8 channels"),
                     }
                 }
@@ -149,7 +181,7 @@ macro_rules! direct_kernel {
             /// # Safety
             /// As [`super::forward`].
             #[target_feature(enable = $feature)]
-            pub unsafe fn run(win: &Windows<'_>, w: &[f32], cout: usize, out: *mut f32, out_rs: usize) {
+            pub unsafe fn run(win: &Windows<'_>, kc: usize, w: &[f32], cout: usize, out: *mut f32, out_rs: usize) {
                 let (terms, wo, wq) = (win.offsets.len(), win.wo, win.wq);
                 let vectors = win.ho * wo / $lanes;
                 // Vector v of the image: where its pixels are in a window and in the output.
@@ -168,10 +200,10 @@ macro_rules! direct_kernel {
                             let (wp, op) = (w.add(co * terms), out.add(co * out_rs));
                             if vectors - v >= 2 {
                                 let ((l0, s0), (l1, s1)) = (at(v), at(v + 1));
-                                channels::<2>(nj, data, offsets, [l0, l1], wp, terms, op, out_rs, [s0, s1]);
+                                channels::<2>(nj, data, offsets, kc, [l0, l1], wp, terms, op, out_rs, [s0, s1]);
                             } else {
                                 let (l0, s0) = at(v);
-                                channels::<1>(nj, data, offsets, [l0], wp, terms, op, out_rs, [s0]);
+                                channels::<1>(nj, data, offsets, kc, [l0], wp, terms, op, out_rs, [s0]);
                             }
                             co += nj;
                         }
@@ -193,6 +225,7 @@ direct_kernel!(
     _mm512_loadu_ps,
     _mm512_set1_ps,
     _mm512_fmadd_ps,
+    _mm512_add_ps,
     _mm512_storeu_ps
 );
 direct_kernel!(
@@ -205,5 +238,6 @@ direct_kernel!(
     _mm256_loadu_ps,
     _mm256_set1_ps,
     _mm256_fmadd_ps,
+    _mm256_add_ps,
     _mm256_storeu_ps
 );
