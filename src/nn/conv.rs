@@ -6,7 +6,9 @@
 //! images whose im2col matrix fits in the L2 cache; each core takes its share of chunks and
 //! runs im2col, the product and col2im on one chunk before the next, so the large column
 //! matrices never go to memory. im2col reads a chunk's input split by stride phase, so that
-//! each of its rows is a run of whole-row copies (see [`Phases`]). Backward rebuilds a chunk's
+//! each of its rows is a run of whole-row copies (see [`Phases`]). Where the output rows fill
+//! vectors, a convolution's forward product reads the windows from those phases in place
+//! instead ([`direct`]), with gemm's bits. Backward rebuilds a chunk's
 //! columns rather than keeping them: that is cheaper than reading them back from memory.
 //! Weight gradients sum over a task's chunks into the task's own buffer, and the tasks' sums
 //! are added in a fixed order. Bias and activation are fused into the output pass.
@@ -495,7 +497,7 @@ fn conv2d_product(x: &T4, w: &T4, g: ConvGeom, ep: Epilogue<'_>) -> (Vec<f32>, [
     let (px, npx, ckk) = (ho * wo, n * ho * wo, cin * k * k);
     let groups = image_groups(n, ckk * px);
     let isa = super::isa::isa();
-    let direct = direct::kernel(isa, wo);
+    let direct = direct::kernel(isa, wo, cout, ckk);
     let mut y: Vec<f32> = Vec::with_capacity(cout * npx);
     // SAFETY: y's capacity holds cout * npx elements, and the tasks write each once (below).
     let out = unsafe { SharedMut::from_raw(y.as_mut_ptr(), cout * npx) };
@@ -525,14 +527,14 @@ fn conv2d_product(x: &T4, w: &T4, g: ConvGeom, ep: Epilogue<'_>) -> (Vec<f32>, [
     (y, [cout, n, ho, wo])
 }
 
-/// How [`conv2d`]'s forward product runs for geometry `g` and output rows of `wo` on this
-/// CPU, for `fisx bench --ops`: straight from the input's phases ([`direct`]) or through
-/// im2col and gemm.
-pub fn forward_path(g: ConvGeom, wo: usize) -> &'static str {
+/// How [`conv2d`]'s forward product runs for `cin` -> `cout` channels, geometry `g` and output
+/// rows of `wo` on this CPU, for `fisx bench --ops`: straight from the input's phases
+/// ([`direct`]) or through im2col and gemm.
+pub fn forward_path(cin: usize, cout: usize, g: ConvGeom, wo: usize) -> &'static str {
     if g.pointwise() {
         return "gemm";
     }
-    match direct::kernel(super::isa::isa(), wo) {
+    match direct::kernel(super::isa::isa(), wo, cout, cin * g.k * g.k) {
         Some(Isa::Avx512) => "direct, 16 lanes",
         Some(_) => "direct, 8 lanes",
         None => "im2col + gemm",
@@ -761,7 +763,7 @@ mod tests {
             let in_use = super::super::isa::isa();
             let kc = direct::gemm_depth(in_use, npx, cout, terms);
             for isa in [Isa::Avx2, Isa::Avx512] {
-                if isa > in_use || direct::kernel(isa, wo) != Some(isa) {
+                if isa > in_use || direct::kernel(isa, wo, cout, terms) != Some(isa) {
                     continue;
                 }
                 taken += 1;

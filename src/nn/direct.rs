@@ -13,9 +13,14 @@
 use super::isa::Isa;
 
 /// The kernel set [`forward`] takes a layer with when the products run on kernel set `isa`,
-/// if any: `wo` is the output rows' length. 16-lane vectors where rows fill them, else 8
-/// (AVX2's width: every CPU with AVX-512 runs it, and gemm's AVX-512 chains are the same).
-pub(super) fn kernel(isa: Isa, wo: usize) -> Option<Isa> {
+/// if any: `wo` is the output rows' length, `cout` its channels, `terms` = cin * k * k.
+/// 16-lane vectors where rows fill them, else 8 (AVX2's width: every CPU with AVX-512 runs it,
+/// and gemm's AVX-512 chains are the same). Products gemm routes to its matrix-vector paths
+/// (one output channel, or at most two terms), which sum otherwise, stay with gemm.
+pub(super) fn kernel(isa: Isa, wo: usize, cout: usize, terms: usize) -> Option<Isa> {
+    if cout < 2 || terms <= 2 {
+        return None;
+    }
     match isa {
         Isa::Avx512 if wo.is_multiple_of(16) => Some(Isa::Avx512),
         Isa::Avx512 | Isa::Avx2 if wo.is_multiple_of(8) => Some(Isa::Avx2),
