@@ -92,6 +92,20 @@ macro_rules! direct_kernel {
             use super::Windows;
             use std::arch::x86_64::*;
 
+            /// What every block of one image reads and writes: the windows (`offsets` into
+            /// `data`, summed in blocks of `kc`), the first of its channels' weight rows (`w`,
+            /// rows of `terms`) and output rows (`out`, `out_rs` apart).
+            #[derive(Clone, Copy)]
+            struct Operands<'a> {
+                data: *const f32,
+                offsets: &'a [usize],
+                kc: usize,
+                w: *const f32,
+                terms: usize,
+                out: *mut f32,
+                out_rs: usize,
+            }
+
             /// V vectors of pixels (at `load[q]` within each window, stored at `store[q]`) for NJ
             /// output channels: over each block of `kc` windows a chain of fused multiply-adds
             /// from +0, in order, added to the blocks before: gemm's own sums.
@@ -100,18 +114,8 @@ macro_rules! direct_kernel {
             /// The target features present; the windows hold the loads, `w` NJ rows of
             /// `offsets.len()` at stride `terms`, `out` NJ rows at stride `out_rs` around `store`.
             #[target_feature(enable = $feature)]
-            #[allow(clippy::too_many_arguments)]
-            unsafe fn block<const V: usize, const NJ: usize>(
-                data: *const f32,
-                offsets: &[usize],
-                kc: usize,
-                load: [usize; V],
-                w: *const f32,
-                terms: usize,
-                out: *mut f32,
-                out_rs: usize,
-                store: [usize; V],
-            ) {
+            unsafe fn block<const V: usize, const NJ: usize>(op: Operands<'_>, load: [usize; V], store: [usize; V]) {
+                let Operands { data, offsets, kc, w, terms, out, out_rs } = op;
                 // SAFETY: the caller's contract covers every load and store.
                 unsafe {
                     let mut sum: [[$vec; NJ]; V] = [[$zero(); NJ]; V];
@@ -151,30 +155,18 @@ macro_rules! direct_kernel {
             /// # Safety
             /// As [`block`].
             #[target_feature(enable = $feature)]
-            #[allow(clippy::too_many_arguments)]
-            unsafe fn channels<const V: usize>(
-                nj: usize,
-                data: *const f32,
-                offsets: &[usize],
-                kc: usize,
-                load: [usize; V],
-                w: *const f32,
-                terms: usize,
-                out: *mut f32,
-                out_rs: usize,
-                store: [usize; V],
-            ) {
+            unsafe fn channels<const V: usize>(nj: usize, op: Operands<'_>, load: [usize; V], store: [usize; V]) {
                 // SAFETY: the caller's contract.
                 unsafe {
                     match nj {
-                        1 => block::<V, 1>(data, offsets, kc, load, w, terms, out, out_rs, store),
-                        2 => block::<V, 2>(data, offsets, kc, load, w, terms, out, out_rs, store),
-                        3 => block::<V, 3>(data, offsets, kc, load, w, terms, out, out_rs, store),
-                        4 => block::<V, 4>(data, offsets, kc, load, w, terms, out, out_rs, store),
-                        5 => block::<V, 5>(data, offsets, kc, load, w, terms, out, out_rs, store),
-                        6 => block::<V, 6>(data, offsets, kc, load, w, terms, out, out_rs, store),
-                        7 => block::<V, 7>(data, offsets, kc, load, w, terms, out, out_rs, store),
-                        8 => block::<V, 8>(data, offsets, kc, load, w, terms, out, out_rs, store),
+                        1 => block::<V, 1>(op, load, store),
+                        2 => block::<V, 2>(op, load, store),
+                        3 => block::<V, 3>(op, load, store),
+                        4 => block::<V, 4>(op, load, store),
+                        5 => block::<V, 5>(op, load, store),
+                        6 => block::<V, 6>(op, load, store),
+                        7 => block::<V, 7>(op, load, store),
+                        8 => block::<V, 8>(op, load, store),
                         _ => unreachable!("blocks of 1 to 8 channels"),
                     }
                 }
@@ -194,7 +186,8 @@ macro_rules! direct_kernel {
                     let p = v * $lanes;
                     ((p / wo) * wq + p % wo, p)
                 };
-                let (data, offsets, w) = (win.data.as_ptr(), win.offsets, w.as_ptr());
+                let image =
+                    Operands { data: win.data.as_ptr(), offsets: win.offsets, kc, w: w.as_ptr(), terms, out, out_rs };
                 // SAFETY: the caller's contract; each block stays inside its channels and pixels.
                 unsafe {
                     let mut v = 0;
@@ -202,13 +195,13 @@ macro_rules! direct_kernel {
                         let mut co = 0;
                         while co < cout {
                             let nj = (cout - co).min($nj);
-                            let (wp, op) = (w.add(co * terms), out.add(co * out_rs));
+                            let op = Operands { w: image.w.add(co * terms), out: out.add(co * out_rs), ..image };
                             if vectors - v >= 2 {
                                 let ((l0, s0), (l1, s1)) = (at(v), at(v + 1));
-                                channels::<2>(nj, data, offsets, kc, [l0, l1], wp, terms, op, out_rs, [s0, s1]);
+                                channels::<2>(nj, op, [l0, l1], [s0, s1]);
                             } else {
                                 let (l0, s0) = at(v);
-                                channels::<1>(nj, data, offsets, kc, [l0], wp, terms, op, out_rs, [s0]);
+                                channels::<1>(nj, op, [l0], [s0]);
                             }
                             co += nj;
                         }
