@@ -29,8 +29,8 @@ fn bench_times_the_main_jobs_wider_predictors_and_refuses_what_a_spec_refuses() 
 }
 
 /// `--ops` names each layer's kernel set and how its forward product runs: straight from the
-/// input (the direct kernels, where the CPU has AVX2 and the rows fill vectors) or through
-/// im2col and gemm.
+/// input (the direct kernels, where the CPU has AVX2 and the rows fill vectors; by output phase
+/// for the transposed convolutions) or through im2col and gemm.
 #[test]
 fn ops_names_the_kernels_and_the_forward_path_of_each_layer() {
     let dir = tempfile::tempdir().unwrap();
@@ -43,14 +43,14 @@ fn ops_names_the_kernels_and_the_forward_path_of_each_layer() {
             .unwrap_or_else(|| panic!("no {prefix} line in {out}"))
     };
     let (e1, d1) = (layer("enc.e1"), layer("dec.d1"));
-    let want = match e1["kernels"].as_str().unwrap() {
-        "avx512" => "direct, 16 lanes",
-        "avx2" => "direct, 8 lanes",
-        _ => "im2col + gemm",
+    let (want_e1, want_d1) = match e1["kernels"].as_str().unwrap() {
+        "avx512" => ("direct, 16 lanes", "direct by phase, 16 lanes"),
+        "avx2" => ("direct, 8 lanes", "direct by phase, 8 lanes"),
+        _ => ("im2col + gemm", "im2col + gemm"),
     };
-    assert_eq!(e1["forward_path"], want, "{e1}");
-    // Transposed convolutions scatter through col2im.
-    assert_eq!(d1["forward_path"], "im2col + gemm", "{d1}");
+    assert_eq!(e1["forward_path"], want_e1, "{e1}");
+    // d1's output phases have rows of 32: whole vectors at either width.
+    assert_eq!(d1["forward_path"], want_d1, "{d1}");
     let text = ok(dir.path(), &["bench", "--ops", "--batch", "2", "--iters", "1"]);
     assert!(text.contains("(forward: "), "the text names the forward path: {text}");
 }

@@ -397,7 +397,11 @@ fn bench_ops(a: &BenchArgs) -> Result<i32> {
     for (name, cin, cout, hw, g, transposed) in layers {
         let x = rand([cin, n, hw, hw]);
         let b = rand([cout, 1, 1, 1]);
-        let path = if transposed { "im2col + gemm" } else { conv::forward_path(cin, cout, g, g.out(hw)) };
+        let path = if transposed {
+            conv::transposed_forward_path(cin, cout, g, n, hw, hw)
+        } else {
+            conv::forward_path(cin, cout, g, g.out(hw))
+        };
         let (tf, tb, gf, gb) = if transposed {
             let w = rand([cin, cout, g.k, g.k]);
             time_layer(&|x| conv::conv_transpose2d(x, &w, &b, g, Act::Identity), &x, a.iters.max(3))

@@ -8,7 +8,10 @@
 //! matrices never go to memory. im2col reads a chunk's input split by stride phase, so that
 //! each of its rows is a run of whole-row copies (see [`Phases`]). Where the output rows fill
 //! vectors, a convolution's forward product reads the windows from those phases in place
-//! instead ([`direct`]), with gemm's bits. Backward rebuilds a chunk's
+//! instead ([`direct`]), with gemm's bits; a transposed convolution's forward runs the same
+//! kernels on each phase of its output, a stride-1 convolution of its zero-padded input with
+//! the taps that reach that phase ([`TransposedPhases`]), in place of the product, col2im's
+//! scatter and the zeroed output they add into. Backward rebuilds a chunk's
 //! columns rather than keeping them: that is cheaper than reading them back from memory.
 //! Weight gradients sum over a task's chunks into the task's own buffer, and the tasks' sums
 //! are added in a fixed order. Bias and activation are fused into the output pass.
@@ -337,8 +340,12 @@ struct Scratch {
     acc: Vec<f32>,
     /// The chunk's im2col matrix, or a product of that shape.
     cols: Vec<f32>,
-    /// Where each (image, im2col row)'s window starts in `split` (the direct product).
+    /// Where each (image, im2col row)'s window starts in `split` or `padded` (the direct products).
     offsets: Vec<usize>,
+    /// The zero-padded input of a direct transposed product (apart from `split`, which the
+    /// backward's im2col of the layer's input holds at the same time), and its layout.
+    padded: Vec<f32>,
+    padded_layout: Option<(usize, usize, usize, usize)>,
 }
 
 thread_local! {
@@ -364,12 +371,25 @@ impl Scratch {
 /// The phases of x's images `imgs` in `sc.split`'s buffer (its padding reused when the layout
 /// is the last one's); give the buffer back with `sc.split = ph.data`.
 fn split_in_scratch(x: &[f32], e: Extents, g: ConvGeom, imgs: Range<usize>, sc: &mut Scratch) -> Phases {
-    let layout = (e.h, e.w, g.stride, g.pad);
-    if sc.split_layout != Some(layout) {
-        sc.split.clear();
-        sc.split_layout = Some(layout);
+    split_reusing(x, e, g, imgs, &mut sc.split, &mut sc.split_layout)
+}
+
+/// The phases of x's images `imgs` in `buf`, whose zero padding is that of `layout`'s last
+/// value, reused when the layout is the same.
+fn split_reusing(
+    x: &[f32],
+    e: Extents,
+    g: ConvGeom,
+    imgs: Range<usize>,
+    buf: &mut Vec<f32>,
+    layout: &mut Option<(usize, usize, usize, usize)>,
+) -> Phases {
+    let this = (e.h, e.w, g.stride, g.pad);
+    if *layout != Some(this) {
+        buf.clear();
+        *layout = Some(this);
     }
-    Phases::split(x, e, g, imgs, std::mem::take(&mut sc.split))
+    Phases::split(x, e, g, imgs, std::mem::take(buf))
 }
 
 /// cols[(c, kh, kw), (b, oh, ow)] = x[c, b, oh*s + kh - p, ow*s + kw - p] (0 outside), for the
@@ -421,6 +441,178 @@ unsafe fn direct_product(
         unsafe { direct::forward(isa, &win, kc, w, cout, out.add(i * px), out_rs) };
     }
     sc.split = ph.data;
+}
+
+/// A transposed convolution's output split by stride phase, for its direct product: phase
+/// (a, b) of the output, y[c, i, s*u + a, s*v + b], sums the taps (kh, kw) that reach it, each
+/// W[:, c, kh, kw]^T times x shifted by (dh, dw), so it is a stride-1 convolution of x with
+/// those taps. In im2col + gemm + col2im, each tap's value is gemm's chain over the input
+/// channels and col2im adds the taps in order of (kh, kw); here each tap is one block of the
+/// direct product's sum (a chain from +0, added to the taps before), in the same order, over x
+/// zero-padded by `pad`: a tap that falls off x adds a chain of +0, which changes no sum. So
+/// the bits are the same.
+struct TransposedPhases {
+    /// Per output phase (a * s + b): its taps as (dh, dw) shifts into x, in (kh, kw) order.
+    shifts: Vec<Vec<(isize, isize)>>,
+    /// Per output phase: its weights, (cout, taps * cin) row-major, tap by tap.
+    weights: Vec<Vec<f32>>,
+    /// x's zero padding, enough for every shift.
+    pad: usize,
+}
+
+impl TransposedPhases {
+    /// The taps of output phase `a` along one axis: (kernel index, input shift), ascending.
+    fn axis_taps(g: ConvGeom, a: usize) -> Vec<(usize, isize)> {
+        let s = g.stride as isize;
+        (0..g.k)
+            .filter_map(|kh| {
+                let num = (a + g.pad) as isize - kh as isize;
+                (num.rem_euclid(s) == 0).then_some((kh, num.div_euclid(s)))
+            })
+            .collect()
+    }
+
+    /// The phases of a transposed convolution from `h` x `wd` to `ho` x `wo` with weights `w`
+    /// (cin, cout, k, k), if every phase has the same size and number of taps.
+    fn new(
+        g: ConvGeom,
+        (h, wd): (usize, usize),
+        (ho, wo): (usize, usize),
+        w: &[f32],
+        (cin, cout): (usize, usize),
+    ) -> Option<Self> {
+        let s = g.stride;
+        if !g.k.is_multiple_of(s) || !ho.is_multiple_of(s) || !wo.is_multiple_of(s) {
+            return None;
+        }
+        let (k, (ph, pw)) = (g.k, (ho / s, wo / s));
+        let axis: Vec<Vec<(usize, isize)>> = (0..s).map(|a| Self::axis_taps(g, a)).collect();
+        // Rows u + d for u < ph (and columns v + d for v < pw) must lie in x padded by `pad`.
+        let mut pad = 0isize;
+        for &(_, d) in axis.iter().flatten() {
+            pad = pad.max(-d).max(ph as isize - 1 + d - (h as isize - 1)).max(pw as isize - 1 + d - (wd as isize - 1));
+        }
+        let (mut shifts, mut weights) = (Vec::new(), Vec::new());
+        for a in 0..s {
+            for b in 0..s {
+                let taps: Vec<(usize, usize, isize, isize)> = axis[a]
+                    .iter()
+                    .flat_map(|&(kh, dh)| axis[b].iter().map(move |&(kw, dw)| (kh, kw, dh, dw)))
+                    .collect();
+                let terms = taps.len() * cin;
+                let mut wp = vec![0f32; cout * terms];
+                for c in 0..cout {
+                    for (j, &(kh, kw, _, _)) in taps.iter().enumerate() {
+                        for ci in 0..cin {
+                            wp[c * terms + j * cin + ci] = w[((ci * cout + c) * k + kh) * k + kw];
+                        }
+                    }
+                }
+                shifts.push(taps.iter().map(|&(_, _, dh, dw)| (dh, dw)).collect());
+                weights.push(wp);
+            }
+        }
+        Some(TransposedPhases { shifts, weights, pad: pad as usize })
+    }
+}
+
+/// The kernel set a transposed convolution's forward product takes directly, if any: its
+/// output phases' rows must fill vectors ([`direct::kernel`]), and gemm's block depth for the
+/// product it replaces (the chunks' columns, cout*k*k rows of `cin` terms) must hold all input
+/// channels, so that gemm sums each tap in one chain, as the direct product does.
+fn transposed_kernel(isa: Isa, g: ConvGeom, cin: usize, cout: usize, wo: usize, chunk_pixels: &[usize]) -> Option<Isa> {
+    if !g.k.is_multiple_of(g.stride) || !wo.is_multiple_of(g.stride) {
+        return None;
+    }
+    // The product gemm would run has cout*k*k rows; two or more, and more than two terms.
+    let set = direct::kernel(isa, wo / g.stride, cout * g.k * g.k, cin)?;
+    chunk_pixels.iter().all(|&nc| direct::gemm_depth(isa, nc, cout * g.k * g.k, cin) >= cin).then_some(set)
+}
+
+/// conv_transpose(x, w) for x's images `imgs`, read from x's zero-padded planes where they lie
+/// ([`TransposedPhases`]): each output phase by the direct product, into `sc.cols`, then
+/// interleaved into the images' planes of `y` (cout, n, ho, wo), or added to them
+/// (`accumulate`, as col2im adds a convolution's input gradient to what it holds).
+///
+/// # Safety
+/// `set` is what [`transposed_kernel`] chose for this layer, and no other task writes these
+/// images of `y`.
+#[allow(clippy::too_many_arguments)]
+unsafe fn direct_transposed_product(
+    set: Isa,
+    x: &[f32],
+    ex: Extents,
+    phases: &TransposedPhases,
+    cout: usize,
+    s: usize,
+    imgs: Range<usize>,
+    sc: &mut Scratch,
+    y: &SharedMut<'_>,
+    (ho, wo): (usize, usize),
+    accumulate: bool,
+) {
+    let (cin, m) = (ex.c, imgs.len());
+    let ph = split_reusing(x, ex, ConvGeom::new(1, 1, phases.pad), imgs.clone(), &mut sc.padded, &mut sc.padded_layout);
+    let (pad, wq) = (phases.pad as isize, ph.wq);
+    let (hp, wp) = (ho / s, wo / s);
+    let ppx = hp * wp;
+    let tmp = sc.cols(cout * m * ho * wo).as_mut_ptr();
+    for (p, (shifts, w)) in phases.shifts.iter().zip(&phases.weights).enumerate() {
+        let terms = shifts.len() * cin;
+        sc.offsets.resize(m * terms, 0);
+        for i in 0..m {
+            for (j, &(dh, dw)) in shifts.iter().enumerate() {
+                let at = ((pad + dh) * wq as isize + pad + dw) as usize;
+                for ci in 0..cin {
+                    sc.offsets[i * terms + j * cin + ci] = ph.plane_at(ci, i, 0, 0) + at;
+                }
+            }
+        }
+        super::gemm::count_flops(cout * terms * m * ppx);
+        let out = tmp.wrapping_add(p * cout * m * ppx);
+        for (i, offsets) in sc.offsets.chunks_exact(terms).enumerate() {
+            let win = direct::Windows { data: &ph.data, offsets, ho: hp, wo: wp, wq };
+            // SAFETY: the caller's contract; phase p's rows of image i lie in `cols`, which
+            // holds s*s phases of cout x m x ppx.
+            unsafe { direct::forward(set, &win, cin, w, cout, out.add(i * ppx), m * ppx) };
+        }
+    }
+    let cols = &sc.cols[..cout * m * ho * wo];
+    for c in 0..cout {
+        for i in 0..m {
+            // SAFETY: this task alone writes the images `imgs`.
+            let plane = unsafe { image_plane(y, c, imgs.start + i, ex.n, ho * wo) };
+            for (oh, row) in plane.chunks_exact_mut(wo).enumerate() {
+                let (a, u) = (oh % s, oh / s);
+                let part = |b: usize| &cols[(((a * s + b) * cout + c) * m + i) * ppx + u * wp..][..wp];
+                match (s, accumulate) {
+                    (2, false) => {
+                        for ((pair, v0), v1) in row.chunks_exact_mut(2).zip(part(0)).zip(part(1)) {
+                            pair[0] = *v0;
+                            pair[1] = *v1;
+                        }
+                    }
+                    (2, true) => {
+                        for ((pair, v0), v1) in row.chunks_exact_mut(2).zip(part(0)).zip(part(1)) {
+                            pair[0] += v0;
+                            pair[1] += v1;
+                        }
+                    }
+                    _ => {
+                        for b in 0..s {
+                            let dst = row[b..].iter_mut().step_by(s).zip(part(b));
+                            if accumulate {
+                                dst.for_each(|(d, v)| *d += v);
+                            } else {
+                                dst.for_each(|(d, v)| *d = *v);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    sc.padded = ph.data;
 }
 
 /// The adjoint of im2col for the images `imgs`, with `sc.cols` as cols:
@@ -571,6 +763,14 @@ pub fn conv2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom, act: Act
             let dz = output_grad(grads, &y, &b, act, npx);
             let mut dx = input_grad.then(|| std::mem::take(grad_mut(grads, &x)));
             let dx_out = dx.as_deref_mut().map(SharedMut::new);
+            // dX is the transposed convolution of dZ with W (its (cout, cin, k, k) is the
+            // transposed convolution's (in, out, k, k)): directly by phase where it can be.
+            let chunk_pixels: Vec<usize> = groups.iter().flatten().map(|imgs| imgs.len() * px).collect();
+            let dx_direct = input_grad
+                .then(|| transposed_kernel(super::isa::isa(), g, cout, cin, wd, &chunk_pixels))
+                .flatten()
+                .and_then(|set| Some((set, TransposedPhases::new(g, (ho, wo), (h, wd), data(&w), (cout, cin))?)));
+            let ez = Extents { c: cout, n, h: ho, w: wo, ho, wo };
             // Per group: dW += dZ cols^T over its images, and dX += col2im(W^T dZ).
             let partials = each_group(&groups, 2 * cout * npx * ckk, |chunks| {
                 let mut dw = vec![0f32; cout * ckk];
@@ -580,7 +780,25 @@ pub fn conv2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom, act: Act
                         let (j0, nc) = (imgs.start * px, imgs.len() * px);
                         matmul_abt_into(cout, ckk, nc, &dz[j0..], npx, &sc.cols, nc, &mut dw, ckk);
                         let dzm = Strided::columns(&dz, cout, npx, j0, nc);
-                        if let Some(dx_out) = dx_out {
+                        if let (Some(dx_out), Some((set, phases))) = (dx_out, &dx_direct) {
+                            // SAFETY: the kernel set suits the layer; this task owns the dX of
+                            // its images.
+                            unsafe {
+                                direct_transposed_product(
+                                    *set,
+                                    &dz,
+                                    ez,
+                                    phases,
+                                    cin,
+                                    g.stride,
+                                    imgs.clone(),
+                                    sc,
+                                    &dx_out,
+                                    (h, wd),
+                                    true,
+                                )
+                            };
+                        } else if let Some(dx_out) = dx_out {
                             // dcols = W^T dZ, in place of the columns (no longer needed).
                             let wt = Strided::rows(data(&w), cout, ckk).t();
                             let dcols = sc.cols(ckk * nc).as_mut_ptr();
@@ -642,25 +860,69 @@ fn conv_transpose2d_product(x: &T4, w: &T4, g: ConvGeom, ep: Epilogue<'_>) -> (V
     assert_eq!((g.out(ho), g.out(wo)), (h, wd), "conv_transpose2d: geometry does not invert");
     let (px, nin, ckk) = (h * wd, n * h * wd, cout * k * k);
     let groups = image_groups(n, ckk * px);
-    let mut y = vec![0f32; cout * n * ho * wo];
-    let out = SharedMut::new(&mut y);
-    // Per chunk of images: cols = W^T x, scattered into the output by col2im.
+    let chunk_pixels: Vec<usize> = groups.iter().flatten().map(|imgs| imgs.len() * px).collect();
+    let direct = transposed_kernel(super::isa::isa(), g, cin, cout, wo, &chunk_pixels)
+        .and_then(|set| Some((set, TransposedPhases::new(g, (h, wd), (ho, wo), data(w), (cin, cout))?)));
+    // The direct product writes every output once; col2im adds into zeros.
+    let mut y = if direct.is_some() { Vec::with_capacity(cout * n * ho * wo) } else { vec![0f32; cout * n * ho * wo] };
+    // SAFETY: y's capacity holds cout * n * ho * wo elements; the tasks write each (below).
+    let out = unsafe { SharedMut::from_raw(y.as_mut_ptr(), cout * n * ho * wo) };
+    let ex = Extents { c: cin, n, h, w: wd, ho: h, wo: wd };
+    // Per chunk of images: cols = W^T x, scattered into the output by col2im, or the direct
+    // product of each output phase.
     each_group(&groups, cout * nin * ckk, |chunks| {
         with_scratch(|sc| {
             for imgs in chunks {
-                let (j0, nc) = (imgs.start * px, imgs.len() * px);
-                let (wt, xm) = (Strided::rows(data(w), cin, ckk).t(), Strided::columns(data(x), cin, nin, j0, nc));
-                let cols = sc.cols(ckk * nc).as_mut_ptr();
-                // SAFETY: the columns buffer holds ckk x nc elements, all of which the product writes.
-                unsafe { matmul_serial(ckk, nc, cin, wt, xm, cols, nc, false) };
-                col2im(e, g, imgs.clone(), sc, out);
+                if let Some((set, phases)) = &direct {
+                    // SAFETY: the kernel set suits the layer; each task writes its own images.
+                    unsafe {
+                        direct_transposed_product(
+                            *set,
+                            data(x),
+                            ex,
+                            phases,
+                            cout,
+                            g.stride,
+                            imgs.clone(),
+                            sc,
+                            &out,
+                            (ho, wo),
+                            false,
+                        )
+                    };
+                } else {
+                    let (j0, nc) = (imgs.start * px, imgs.len() * px);
+                    let (wt, xm) = (Strided::rows(data(w), cin, ckk).t(), Strided::columns(data(x), cin, nin, j0, nc));
+                    let cols = sc.cols(ckk * nc).as_mut_ptr();
+                    // SAFETY: the columns buffer holds ckk x nc elements, all of which the product writes.
+                    unsafe { matmul_serial(ckk, nc, cin, wt, xm, cols, nc, false) };
+                    col2im(e, g, imgs.clone(), sc, out);
+                }
                 // The chunk's images are final: each is the plane of one image in every channel.
                 let plane = ho * wo;
                 ep.apply(&out, cout, n * plane, imgs.start * plane, imgs.len() * plane);
             }
         })
     });
+    // SAFETY: zeroed, or the chunks cover every image and the direct product wrote all of
+    // their outputs.
+    unsafe { y.set_len(cout * n * ho * wo) };
     (y, [cout, n, ho, wo])
+}
+
+/// How [`conv_transpose2d`]'s forward product runs for `cin` -> `cout` channels over `n`
+/// images of `h` x `w`, geometry `g`, on this CPU, for `fisx bench --ops`.
+pub fn transposed_forward_path(cin: usize, cout: usize, g: ConvGeom, n: usize, h: usize, w: usize) -> &'static str {
+    let (ho, wo) = (g.transposed_out(h), g.transposed_out(w));
+    let px = h * w;
+    let groups = image_groups(n, cout * g.k * g.k * px);
+    let chunk_pixels: Vec<usize> = groups.iter().flatten().map(|imgs| imgs.len() * px).collect();
+    let phases_fit = g.k.is_multiple_of(g.stride) && ho.is_multiple_of(g.stride) && wo.is_multiple_of(g.stride);
+    match transposed_kernel(super::isa::isa(), g, cin, cout, wo, &chunk_pixels).filter(|_| phases_fit) {
+        Some(Isa::Avx512) => "direct by phase, 16 lanes",
+        Some(_) => "direct by phase, 8 lanes",
+        None => "im2col + gemm",
+    }
 }
 
 /// act(affine(conv_transpose(x, w) + b)) without a tape: an eval-mode BatchNorm folded into
@@ -782,6 +1044,139 @@ mod tests {
         if super::super::isa::isa() >= Isa::Avx2 {
             // Every case on 8 lanes (and those with rows of 16 or more on 16).
             assert!(taken >= 11, "the direct product took only {taken} of the cases");
+        }
+    }
+
+    /// The direct transposed product gives gemm then col2im's values bit for bit, on the
+    /// decoder's layers (d3, d2, d1 of both states, and d1 over a decision's candidates), on
+    /// channel counts off the block sizes, at stride 1 and at a 2x2 stride-2 kernel, with one
+    /// image a chunk and several.
+    #[test]
+    fn the_direct_transposed_product_is_gemm_then_col2im_bit_for_bit() {
+        let mut rng = StdRng::seed_from_u64(11);
+        let mut taken = 0;
+        let up = ConvGeom::new(4, 2, 1);
+        for (cin, cout, hw, g, n) in [
+            (96, 32, 8, up, 3),
+            (128, 32, 8, up, 2),
+            (64, 16, 16, up, 2),
+            (32, 3, 32, up, 1),
+            (32, 3, 32, up, 2),
+            (16, 3, 32, up, 3),
+            (13, 7, 8, up, 2),
+            (9, 5, 8, ConvGeom::new(3, 1, 1), 2),
+            (6, 4, 8, ConvGeom::new(2, 2, 0), 2),
+        ] {
+            let (ho, wo) = (g.transposed_out(hw), g.transposed_out(hw));
+            let (px, ckk) = (hw * hw, cout * g.k * g.k);
+            let x: Vec<f32> = (0..cin * n * hw * hw).map(|_| rng.gen_range(-1.0..1.0)).collect();
+            let w: Vec<f32> = (0..cin * ckk).map(|_| rng.gen_range(-1.0..1.0)).collect();
+            let e = Extents { c: cout, n, h: ho, w: wo, ho: hw, wo: hw };
+            let mut sc = Scratch::default();
+            let mut want = vec![0f32; cout * n * ho * wo];
+            let (wt, xm) = (Strided::rows(&w, cin, ckk).t(), Strided::rows(&x, cin, n * px));
+            let cols = sc.cols(ckk * n * px).as_mut_ptr();
+            // SAFETY: the columns buffer holds ckk x (n * px) elements.
+            unsafe { matmul_serial(ckk, n * px, cin, wt, xm, cols, n * px, false) };
+            col2im(e, g, 0..n, &mut sc, SharedMut::new(&mut want));
+            let Some(set) = transposed_kernel(super::super::isa::isa(), g, cin, cout, wo, &[n * px]) else {
+                continue;
+            };
+            taken += 1;
+            let phases = TransposedPhases::new(g, (hw, hw), (ho, wo), &w, (cin, cout)).expect("phases of equal size");
+            let mut got = vec![f32::NAN; cout * n * ho * wo];
+            let ex = Extents { c: cin, n, h: hw, w: hw, ho: hw, wo: hw };
+            // SAFETY: the kernel set suits the layer, and got holds every output.
+            unsafe {
+                direct_transposed_product(
+                    set,
+                    &x,
+                    ex,
+                    &phases,
+                    cout,
+                    g.stride,
+                    0..n,
+                    &mut sc,
+                    &SharedMut::new(&mut got),
+                    (ho, wo),
+                    false,
+                )
+            };
+            let differ = got.iter().zip(&want).filter(|(a, b)| a.to_bits() != b.to_bits()).count();
+            assert_eq!(
+                differ,
+                0,
+                "{set:?}, {cin}->{cout} at {hw}x{hw}, {g:?}: {differ} of {} outputs differ",
+                got.len()
+            );
+        }
+        if super::super::isa::isa() >= Isa::Avx2 {
+            assert_eq!(taken, 9, "the direct transposed product took only {taken} of the cases");
+        }
+    }
+
+    /// A convolution's input gradient by the direct transposed product, added to what the
+    /// gradient held, gives col2im(W^T dZ) added to it bit for bit: on e2, e3 (and the critic's
+    /// second and third layers), the encoder head and the ConvLSTM gates (3x3), and channel
+    /// counts off the block sizes.
+    #[test]
+    fn the_direct_input_gradient_is_gemm_then_col2im_bit_for_bit() {
+        let mut rng = StdRng::seed_from_u64(12);
+        let mut taken = 0;
+        let down = ConvGeom::new(4, 2, 1);
+        for (cin, cout, hw, g, n) in [
+            (16, 32, 32, down, 2),
+            (32, 64, 16, down, 3),
+            (64, 32, 8, ConvGeom::new(3, 1, 1), 2),
+            (64, 128, 8, ConvGeom::new(3, 1, 1), 1),
+            (5, 9, 16, down, 2),
+        ] {
+            let (ho, wo) = (g.out(hw), g.out(hw));
+            let (px, ckk) = (ho * wo, cin * g.k * g.k);
+            let dz: Vec<f32> = (0..cout * n * px).map(|_| rng.gen_range(-1.0..1.0)).collect();
+            let w: Vec<f32> = (0..cout * ckk).map(|_| rng.gen_range(-1.0..1.0)).collect();
+            let dx0: Vec<f32> = (0..cin * n * hw * hw).map(|_| rng.gen_range(-1.0..1.0)).collect();
+            let mut sc = Scratch::default();
+            let mut want = dx0.clone();
+            let (wt, dzm) = (Strided::rows(&w, cout, ckk).t(), Strided::rows(&dz, cout, n * px));
+            let cols = sc.cols(ckk * n * px).as_mut_ptr();
+            // SAFETY: the columns buffer holds ckk x (n * px) elements.
+            unsafe { matmul_serial(ckk, n * px, cout, wt, dzm, cols, n * px, false) };
+            let e = Extents { c: cin, n, h: hw, w: hw, ho, wo };
+            col2im(e, g, 0..n, &mut sc, SharedMut::new(&mut want));
+            let Some(set) = transposed_kernel(super::super::isa::isa(), g, cout, cin, hw, &[n * px]) else {
+                continue;
+            };
+            taken += 1;
+            let phases = TransposedPhases::new(g, (ho, wo), (hw, hw), &w, (cout, cin)).expect("phases of equal size");
+            let mut got = dx0.clone();
+            let ez = Extents { c: cout, n, h: ho, w: wo, ho, wo };
+            // SAFETY: the kernel set suits the layer, and got holds every input gradient.
+            unsafe {
+                direct_transposed_product(
+                    set,
+                    &dz,
+                    ez,
+                    &phases,
+                    cin,
+                    g.stride,
+                    0..n,
+                    &mut sc,
+                    &SharedMut::new(&mut got),
+                    (hw, hw),
+                    true,
+                )
+            };
+            let differ = got.iter().zip(&want).filter(|(a, b)| a.to_bits() != b.to_bits()).count();
+            assert_eq!(
+                differ,
+                0,
+                "{set:?}, {cin}->{cout} at {hw}x{hw}, {g:?}: {differ} of {} gradients differ",
+                got.len()
+            );
+        }
+        if super::super::isa::isa() >= Isa::Avx2 {
+            assert_eq!(taken, 5, "the direct input gradient took only {taken} of the cases");
         }
     }
 }

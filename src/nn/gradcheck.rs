@@ -166,7 +166,8 @@ fn conv_transpose2d_forward_matches_direct_loops() {
             let dev = Dev::default();
             let mut rng = StdRng::seed_from_u64(2);
             for &(k, s, p) in &[(4, 2, 1), (3, 1, 1), (4, 1, 0), (3, 2, 1), (2, 2, 0)] {
-                for (n, h, w) in [(1, 4, 3), (2, 5, 5)] {
+                // The last two give output phases of whole 8-lane rows: the direct product.
+                for (n, h, w) in [(1, 4, 3), (2, 5, 5), (2, 8, 8), (1, 6, 5)] {
                     let x = randn(&dev, [3, n, h, w], 1.0, &mut rng);
                     let wt = randn(&dev, [3, 5, k, k], 0.5, &mut rng);
                     let b = randn(&dev, [5, 1, 1, 1], 0.5, &mut rng);
