@@ -8,9 +8,12 @@ and a 4x4 conv to a 128-vector), Act (an MLP from the 3-value action), Fuse (two
 posterior. The critic is V_hat: four 4x4 stride-2 conv blocks to 4 x 4, Linear(2048, 256),
 LeakyReLU, Linear(256, 1) (src/models/trunk.rs). Each prints one JSON line with the same keys as
 `fisx bench --json` (params, iteration_s_median, iteration_s_min; images_per_s for the critic).
+`matmul` times a 1024^3 fp32 matrix product instead, best of the iterations, as the first line of
+`fisx bench --ops --json` does (gflops): the rate each program's products are read against.
 
     python3 bench/torch_models.py predictor --state conv --stochastic --batch 32 --frames 5 --threads 2
     python3 bench/torch_models.py critic --batch 128 --threads 2
+    python3 bench/torch_models.py matmul --threads 2
 """
 import argparse
 import json
@@ -166,7 +169,7 @@ def timed(iters, step):
 
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("net", choices=["predictor", "critic"])
+    p.add_argument("net", choices=["predictor", "critic", "matmul"])
     p.add_argument("--state", choices=["conv", "linear"], default="conv")
     p.add_argument("--stochastic", action="store_true")
     p.add_argument("--nf", type=int, default=16)
@@ -178,6 +181,13 @@ def main():
     torch.set_num_threads(a.threads)
     torch.manual_seed(0)
     out = {"nf": a.nf, "batch": a.batch, "threads": a.threads, "torch": torch.__version__}
+    if a.net == "matmul":
+        side = 1024
+        x, y = torch.rand(side, side), torch.rand(side, side)
+        _, fastest = timed(max(a.iters, 3), lambda: torch.mm(x, y))
+        print(json.dumps({"layer": "matmul", "m": side, "n": side, "k": side, "threads": a.threads,
+                          "torch": torch.__version__, "gflops": 2 * side ** 3 / fastest / 1e9}))
+        return
     if a.net == "predictor":
         m = Predictor(a.nf, a.state, a.stochastic)
         frames, actions = torch.rand(a.frames, a.batch, 3, 64, 64), torch.randn(a.frames, a.batch, 3) * 0.1

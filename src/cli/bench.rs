@@ -201,8 +201,8 @@ fn bench_critic(a: &BenchArgs) -> Result<i32> {
                 "model": "critic", "nf": cfg.nf, "batch": n, "threads": a.threads,
                 "kernels": crate::nn::isa::isa().name(), "params": ps.trainable_count(),
                 "iteration_s_median": median, "iteration_s_min": min, "images_per_s": images_s,
-                "gflops": per_step / median / 1e9, "peak_memory_mib": process_peak_memory_mib(),
-                "stolen_share": stolen,
+                "gflops": per_step / median / 1e9, "gemm_gflop_per_iteration": per_step / 1e9,
+                "peak_memory_mib": process_peak_memory_mib(), "stolen_share": stolen,
             })
         );
     } else {
