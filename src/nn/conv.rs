@@ -11,7 +11,8 @@
 //! instead ([`direct`]), with gemm's bits; a transposed convolution's forward runs the same
 //! kernels on each phase of its output, a stride-1 convolution of its zero-padded input with
 //! the taps that reach that phase ([`TransposedPhases`]), in place of the product, col2im's
-//! scatter and the zeroed output they add into. Backward rebuilds a chunk's
+//! scatter and the zeroed output they add into; a convolution's input gradient, the
+//! transposed convolution of its output gradient, runs the same way. Backward rebuilds a chunk's
 //! columns rather than keeping them: that is cheaper than reading them back from memory.
 //! Weight gradients sum over a task's chunks into the task's own buffer, and the tasks' sums
 //! are added in a fixed order. Bias and activation are fused into the output pass.
