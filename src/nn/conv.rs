@@ -474,18 +474,17 @@ impl TransposedPhases {
     }
 
     /// The phases of a transposed convolution from `h` x `wd` to `ho` x `wo` with weights `w`
-    /// (cin, cout, k, k), if every phase has the same size and number of taps.
+    /// (cin, cout, k, k), for a layer [`transposed_kernel`] took (every phase of one size and
+    /// number of taps).
     fn new(
         g: ConvGeom,
         (h, wd): (usize, usize),
         (ho, wo): (usize, usize),
         w: &[f32],
         (cin, cout): (usize, usize),
-    ) -> Option<Self> {
+    ) -> Self {
         let s = g.stride;
-        if !g.k.is_multiple_of(s) || !ho.is_multiple_of(s) || !wo.is_multiple_of(s) {
-            return None;
-        }
+        assert!(phases_fit(g, ho, wo), "transposed phases of {g:?} to {ho}x{wo} differ in size");
         let (k, (ph, pw)) = (g.k, (ho / s, wo / s));
         let axis: Vec<Vec<(usize, isize)>> = (0..s).map(|a| Self::axis_taps(g, a)).collect();
         // Rows u + d for u < ph (and columns v + d for v < pw) must lie in x padded by `pad`.
@@ -513,21 +512,37 @@ impl TransposedPhases {
                 weights.push(wp);
             }
         }
-        Some(TransposedPhases { shifts, weights, pad: pad as usize })
+        TransposedPhases { shifts, weights, pad: pad as usize }
     }
 }
 
-/// The kernel set a transposed convolution's forward product takes directly, if any: its
-/// output phases' rows must fill vectors ([`direct::kernel`]), and gemm's block depth for the
-/// product it replaces (the chunks' columns, cout*k*k rows of `cin` terms) must hold all input
+/// Whether every output phase of a transposed convolution to `ho` x `wo` has the same size and
+/// number of taps.
+fn phases_fit(g: ConvGeom, ho: usize, wo: usize) -> bool {
+    g.k.is_multiple_of(g.stride) && ho.is_multiple_of(g.stride) && wo.is_multiple_of(g.stride)
+}
+
+/// The kernel set a transposed convolution from `cin` to `cout` channels, output `ho` x `wo`,
+/// takes directly by phase ([`TransposedPhases`]), if any: its phases must fit, their rows fill
+/// vectors ([`direct::kernel`]), and gemm's block depth for the product it replaces on each
+/// chunk of `groups` (cout*k*k rows of `cin` terms, `px` columns an image) must hold all input
 /// channels, so that gemm sums each tap in one chain, as the direct product does.
-fn transposed_kernel(isa: Isa, g: ConvGeom, cin: usize, cout: usize, wo: usize, chunk_pixels: &[usize]) -> Option<Isa> {
-    if !g.k.is_multiple_of(g.stride) || !wo.is_multiple_of(g.stride) {
+fn transposed_kernel(
+    isa: Isa,
+    g: ConvGeom,
+    (cin, cout): (usize, usize),
+    (ho, wo): (usize, usize),
+    groups: &[Vec<Range<usize>>],
+    px: usize,
+) -> Option<Isa> {
+    if !phases_fit(g, ho, wo) {
         return None;
     }
     // The product gemm would run has cout*k*k rows; two or more, and more than two terms.
-    let set = direct::kernel(isa, wo / g.stride, cout * g.k * g.k, cin)?;
-    chunk_pixels.iter().all(|&nc| direct::gemm_depth(isa, nc, cout * g.k * g.k, cin) >= cin).then_some(set)
+    let rows = cout * g.k * g.k;
+    let set = direct::kernel(isa, wo / g.stride, rows, cin)?;
+    let depth_holds = |imgs: &Range<usize>| direct::gemm_depth(isa, imgs.len() * px, rows, cin) >= cin;
+    groups.iter().flatten().all(depth_holds).then_some(set)
 }
 
 /// conv_transpose(x, w) for x's images `imgs`, read from x's zero-padded planes where they lie
@@ -766,11 +781,10 @@ pub fn conv2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom, act: Act
             let dx_out = dx.as_deref_mut().map(SharedMut::new);
             // dX is the transposed convolution of dZ with W (its (cout, cin, k, k) is the
             // transposed convolution's (in, out, k, k)): directly by phase where it can be.
-            let chunk_pixels: Vec<usize> = groups.iter().flatten().map(|imgs| imgs.len() * px).collect();
             let dx_direct = input_grad
-                .then(|| transposed_kernel(super::isa::isa(), g, cout, cin, wd, &chunk_pixels))
+                .then(|| transposed_kernel(super::isa::isa(), g, (cout, cin), (h, wd), &groups, px))
                 .flatten()
-                .and_then(|set| Some((set, TransposedPhases::new(g, (ho, wo), (h, wd), data(&w), (cout, cin))?)));
+                .map(|set| (set, TransposedPhases::new(g, (ho, wo), (h, wd), data(&w), (cout, cin))));
             let ez = Extents { c: cout, n, h: ho, w: wo, ho, wo };
             // Per group: dW += dZ cols^T over its images, and dX += col2im(W^T dZ).
             let partials = each_group(&groups, 2 * cout * npx * ckk, |chunks| {
@@ -861,9 +875,8 @@ fn conv_transpose2d_product(x: &T4, w: &T4, g: ConvGeom, ep: Epilogue<'_>) -> (V
     assert_eq!((g.out(ho), g.out(wo)), (h, wd), "conv_transpose2d: geometry does not invert");
     let (px, nin, ckk) = (h * wd, n * h * wd, cout * k * k);
     let groups = image_groups(n, ckk * px);
-    let chunk_pixels: Vec<usize> = groups.iter().flatten().map(|imgs| imgs.len() * px).collect();
-    let direct = transposed_kernel(super::isa::isa(), g, cin, cout, wo, &chunk_pixels)
-        .and_then(|set| Some((set, TransposedPhases::new(g, (h, wd), (ho, wo), data(w), (cin, cout))?)));
+    let direct = transposed_kernel(super::isa::isa(), g, (cin, cout), (ho, wo), &groups, px)
+        .map(|set| (set, TransposedPhases::new(g, (h, wd), (ho, wo), data(w), (cin, cout))));
     // The direct product writes every output once; col2im adds into zeros.
     let mut y = if direct.is_some() { Vec::with_capacity(cout * n * ho * wo) } else { vec![0f32; cout * n * ho * wo] };
     // SAFETY: y's capacity holds cout * n * ho * wo elements; the tasks write each (below).
@@ -917,9 +930,7 @@ pub fn transposed_forward_path(cin: usize, cout: usize, g: ConvGeom, n: usize, h
     let (ho, wo) = (g.transposed_out(h), g.transposed_out(w));
     let px = h * w;
     let groups = image_groups(n, cout * g.k * g.k * px);
-    let chunk_pixels: Vec<usize> = groups.iter().flatten().map(|imgs| imgs.len() * px).collect();
-    let phases_fit = g.k.is_multiple_of(g.stride) && ho.is_multiple_of(g.stride) && wo.is_multiple_of(g.stride);
-    match transposed_kernel(super::isa::isa(), g, cin, cout, wo, &chunk_pixels).filter(|_| phases_fit) {
+    match transposed_kernel(super::isa::isa(), g, (cin, cout), (ho, wo), &groups, px) {
         Some(Isa::Avx512) => "direct by phase, 16 lanes",
         Some(_) => "direct by phase, 8 lanes",
         None => "im2col + gemm",
@@ -1048,6 +1059,59 @@ mod tests {
         }
     }
 
+    /// Whether the direct transposed product takes the transposed convolution of `src` (cin, n,
+    /// h, h) with `w` (cin, cout, k, k) to (cout, n, ho, ho); where it does, asserts that it gives
+    /// gemm then col2im's values bit for bit, into fresh outputs (every one written) or added to
+    /// `init` (`accumulate`, as a convolution's input gradient is).
+    #[allow(clippy::too_many_arguments)]
+    fn direct_transposed_matches_col2im(
+        g: ConvGeom,
+        (cin, cout): (usize, usize),
+        (h, ho): (usize, usize),
+        n: usize,
+        src: &[f32],
+        w: &[f32],
+        init: &[f32],
+        accumulate: bool,
+    ) -> bool {
+        let (px, rows) = (h * h, cout * g.k * g.k);
+        let mut sc = Scratch::default();
+        let mut want = init.to_vec();
+        let (wt, xm) = (Strided::rows(w, cin, rows).t(), Strided::rows(src, cin, n * px));
+        let cols = sc.cols(rows * n * px).as_mut_ptr();
+        // SAFETY: the columns buffer holds rows x (n * px) elements.
+        unsafe { matmul_serial(rows, n * px, cin, wt, xm, cols, n * px, false) };
+        col2im(Extents { c: cout, n, h: ho, w: ho, ho: h, wo: h }, g, 0..n, &mut sc, SharedMut::new(&mut want));
+        let isa = super::super::isa::isa();
+        // The whole batch as one chunk.
+        let one_chunk: Vec<Range<usize>> = std::iter::once(0..n).collect();
+        let Some(set) = transposed_kernel(isa, g, (cin, cout), (ho, ho), &[one_chunk], px) else {
+            return false;
+        };
+        let phases = TransposedPhases::new(g, (h, h), (ho, ho), w, (cin, cout));
+        let mut got = if accumulate { init.to_vec() } else { vec![f32::NAN; init.len()] };
+        let ex = Extents { c: cin, n, h, w: h, ho: h, wo: h };
+        // SAFETY: the kernel set suits the layer, and got holds every output.
+        unsafe {
+            direct_transposed_product(
+                set,
+                src,
+                ex,
+                &phases,
+                cout,
+                g.stride,
+                0..n,
+                &mut sc,
+                &SharedMut::new(&mut got),
+                (ho, ho),
+                accumulate,
+            )
+        };
+        let differ = got.iter().zip(&want).filter(|(a, b)| a.to_bits() != b.to_bits()).count();
+        assert_eq!(differ, 0, "{set:?}, {cin}->{cout} at {h}x{h}, {g:?}: {differ} of {} outputs differ", got.len());
+        true
+    }
+
     /// The direct transposed product gives gemm then col2im's values bit for bit, on the
     /// decoder's layers (d3, d2, d1 of both states, and d1 over a decision's candidates), on
     /// channel counts off the block sizes, at stride 1 and at a 2x2 stride-2 kernel, with one
@@ -1068,48 +1132,11 @@ mod tests {
             (9, 5, 8, ConvGeom::new(3, 1, 1), 2),
             (6, 4, 8, ConvGeom::new(2, 2, 0), 2),
         ] {
-            let (ho, wo) = (g.transposed_out(hw), g.transposed_out(hw));
-            let (px, ckk) = (hw * hw, cout * g.k * g.k);
+            let ho = g.transposed_out(hw);
             let x: Vec<f32> = (0..cin * n * hw * hw).map(|_| rng.gen_range(-1.0..1.0)).collect();
-            let w: Vec<f32> = (0..cin * ckk).map(|_| rng.gen_range(-1.0..1.0)).collect();
-            let e = Extents { c: cout, n, h: ho, w: wo, ho: hw, wo: hw };
-            let mut sc = Scratch::default();
-            let mut want = vec![0f32; cout * n * ho * wo];
-            let (wt, xm) = (Strided::rows(&w, cin, ckk).t(), Strided::rows(&x, cin, n * px));
-            let cols = sc.cols(ckk * n * px).as_mut_ptr();
-            // SAFETY: the columns buffer holds ckk x (n * px) elements.
-            unsafe { matmul_serial(ckk, n * px, cin, wt, xm, cols, n * px, false) };
-            col2im(e, g, 0..n, &mut sc, SharedMut::new(&mut want));
-            let Some(set) = transposed_kernel(super::super::isa::isa(), g, cin, cout, wo, &[n * px]) else {
-                continue;
-            };
-            taken += 1;
-            let phases = TransposedPhases::new(g, (hw, hw), (ho, wo), &w, (cin, cout)).expect("phases of equal size");
-            let mut got = vec![f32::NAN; cout * n * ho * wo];
-            let ex = Extents { c: cin, n, h: hw, w: hw, ho: hw, wo: hw };
-            // SAFETY: the kernel set suits the layer, and got holds every output.
-            unsafe {
-                direct_transposed_product(
-                    set,
-                    &x,
-                    ex,
-                    &phases,
-                    cout,
-                    g.stride,
-                    0..n,
-                    &mut sc,
-                    &SharedMut::new(&mut got),
-                    (ho, wo),
-                    false,
-                )
-            };
-            let differ = got.iter().zip(&want).filter(|(a, b)| a.to_bits() != b.to_bits()).count();
-            assert_eq!(
-                differ,
-                0,
-                "{set:?}, {cin}->{cout} at {hw}x{hw}, {g:?}: {differ} of {} outputs differ",
-                got.len()
-            );
+            let w: Vec<f32> = (0..cin * cout * g.k * g.k).map(|_| rng.gen_range(-1.0..1.0)).collect();
+            let zeros = vec![0f32; cout * n * ho * ho];
+            taken += direct_transposed_matches_col2im(g, (cin, cout), (hw, ho), n, &x, &w, &zeros, false) as usize;
         }
         if super::super::isa::isa() >= Isa::Avx2 {
             assert_eq!(taken, 9, "the direct transposed product took only {taken} of the cases");
@@ -1119,7 +1146,8 @@ mod tests {
     /// A convolution's input gradient by the direct transposed product, added to what the
     /// gradient held, gives col2im(W^T dZ) added to it bit for bit: on e2, e3 (and the critic's
     /// second and third layers), the encoder head and the ConvLSTM gates (3x3), and channel
-    /// counts off the block sizes.
+    /// counts off the block sizes. The convolution's weights (cout, cin, k, k) are the
+    /// transposed convolution's (in, out, k, k).
     #[test]
     fn the_direct_input_gradient_is_gemm_then_col2im_bit_for_bit() {
         let mut rng = StdRng::seed_from_u64(12);
@@ -1132,49 +1160,11 @@ mod tests {
             (64, 128, 8, ConvGeom::new(3, 1, 1), 1),
             (5, 9, 16, down, 2),
         ] {
-            let (ho, wo) = (g.out(hw), g.out(hw));
-            let (px, ckk) = (ho * wo, cin * g.k * g.k);
-            let dz: Vec<f32> = (0..cout * n * px).map(|_| rng.gen_range(-1.0..1.0)).collect();
-            let w: Vec<f32> = (0..cout * ckk).map(|_| rng.gen_range(-1.0..1.0)).collect();
+            let ho = g.out(hw);
+            let dz: Vec<f32> = (0..cout * n * ho * ho).map(|_| rng.gen_range(-1.0..1.0)).collect();
+            let w: Vec<f32> = (0..cout * cin * g.k * g.k).map(|_| rng.gen_range(-1.0..1.0)).collect();
             let dx0: Vec<f32> = (0..cin * n * hw * hw).map(|_| rng.gen_range(-1.0..1.0)).collect();
-            let mut sc = Scratch::default();
-            let mut want = dx0.clone();
-            let (wt, dzm) = (Strided::rows(&w, cout, ckk).t(), Strided::rows(&dz, cout, n * px));
-            let cols = sc.cols(ckk * n * px).as_mut_ptr();
-            // SAFETY: the columns buffer holds ckk x (n * px) elements.
-            unsafe { matmul_serial(ckk, n * px, cout, wt, dzm, cols, n * px, false) };
-            let e = Extents { c: cin, n, h: hw, w: hw, ho, wo };
-            col2im(e, g, 0..n, &mut sc, SharedMut::new(&mut want));
-            let Some(set) = transposed_kernel(super::super::isa::isa(), g, cout, cin, hw, &[n * px]) else {
-                continue;
-            };
-            taken += 1;
-            let phases = TransposedPhases::new(g, (ho, wo), (hw, hw), &w, (cout, cin)).expect("phases of equal size");
-            let mut got = dx0.clone();
-            let ez = Extents { c: cout, n, h: ho, w: wo, ho, wo };
-            // SAFETY: the kernel set suits the layer, and got holds every input gradient.
-            unsafe {
-                direct_transposed_product(
-                    set,
-                    &dz,
-                    ez,
-                    &phases,
-                    cin,
-                    g.stride,
-                    0..n,
-                    &mut sc,
-                    &SharedMut::new(&mut got),
-                    (hw, hw),
-                    true,
-                )
-            };
-            let differ = got.iter().zip(&want).filter(|(a, b)| a.to_bits() != b.to_bits()).count();
-            assert_eq!(
-                differ,
-                0,
-                "{set:?}, {cin}->{cout} at {hw}x{hw}, {g:?}: {differ} of {} gradients differ",
-                got.len()
-            );
+            taken += direct_transposed_matches_col2im(g, (cout, cin), (ho, hw), n, &dz, &w, &dx0, true) as usize;
         }
         if super::super::isa::isa() >= Isa::Avx2 {
             assert_eq!(taken, 5, "the direct input gradient took only {taken} of the cases");
