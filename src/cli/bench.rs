@@ -99,7 +99,8 @@ pub struct BenchArgs {
     /// V_hat over the 60 candidates as one batch (`--model` picks the predictor), in ms.
     #[arg(long)]
     decision: bool,
-    /// Renderer frames/s instead (one thread, both presets).
+    /// Renderer frames/s instead (one thread, both presets): views along expert paths, and a
+    /// decision's 60 candidate views from one state (what true futures and shadows render).
     #[arg(long)]
     render: bool,
     /// One JSON line per result.
@@ -110,14 +111,22 @@ pub struct BenchArgs {
 pub fn run(a: BenchArgs) -> Result<i32> {
     if a.render {
         for preset in [Preset::Lab, Preset::Sim] {
-            let fps = render_fps(preset, 3000);
-            if a.json {
-                println!(
-                    "{}",
-                    serde_json::json!({"bench": "render", "preset": preset.name(), "size": 64, "supersampling": 2, "threads": 1, "frames_per_s": fps})
-                );
-            } else {
-                println!("render {}: {fps:.0} frames/s on one thread (64x64, 2x2 supersampling)", preset.name());
+            for (views, fps) in
+                [("path", render_fps(preset, 3000, false)), ("candidates", render_fps(preset, 3000, true))]
+            {
+                if a.json {
+                    println!(
+                        "{}",
+                        serde_json::json!({"bench": "render", "preset": preset.name(), "views": views, "size": 64, "supersampling": 2, "threads": 1, "frames_per_s": fps})
+                    );
+                } else {
+                    let what =
+                        if views == "path" { "views along expert paths" } else { "a decision's candidate views" };
+                    println!(
+                        "render {}: {fps:.0} frames/s on one thread (64x64, 2x2 supersampling; {what})",
+                        preset.name()
+                    );
+                }
             }
         }
         return Ok(0);
@@ -448,8 +457,10 @@ fn matmul_rate(n: usize, reps: usize) -> f64 {
     2.0 * (n * n * n) as f64 / best / 1e9
 }
 
-/// Frames per second on the calling thread over views along expert paths of 20 scenarios.
-fn render_fps(preset: Preset, frames: usize) -> f64 {
+/// Frames per second on the calling thread over views along expert paths of 20 scenarios:
+/// each view once, or (`candidates`) the views of a decision's 60 candidate actions from each,
+/// which share their frame index as in [`crate::models::policy`]'s rendered futures.
+fn render_fps(preset: Preset, frames: usize, candidates: bool) -> f64 {
     let mut views = Vec::new();
     for seed in 0..20 {
         let scn = Scenario::generate(preset, 900 + seed, ScenarioSpec::default());
@@ -459,14 +470,22 @@ fn render_fps(preset: Preset, frames: usize) -> f64 {
             views.push((scn.clone(), *p));
         }
     }
+    let actions = crate::models::policy::CandidateConfig::default().actions();
     let mut r = Renderer::new();
     for (scn, p) in views.iter().take(20) {
         r.render(&scn.world, *p, 0); // warm-up
     }
     let t = Instant::now();
     for i in 0..frames {
-        let (scn, p) = &views[i % views.len()];
-        std::hint::black_box(r.render(&scn.world, *p, i as u32));
+        let frame = if candidates {
+            let (scn, p) = &views[i / (actions.len() / 3) % views.len()];
+            let a = &actions[i % (actions.len() / 3) * 3..][..3];
+            r.render(&scn.world, p.apply([a[0], a[1], a[2]]), (i / (actions.len() / 3)) as u32)
+        } else {
+            let (scn, p) = &views[i % views.len()];
+            r.render(&scn.world, *p, i as u32)
+        };
+        std::hint::black_box(frame);
     }
     frames as f64 / t.elapsed().as_secs_f64()
 }

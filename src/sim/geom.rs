@@ -113,19 +113,21 @@ impl Shape {
     /// Nearest intersection with `t` in (t_min, t_max), if any. The camera is assumed outside.
     #[inline]
     pub fn intersect(&self, o: V3, d: V3, t_min: f32, t_max: f32) -> Option<Hit> {
+        let (t, part) = self.nearest(o, d, t_min, t_max)?;
+        Some(self.surface(o, d, t, part))
+    }
+
+    /// The distance and part of [`Shape::intersect`]'s hit, without its normal and surface
+    /// coordinates (which need `atan2` on round solids): what a visibility test needs.
+    #[inline]
+    pub fn nearest(&self, o: V3, d: V3, t_min: f32, t_max: f32) -> Option<(f32, Part)> {
         match *self {
             Shape::Box { cx, cy, hx, hy, cos, sin, z0, z1 } => {
-                // Into the box frame: rotate by -yaw about (cx, cy).
-                let px = o.x - cx;
-                let py = o.y - cy;
-                let lox = px * cos + py * sin;
-                let loy = -px * sin + py * cos;
-                let ldx = d.x * cos + d.y * sin;
-                let ldy = -d.x * sin + d.y * cos;
+                let (lox, loy, ldx, ldy) = box_frame(o, d, cx, cy, cos, sin);
                 let mut t0 = t_min;
                 let mut t1 = t_max;
                 let mut axis = 3u8;
-                let mut sign = 0.0f32;
+                let mut positive = false;
                 for (k, (oo, dd, lo, hi)) in
                     [(lox, ldx, -hx, hx), (loy, ldy, -hy, hy), (o.z, d.z, z0, z1)].into_iter().enumerate()
                 {
@@ -137,15 +139,15 @@ impl Shape {
                     }
                     let inv = 1.0 / dd;
                     let (mut ta, mut tb) = ((lo - oo) * inv, (hi - oo) * inv);
-                    let mut s = -1.0;
+                    let mut swapped = false;
                     if ta > tb {
                         std::mem::swap(&mut ta, &mut tb);
-                        s = 1.0;
+                        swapped = true;
                     }
                     if ta > t0 {
                         t0 = ta;
                         axis = k as u8;
-                        sign = s;
+                        positive = swapped;
                     }
                     if tb < t1 {
                         t1 = tb;
@@ -157,20 +159,11 @@ impl Shape {
                 if axis == 3 {
                     return None; // origin inside the box
                 }
-                let lx = lox + ldx * t0;
-                let ly = loy + ldy * t0;
-                let z = o.z + d.z * t0;
-                let (n, u, v) = match axis {
-                    0 => (V3::new(sign * cos, sign * sin, 0.0), ly + hy, z),
-                    1 => (V3::new(-sign * sin, sign * cos, 0.0), lx + hx, z),
-                    _ => (V3::new(0.0, 0.0, sign), lx + hx, ly + hy),
-                };
-                Some(Hit { t: t0, n, u, v })
+                Some((t0, Part::Face { axis, positive }))
             }
             Shape::Cylinder { cx, cy, r, z0, z1 } => {
                 let px = o.x - cx;
                 let py = o.y - cy;
-                let mut best: Option<Hit> = None;
                 let a = d.x * d.x + d.y * d.y;
                 if a > 1e-12 {
                     let b = px * d.x + py * d.y;
@@ -181,35 +174,23 @@ impl Shape {
                         if t > t_min && t < t_max {
                             let z = o.z + d.z * t;
                             if z >= z0 && z <= z1 {
-                                let hx = px + d.x * t;
-                                let hy = py + d.y * t;
-                                let ang = hy.atan2(hx);
-                                best = Some(Hit { t, n: V3::new(hx / r, hy / r, 0.0), u: ang * r, v: z });
+                                return Some((t, Part::Side));
                             }
                         }
                     }
                 }
-                if best.is_none() {
-                    // Caps: the top when looking down on it, the bottom when looking up.
-                    let (zc, nz) = if o.z > z1 {
-                        (z1, 1.0)
-                    } else if o.z < z0 {
-                        (z0, -1.0)
-                    } else {
-                        return None;
-                    };
-                    if d.z.abs() > 1e-9 {
-                        let t = (zc - o.z) / d.z;
-                        if t > t_min && t < t_max {
-                            let hx = px + d.x * t;
-                            let hy = py + d.y * t;
-                            if hx * hx + hy * hy <= r * r {
-                                best = Some(Hit { t, n: V3::new(0.0, 0.0, nz), u: hx, v: hy });
-                            }
-                        }
-                    }
+                // Caps: the top when looking down on it, the bottom when looking up.
+                let zc = if o.z > z1 {
+                    z1
+                } else if o.z < z0 {
+                    z0
+                } else {
+                    return None;
+                };
+                if d.z.abs() > 1e-9 {
+                    return cap(px, py, r, zc - o.z, d, t_min, t_max);
                 }
-                best
+                None
             }
             Shape::Sphere { c, r } => {
                 let p = o - c;
@@ -224,8 +205,7 @@ impl Shape {
                 if t <= t_min || t >= t_max {
                     return None;
                 }
-                let n = (p + d * t) * (1.0 / r);
-                Some(Hit { t, n, u: n.y.atan2(n.x) * r, v: n.z.asin() * r })
+                Some((t, Part::Side))
             }
             Shape::Cone { cx, cy, r, z0, z1 } => {
                 // Side: x^2 + y^2 = k^2 (z1 - z)^2 with k = r / h.
@@ -238,7 +218,6 @@ impl Shape {
                 let a = d.x * d.x + d.y * d.y - k2 * d.z * d.z;
                 let b = px * d.x + py * d.y + k2 * pz * d.z;
                 let c = px * px + py * py - k2 * pz * pz;
-                let mut best: Option<Hit> = None;
                 if a.abs() > 1e-12 {
                     let disc = b * b - a * c;
                     if disc >= 0.0 {
@@ -251,31 +230,104 @@ impl Shape {
                             if t > t_min && t < t_max {
                                 let z = o.z + d.z * t;
                                 if z >= z0 && z <= z1 {
-                                    let hx = px + d.x * t;
-                                    let hy = py + d.y * t;
-                                    let rho = (hx * hx + hy * hy).sqrt().max(1e-6);
-                                    let n = V3::new(hx / rho, hy / rho, k).normalized();
-                                    best = Some(Hit { t, n, u: hy.atan2(hx) * r, v: z });
-                                    break;
+                                    return Some((t, Part::Side));
                                 }
                             }
                         }
                     }
                 }
-                if best.is_none() && o.z < z0 && d.z > 1e-9 {
-                    let t = (z0 - o.z) / d.z;
-                    if t > t_min && t < t_max {
-                        let hx = px + d.x * t;
-                        let hy = py + d.y * t;
-                        if hx * hx + hy * hy <= r * r {
-                            best = Some(Hit { t, n: V3::new(0.0, 0.0, -1.0), u: hx, v: hy });
-                        }
-                    }
+                if o.z < z0 && d.z > 1e-9 {
+                    return cap(px, py, r, z0 - o.z, d, t_min, t_max);
                 }
-                best
+                None
             }
         }
     }
+
+    /// The hit at distance `t` on `part`, as [`Shape::nearest`] found them.
+    #[inline]
+    pub fn surface(&self, o: V3, d: V3, t: f32, part: Part) -> Hit {
+        match (*self, part) {
+            (Shape::Box { cx, cy, hx, hy, cos, sin, .. }, Part::Face { axis, positive }) => {
+                let (lox, loy, ldx, ldy) = box_frame(o, d, cx, cy, cos, sin);
+                let sign = if positive { 1.0 } else { -1.0 };
+                let lx = lox + ldx * t;
+                let ly = loy + ldy * t;
+                let z = o.z + d.z * t;
+                let (n, u, v) = match axis {
+                    0 => (V3::new(sign * cos, sign * sin, 0.0), ly + hy, z),
+                    1 => (V3::new(-sign * sin, sign * cos, 0.0), lx + hx, z),
+                    _ => (V3::new(0.0, 0.0, sign), lx + hx, ly + hy),
+                };
+                Hit { t, n, u, v }
+            }
+            (Shape::Cylinder { cx, cy, r, .. }, Part::Side) => {
+                let hx = o.x - cx + d.x * t;
+                let hy = o.y - cy + d.y * t;
+                let z = o.z + d.z * t;
+                Hit { t, n: V3::new(hx / r, hy / r, 0.0), u: hy.atan2(hx) * r, v: z }
+            }
+            (Shape::Cylinder { cx, cy, z1, .. }, Part::Cap) => {
+                let hx = o.x - cx + d.x * t;
+                let hy = o.y - cy + d.y * t;
+                Hit { t, n: V3::new(0.0, 0.0, if o.z > z1 { 1.0 } else { -1.0 }), u: hx, v: hy }
+            }
+            (Shape::Sphere { c, r }, _) => {
+                let n = (o - c + d * t) * (1.0 / r);
+                Hit { t, n, u: n.y.atan2(n.x) * r, v: n.z.asin() * r }
+            }
+            (Shape::Cone { cx, cy, r, z0, z1 }, Part::Side) => {
+                let k = r / (z1 - z0);
+                let hx = o.x - cx + d.x * t;
+                let hy = o.y - cy + d.y * t;
+                let z = o.z + d.z * t;
+                let rho = (hx * hx + hy * hy).sqrt().max(1e-6);
+                let n = V3::new(hx / rho, hy / rho, k).normalized();
+                Hit { t, n, u: hy.atan2(hx) * r, v: z }
+            }
+            (Shape::Cone { cx, cy, .. }, _) => {
+                let hx = o.x - cx + d.x * t;
+                let hy = o.y - cy + d.y * t;
+                Hit { t, n: V3::new(0.0, 0.0, -1.0), u: hx, v: hy }
+            }
+            (shape, part) => unreachable!("{part:?} is not a part of {shape:?}"),
+        }
+    }
+}
+
+/// Where a ray from (px, py) relative to a round solid's axis, `dz` below (or above) the plane
+/// of its flat end, meets that end of radius `r`, if it does within (t_min, t_max).
+#[inline]
+fn cap(px: f32, py: f32, r: f32, dz: f32, d: V3, t_min: f32, t_max: f32) -> Option<(f32, Part)> {
+    let t = dz / d.z;
+    if t > t_min && t < t_max {
+        let hx = px + d.x * t;
+        let hy = py + d.y * t;
+        if hx * hx + hy * hy <= r * r {
+            return Some((t, Part::Cap));
+        }
+    }
+    None
+}
+
+/// A box's frame: the origin and direction rotated by -yaw about the box's centre.
+#[inline]
+fn box_frame(o: V3, d: V3, cx: f32, cy: f32, cos: f32, sin: f32) -> (f32, f32, f32, f32) {
+    let px = o.x - cx;
+    let py = o.y - cy;
+    (px * cos + py * sin, -px * sin + py * cos, d.x * cos + d.y * sin, -d.x * sin + d.y * cos)
+}
+
+/// The part of a solid a ray meets: what [`Shape::surface`] needs besides the distance.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Part {
+    /// A box's face: the slab's axis in the box's frame (0: x, 1: y, 2: z) and whether the
+    /// ray enters it on the slab's positive side.
+    Face { axis: u8, positive: bool },
+    /// The curved surface of a cylinder, sphere or cone.
+    Side,
+    /// A cylinder's or cone's flat end.
+    Cap,
 }
 
 /// A solid's shadow on the floor, for collision and distance checks.

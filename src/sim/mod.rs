@@ -5,6 +5,7 @@
 pub mod env;
 pub mod expert;
 pub mod geom;
+pub mod raycast;
 pub mod render;
 pub mod seeds;
 pub mod task;

@@ -3,9 +3,11 @@
 //! Each output pixel averages a 2x2 grid of rays (supersampling), so a 64x64 frame casts
 //! 16,384 rays. To keep that above a thousand frames a second on one core, every primitive's
 //! world box is projected to the screen once per frame and a ray only tests the primitives
-//! whose screen rectangle holds it.
+//! whose screen rectangle holds it. A row's rays find what they see eight at a time
+//! ([`RowHits`]), and each run of rays on one surface is textured together.
 
-use super::geom::{Hit, V3};
+use super::geom::V3;
+use super::raycast::RowHits;
 use super::texture::{hash01, Material};
 use super::world::{MaskId, Pose, World};
 
@@ -28,6 +30,9 @@ impl Frame {
 
 /// Supersampling factor per axis.
 const SS: usize = 2;
+
+/// The nearest a hit may be along a ray (rays start at the camera, outside every solid).
+const T_MIN: f32 = 1e-3;
 
 /// Camera basis for one pose.
 struct Camera {
@@ -105,6 +110,9 @@ pub struct Renderer {
     rects: Vec<(u16, [i32; 4])>,
     /// Primitives whose screen rectangle holds the current row: (index, u0, u1).
     row: Vec<(u16, i32, i32)>,
+    /// The current row's ray directions and what they meet first.
+    dirs: Vec<V3>,
+    hits: RowHits,
     color: Vec<[f32; 3]>,
     ids: Vec<u8>,
     dist: Vec<f32>,
@@ -114,6 +122,7 @@ pub struct Renderer {
     tex_v: Vec<f32>,
     normal: Vec<V3>,
     albedo: [Vec<f32>; 3],
+    noise: SensorNoise,
 }
 
 impl Renderer {
@@ -153,35 +162,33 @@ impl Renderer {
             }
             let sy = (1.0 - 2.0 * (vi as f32 + 0.5) * inv_n) * cam.tan_half;
             let base = cam.fwd + cam.up * sy;
-            // Cast the row's rays; the texture of what each one sees comes after, a run of
-            // rays on one surface at a time.
-            for (ui, seen) in material.iter_mut().enumerate() {
+            // Cast the row's rays, eight at a time; then what each one sees, with the surface of
+            // the primitive it sees; the texture comes after, a run of rays on one surface at a
+            // time.
+            self.dirs.clear();
+            self.dirs.extend((0..n).map(|ui| {
                 let sx = (2.0 * (ui as f32 + 0.5) * inv_n - 1.0) * cam.tan_half;
-                let d = base + cam.right * sx;
-                let (t_room, room_n, room_surface) = world.room_hit(cam.eye, d);
-                let mut t_best = t_room;
-                let mut best: Option<(usize, Hit)> = None;
-                for &(pi, u0, u1) in &self.row {
-                    if (ui as i32) < u0 || (ui as i32) > u1 {
-                        continue;
+                base + cam.right * sx
+            }));
+            self.hits.cast(world, cam.eye, &self.dirs, &self.row, T_MIN);
+            for (ui, seen) in material.iter_mut().enumerate() {
+                let d = self.dirs[ui];
+                let (t, m, n_hit, id, u, v) = match self.hits.prim[ui] {
+                    RowHits::NONE => {
+                        let (t, surface) = (self.hits.t_room[ui], self.hits.room[ui]);
+                        let (id, m, u, v) = world.room_texture(surface, cam.eye + d * t);
+                        (t, m, surface.normal(), id, u, v)
                     }
-                    let prim = &world.prims[pi as usize];
-                    if let Some(h) = prim.shape.intersect(cam.eye, d, 1e-3, t_best) {
-                        t_best = h.t;
-                        best = Some((pi as usize, h));
-                    }
-                }
-                let k = vi * n + ui;
-                let (m, n_hit, id, u, v) = match best {
-                    Some((pi, h)) => (&world.prims[pi].material, h.n, world.prims[pi].id, h.u, h.v),
-                    None => {
-                        let (id, m, u, v) = world.room_texture(room_surface, cam.eye + d * t_room);
-                        (m, room_n, id, u, v)
+                    pi => {
+                        let prim = &world.prims[pi as usize];
+                        let h = prim.shape.surface(cam.eye, d, self.hits.t[ui], self.hits.part[ui]);
+                        (h.t, &prim.material, h.n, prim.id, h.u, h.v)
                     }
                 };
+                let k = vi * n + ui;
                 (*seen, self.normal[ui], self.tex_u[ui], self.tex_v[ui]) = (m, n_hit, u, v);
                 self.ids[k] = id as u8;
-                self.dist[k] = t_best * d.norm();
+                self.dist[k] = t * d.norm();
             }
             let [ar, ag, ab] = &mut self.albedo;
             let mut i = 0;
@@ -210,13 +217,12 @@ impl Renderer {
     }
 
     /// Averages the supersamples, adds sensor noise and quantises.
-    fn resolve(&self, world: &World, size: usize, frame_index: u32) -> Frame {
+    fn resolve(&mut self, world: &World, size: usize, frame_index: u32) -> Frame {
         let n = size * SS;
         let mut rgb = vec![0u8; size * size * 3];
         let mut mask = vec![0u8; size * size];
         let mut depth = vec![0f32; size * size];
-        let noise_seed = world.noise_seed ^ frame_index.wrapping_mul(0x27d4_eb2d);
-        let sigma = world.camera.noise;
+        let noise = self.noise.of(world, size, frame_index);
         for y in 0..size {
             for x in 0..size {
                 let mut acc = [0.0f32; 3];
@@ -237,15 +243,39 @@ impl Renderer {
                 mask[o] = majority(&ids);
                 depth[o] = d / (SS * SS) as f32;
                 for c in 0..3 {
-                    // Triangular noise (sum of two uniforms) is close enough to Gaussian here.
-                    let h = (o * 3 + c) as u32;
-                    let e = hash01(h ^ noise_seed) + hash01(h.wrapping_mul(0x1656_67b1) ^ noise_seed) - 1.0;
-                    let v = acc[c] / (SS * SS) as f32 + e * sigma * 1.22;
-                    rgb[o * 3 + c] = (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
+                    let v = acc[c] / (SS * SS) as f32 + noise[o * 3 + c];
+                    // In [0.5, 255.5]: truncating through i32 is `as u8`, and vectorises.
+                    rgb[o * 3 + c] = (v.clamp(0.0, 1.0) * 255.0 + 0.5) as i32 as u8;
                 }
             }
         }
         Frame { size, rgb, mask, depth }
+    }
+}
+
+/// A frame's sensor noise, per pixel and channel, kept for the next frame with the same seed:
+/// a decision's candidate views share their frame index, so they share their noise.
+#[derive(Default)]
+struct SensorNoise {
+    key: Option<(u32, u32, usize)>,
+    values: Vec<f32>,
+}
+
+impl SensorNoise {
+    fn of(&mut self, world: &World, size: usize, frame_index: u32) -> &[f32] {
+        let seed = world.noise_seed ^ frame_index.wrapping_mul(0x27d4_eb2d);
+        let sigma = world.camera.noise;
+        let key = (seed, sigma.to_bits(), size);
+        if self.key != Some(key) {
+            self.values.clear();
+            self.values.extend((0..(size * size * 3) as u32).map(|h| {
+                // Triangular noise (sum of two uniforms) is close enough to Gaussian here.
+                let e = hash01(h ^ seed) + hash01(h.wrapping_mul(0x1656_67b1) ^ seed) - 1.0;
+                e * sigma * 1.22
+            }));
+            self.key = Some(key);
+        }
+        &self.values
     }
 }
 

@@ -166,6 +166,20 @@ pub enum RoomSurface {
     WallSouth,
 }
 
+impl RoomSurface {
+    /// The face's normal, into the room.
+    pub fn normal(self) -> V3 {
+        match self {
+            RoomSurface::Floor => V3::new(0.0, 0.0, 1.0),
+            RoomSurface::Ceiling => V3::new(0.0, 0.0, -1.0),
+            RoomSurface::WallEast => V3::new(-1.0, 0.0, 0.0),
+            RoomSurface::WallWest => V3::new(1.0, 0.0, 0.0),
+            RoomSurface::WallNorth => V3::new(0.0, -1.0, 0.0),
+            RoomSurface::WallSouth => V3::new(0.0, 1.0, 0.0),
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug)]
 pub struct Primitive {
     pub shape: Shape,
@@ -245,28 +259,16 @@ impl World {
         } else {
             f32::MAX
         };
-        if tz <= tx && tz <= ty {
-            if d.z < 0.0 {
-                (tz, V3::new(0.0, 0.0, 1.0), RoomSurface::Floor)
-            } else {
-                (tz, V3::new(0.0, 0.0, -1.0), RoomSurface::Ceiling)
-            }
+        let (t, surface) = if tz <= tx && tz <= ty {
+            (tz, if d.z < 0.0 { RoomSurface::Floor } else { RoomSurface::Ceiling })
         } else if tx <= ty {
-            if d.x > 0.0 {
-                (tx, V3::new(-1.0, 0.0, 0.0), RoomSurface::WallEast)
-            } else {
-                (tx, V3::new(1.0, 0.0, 0.0), RoomSurface::WallWest)
-            }
-        } else if d.y > 0.0 {
-            (ty, V3::new(0.0, -1.0, 0.0), RoomSurface::WallNorth)
+            (tx, if d.x > 0.0 { RoomSurface::WallEast } else { RoomSurface::WallWest })
         } else {
-            (ty, V3::new(0.0, 1.0, 0.0), RoomSurface::WallSouth)
-        }
+            (ty, if d.y > 0.0 { RoomSurface::WallNorth } else { RoomSurface::WallSouth })
+        };
+        (t, surface.normal(), surface)
     }
 
-    /// Mask id and albedo of a room surface at point p. Each wall gets its own texture offset
-    /// so that the four walls do not look identical.
-    #[inline]
     pub fn room_albedo(&self, surface: RoomSurface, p: V3) -> (MaskId, [f32; 3]) {
         let (id, material, u, v) = self.room_texture(surface, p);
         (id, material.albedo(u, v))
