@@ -201,6 +201,14 @@ mod avx2 {
         fn pick(self, a: F, b: F) -> F {
             F(_mm256_blendv_ps(b.0, a.0, self.0))
         }
+        /// The mask whose lane i is bit i of `bits` ([`M::bits`]'s inverse).
+        #[target_feature(enable = "avx2")]
+        #[inline]
+        fn of_bits(bits: u32) -> M {
+            let lane = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+            let on = _mm256_and_si256(_mm256_set1_epi32(bits as i32), lane);
+            M(_mm256_castsi256_ps(_mm256_cmpeq_epi32(on, lane)))
+        }
         #[target_feature(enable = "avx2")]
         #[inline]
         fn bits(self) -> u32 {
@@ -233,16 +241,7 @@ mod avx2 {
                 if take == 0 {
                     continue;
                 }
-                let m = M(_mm256_castsi256_ps(_mm256_set_epi32(
-                    -((take >> 7 & 1) as i32),
-                    -((take >> 6 & 1) as i32),
-                    -((take >> 5 & 1) as i32),
-                    -((take >> 4 & 1) as i32),
-                    -((take >> 3 & 1) as i32),
-                    -((take >> 2 & 1) as i32),
-                    -((take >> 1 & 1) as i32),
-                    -((take & 1) as i32),
-                )));
+                let m = M::of_bits(take);
                 t = m.pick(t_hit, t);
                 part = m.pick(part_hit, part);
                 for (i, p) in prim.iter_mut().enumerate() {
