@@ -471,6 +471,7 @@ fn render_fps(preset: Preset, frames: usize, candidates: bool) -> f64 {
         }
     }
     let actions = crate::models::policy::CandidateConfig::default().actions();
+    let k = actions.len() / 3;
     let mut r = Renderer::new();
     for (scn, p) in views.iter().take(20) {
         r.render(&scn.world, *p, 0); // warm-up
@@ -478,9 +479,9 @@ fn render_fps(preset: Preset, frames: usize, candidates: bool) -> f64 {
     let t = Instant::now();
     for i in 0..frames {
         let frame = if candidates {
-            let (scn, p) = &views[i / (actions.len() / 3) % views.len()];
-            let a = &actions[i % (actions.len() / 3) * 3..][..3];
-            r.render(&scn.world, p.apply([a[0], a[1], a[2]]), (i / (actions.len() / 3)) as u32)
+            let (scn, p) = &views[i / k % views.len()];
+            let a = &actions[i % k * 3..][..3];
+            r.render(&scn.world, p.apply([a[0], a[1], a[2]]), (i / k) as u32)
         } else {
             let (scn, p) = &views[i % views.len()];
             r.render(&scn.world, *p, i as u32)

@@ -208,16 +208,11 @@ impl Shape {
                 Some((t, Part::Side))
             }
             Shape::Cone { cx, cy, r, z0, z1 } => {
-                // Side: x^2 + y^2 = k^2 (z1 - z)^2 with k = r / h.
-                let k = r / (z1 - z0);
-                let k2 = k * k;
-                let px = o.x - cx;
-                let py = o.y - cy;
-                let pz = z1 - o.z;
-                // (px + dx t)^2 + (py + dy t)^2 - k2 (pz - dz t)^2 = 0
+                // Side: x^2 + y^2 = k^2 (z1 - z)^2 with k = r / h, that is
+                // (px + dx t)^2 + (py + dy t)^2 - k2 (pz - dz t)^2 = 0.
+                let (k2, px, py, pz, c) = cone_terms(o, cx, cy, r, z0, z1);
                 let a = d.x * d.x + d.y * d.y - k2 * d.z * d.z;
                 let b = px * d.x + py * d.y + k2 * pz * d.z;
-                let c = px * px + py * py - k2 * pz * pz;
                 if a.abs() > 1e-12 {
                     let disc = b * b - a * c;
                     if disc >= 0.0 {
@@ -313,9 +308,28 @@ fn cap(px: f32, py: f32, r: f32, dz: f32, d: V3, t_min: f32, t_max: f32) -> Opti
 /// A box's frame: the origin and direction rotated by -yaw about the box's centre.
 #[inline]
 fn box_frame(o: V3, d: V3, cx: f32, cy: f32, cos: f32, sin: f32) -> (f32, f32, f32, f32) {
+    let (lox, loy) = box_origin(o, cx, cy, cos, sin);
+    (lox, loy, d.x * cos + d.y * sin, -d.x * sin + d.y * cos)
+}
+
+/// The origin in a box's frame (the part of [`box_frame`] its rays share).
+#[inline]
+pub(super) fn box_origin(o: V3, cx: f32, cy: f32, cos: f32, sin: f32) -> (f32, f32) {
     let px = o.x - cx;
     let py = o.y - cy;
-    (px * cos + py * sin, -px * sin + py * cos, d.x * cos + d.y * sin, -d.x * sin + d.y * cos)
+    (px * cos + py * sin, -px * sin + py * cos)
+}
+
+/// The terms of a cone's side that do not depend on the ray: k^2 with k = r / h, the origin
+/// relative to the axis (px, py) and below the apex (pz), and the quadric's constant term.
+#[inline]
+pub(super) fn cone_terms(o: V3, cx: f32, cy: f32, r: f32, z0: f32, z1: f32) -> (f32, f32, f32, f32, f32) {
+    let k = r / (z1 - z0);
+    let k2 = k * k;
+    let px = o.x - cx;
+    let py = o.y - cy;
+    let pz = z1 - o.z;
+    (k2, px, py, pz, px * px + py * py - k2 * pz * pz)
 }
 
 /// The part of a solid a ray meets: what [`Shape::surface`] needs besides the distance.

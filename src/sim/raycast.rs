@@ -82,7 +82,7 @@ mod avx2 {
     //! complement of the scalar one, so a lane takes the branch the scalar code takes.
 
     use super::{RowHits, LANES};
-    use crate::sim::geom::{Part, Shape, V3};
+    use crate::sim::geom::{box_origin, cone_terms, Part, Shape, V3};
     use crate::sim::world::{RoomSurface, World};
     use std::arch::x86_64::*;
 
@@ -321,10 +321,7 @@ mod avx2 {
         let within = |t: F| within(t, t_min, t_max);
         match *shape {
             Shape::Box { cx, cy, hx, hy, cos, sin, z0, z1 } => {
-                let px = o.x - cx;
-                let py = o.y - cy;
-                let lox = px * cos + py * sin;
-                let loy = -px * sin + py * cos;
+                let (lox, loy) = box_origin(o, cx, cy, cos, sin);
                 let ldx = dx.mul(splat(cos)).add(dy.mul(splat(sin)));
                 let ldy = dx.neg().mul(splat(sin)).add(dy.mul(splat(cos)));
                 let (mut t0, mut t1) = (splat(t_min), t_max);
@@ -400,14 +397,9 @@ mod avx2 {
                 (out.not(), t, splat(SIDE))
             }
             Shape::Cone { cx, cy, r, z0, z1 } => {
-                let k = r / (z1 - z0);
-                let k2 = k * k;
-                let px = o.x - cx;
-                let py = o.y - cy;
-                let pz = z1 - o.z;
+                let (k2, px, py, pz, c) = cone_terms(o, cx, cy, r, z0, z1);
                 let a = dx.mul(dx).add(dy.mul(dy)).sub(splat(k2).mul(dz).mul(dz));
                 let b = splat(px).mul(dx).add(splat(py).mul(dy)).add(splat(k2 * pz).mul(dz));
-                let c = px * px + py * py - k2 * pz * pz;
                 let disc = b.mul(b).sub(a.mul(splat(c)));
                 let sq = disc.sqrt();
                 let ta = b.neg().sub(sq).div(a);
