@@ -21,6 +21,7 @@ use super::act::{act_backward, bias_affine_act, bias_affine_act_channel, bias_gr
 use super::direct;
 use super::gemm::{matmul, matmul_abt_into, matmul_new, matmul_serial, Strided};
 use super::isa::Isa;
+use super::ops::remove_grad;
 use super::shared::SharedMut;
 use super::tensor::*;
 use dfdx::prelude::*;
@@ -777,14 +778,25 @@ pub fn conv2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom, act: Act
         let (w, b, y) = (w.clone(), b.clone(), y.clone());
         tape.add_backward_op(move |grads| {
             let dz = output_grad(grads, &y, &b, act, npx);
-            let mut dx = input_grad.then(|| std::mem::take(grad_mut(grads, &x)));
-            let dx_out = dx.as_deref_mut().map(SharedMut::new);
             // dX is the transposed convolution of dZ with W (its (cout, cin, k, k) is the
             // transposed convolution's (in, out, k, k)): directly by phase where it can be.
             let dx_direct = input_grad
                 .then(|| transposed_kernel(super::isa::isa(), g, (cout, cin), (h, wd), &groups, px))
                 .flatten()
                 .map(|set| (set, TransposedPhases::new(g, (ho, wo), (h, wd), data(&w), (cout, cin))));
+            // Added to the gradient x has, or written where it has none and the direct product
+            // writes every element (col2im only adds).
+            let dx_len = cin * n * h * wd;
+            let prior = if input_grad { remove_grad(grads, &x) } else { None };
+            let accumulate = prior.is_some() || dx_direct.is_none();
+            let mut dx = input_grad.then(|| match prior {
+                Some(prior) => prior,
+                None if accumulate => vec![0f32; dx_len],
+                None => Vec::with_capacity(dx_len),
+            });
+            // SAFETY: the buffer's capacity holds dx_len elements; the tasks write or add to
+            // each before it is read (below).
+            let dx_out = dx.as_mut().map(|v| unsafe { SharedMut::from_raw(v.as_mut_ptr(), dx_len) });
             let ez = Extents { c: cout, n, h: ho, w: wo, ho, wo };
             // Per group: dW += dZ cols^T over its images, and dX += col2im(W^T dZ).
             let partials = each_group(&groups, 2 * cout * npx * ckk, |chunks| {
@@ -810,7 +822,7 @@ pub fn conv2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom, act: Act
                                     sc,
                                     &dx_out,
                                     (h, wd),
-                                    true,
+                                    accumulate,
                                 )
                             };
                         } else if let Some(dx_out) = dx_out {
@@ -826,8 +838,10 @@ pub fn conv2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom, act: Act
                 dw
             });
             add_partials(grad_mut(grads, &w), partials);
-            if let Some(dx) = dx {
-                *grad_mut(grads, &x) = dx;
+            if let Some(mut dx) = dx {
+                // SAFETY: every element was written (the direct product) or was initialised.
+                unsafe { dx.set_len(dx_len) };
+                grads.insert(&x, dx);
             }
             Ok(())
         });
@@ -959,8 +973,13 @@ pub fn conv_transpose2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom
         let (w, b, y) = (w.clone(), b.clone(), y.clone());
         tape.add_backward_op(move |grads| {
             let dz = output_grad(grads, &y, &b, act, n * ho * wo);
-            let mut dx = std::mem::take(grad_mut(grads, &x));
-            let dx_out = SharedMut::new(&mut dx);
+            // Added to the gradient x has, or written by the products where it has none.
+            let prior = remove_grad(grads, &x);
+            let accumulate = prior.is_some();
+            let mut dx: Vec<f32> = prior.unwrap_or_else(|| Vec::with_capacity(cin * nin));
+            // SAFETY: the capacity holds cin * nin elements; the chunks' products write or
+            // add to every one of them.
+            let dx_out = unsafe { SharedMut::from_raw(dx.as_mut_ptr(), cin * nin) };
             // Per group: cols = im2col(dZ); dX += W cols and dW += x cols^T over its images.
             let partials = each_group(&groups, 2 * cout * nin * ckk, |chunks| {
                 let mut dw = vec![0f32; cin * ckk];
@@ -971,7 +990,7 @@ pub fn conv_transpose2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom
                         let (colsm, wm) = (Strided::rows(&sc.cols, ckk, nc), Strided::rows(data(&w), cin, ckk));
                         // SAFETY: this task owns the dX columns of its images.
                         unsafe {
-                            matmul_serial(cin, nc, ckk, wm, colsm, columns(&dx_out, cin, nin, j0, nc), nin, true)
+                            matmul_serial(cin, nc, ckk, wm, colsm, columns(&dx_out, cin, nin, j0, nc), nin, accumulate)
                         };
                         matmul_abt_into(cin, ckk, nc, &data(&x)[j0..], nin, &sc.cols, nc, &mut dw, ckk);
                     }
@@ -979,7 +998,9 @@ pub fn conv_transpose2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom
                 dw
             });
             add_partials(grad_mut(grads, &w), partials);
-            *grad_mut(grads, &x) = dx;
+            // SAFETY: every element was written or was initialised.
+            unsafe { dx.set_len(cin * nin) };
+            grads.insert(&x, dx);
             Ok(())
         });
     }

@@ -238,6 +238,44 @@ fn conv_transpose2d_gradients() {
     }
 }
 
+/// An input that feeds several ops gets the sum of their gradients, whichever op's backward
+/// gives it its first (moved in as computed) and whichever add to it: each op's backward runs
+/// once first and once after others, in one chunk and with one image a chunk. The 8-wide
+/// planes take the direct convolutions where the CPU has them.
+#[test]
+fn an_input_used_by_several_ops_gets_the_sum_of_their_gradients() {
+    for budget in [usize::MAX, 1] {
+        conv::with_chunk_budget(budget, || {
+            let dev = Dev::default();
+            let mut rng = StdRng::seed_from_u64(21);
+            for reversed in [false, true] {
+                let inputs = vec![
+                    randn(&dev, [4, 2, 8, 8], 1.0, &mut rng),
+                    randn(&dev, [4, 4, 3, 3], 0.3, &mut rng),
+                    randn(&dev, [4, 1, 1, 1], 0.3, &mut rng),
+                    randn(&dev, [4, 1, 1, 1], 0.5, &mut rng),
+                    randn(&dev, [4, 1, 1, 1], 0.5, &mut rng),
+                    randn(&dev, [4, 4, 3, 3], 0.3, &mut rng),
+                ];
+                check(&format!("shared input, reversed {reversed}"), inputs, &|v| {
+                    let (x, r) = first_and_rest(v);
+                    let g = ConvGeom::new(3, 1, 1);
+                    // The tape runs the ops' backwards in the reverse of the order they ran.
+                    let op = |i: usize, x: T4<Tp>| match i {
+                        0 => conv2d(x, &r[0], &r[1], g, Act::Tanh, true),
+                        1 => batch_norm(x, &r[2], &r[3], BnStats::Batch { segments: 1 }, Act::Tanh).0,
+                        2 => ops::activation(x, Act::Tanh),
+                        _ => conv_transpose2d(x, &r[4], &r[1], g, Act::Identity),
+                    };
+                    let order: Vec<usize> = if reversed { vec![3, 2, 1, 0] } else { vec![0, 1, 2, 3] };
+                    let outs = order.into_iter().map(|i| op(i, share(&x))).collect();
+                    Out::Map(ops::concat(outs))
+                });
+            }
+        });
+    }
+}
+
 #[test]
 fn batch_norm_gradients_train_and_eval() {
     let dev = Dev::default();

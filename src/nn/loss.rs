@@ -1,5 +1,6 @@
 //! Loss terms as tape ops producing dfdx scalars (which dfdx's own `+` and `*` then combine).
 
+use super::ops::add_grad;
 use super::tensor::*;
 use dfdx::prelude::*;
 use rayon::prelude::*;
@@ -54,18 +55,20 @@ pub fn distance<T: Tape<f32, Cpu>>(pred: T4<T>, target: &T4, dist: Distance) -> 
         tape.add_backward_op(move |grads| {
             let g = scalar_grad(grads, &out2) / n as f32;
             let (p, t) = (data(&pred), data(&target));
-            let dp = grad_mut(grads, &pred);
-            dp.par_chunks_mut(4096).enumerate().for_each(|(ci, chunk)| {
-                for (j, d) in chunk.iter_mut().enumerate() {
-                    let k = ci * 4096 + j;
-                    let e = p[k] - t[k];
-                    *d += g * match dist {
+            let dp: Vec<f32> = p
+                .par_iter()
+                .zip(t)
+                .with_min_len(4096)
+                .map(|(&p, &t)| {
+                    let e = p - t;
+                    g * match dist {
                         Distance::L1 => e.signum() * (e != 0.0) as i32 as f32,
                         Distance::SmoothL1 if e.abs() < 1.0 => e,
                         Distance::SmoothL1 => e.signum(),
-                    };
-                }
-            });
+                    }
+                })
+                .collect();
+            add_grad(grads, &pred, dp);
             Ok(())
         });
     }

@@ -7,6 +7,7 @@
 
 use super::act::{Act, ChannelAffine, PAR_MIN};
 use super::isa::isa;
+use super::ops::add_grad;
 use super::tensor::*;
 use dfdx::prelude::*;
 use rayon::prelude::*;
@@ -96,31 +97,23 @@ fn backward_sums(d: &mut [f32], y: &[f32], x: &[f32], mu: f32, act: Act) -> (f64
 }
 
 super::isa::vectorized_fn! {
-    /// One plane of dL/dx: with batch statistics (`means` of dz and dz * xhat) or running ones.
-    #[allow(clippy::too_many_arguments)]
-    fn input_grad_on = input_grad(
-        out: &mut [f32],
-        dz: &[f32],
-        x: &[f32],
-        mu: f32,
-        iv: f32,
-        ga: f32,
-        means: Option<(f32, f32)>,
-    )
+    /// One plane of dL/dx in place of dL/dz: with batch statistics (`means` of dz and
+    /// dz * xhat) or running ones.
+    fn input_grad_on = input_grad(d: &mut [f32], x: &[f32], mu: f32, iv: f32, ga: f32, means: Option<(f32, f32)>)
 }
 
 #[inline(always)]
-fn input_grad(out: &mut [f32], dz: &[f32], x: &[f32], mu: f32, iv: f32, ga: f32, means: Option<(f32, f32)>) {
+fn input_grad(d: &mut [f32], x: &[f32], mu: f32, iv: f32, ga: f32, means: Option<(f32, f32)>) {
     match means {
         Some((s, sx)) => {
-            for ((o, &gz), &v) in out.iter_mut().zip(dz).zip(x) {
+            for (gz, &v) in d.iter_mut().zip(x) {
                 let xhat = (v - mu) * iv;
-                *o += ga * iv * (gz - s - xhat * sx);
+                *gz = ga * iv * (*gz - s - xhat * sx);
             }
         }
         None => {
-            for (o, &gz) in out.iter_mut().zip(dz) {
-                *o += ga * iv * gz;
+            for gz in d.iter_mut() {
+                *gz *= ga * iv;
             }
         }
     }
@@ -221,12 +214,11 @@ pub fn batch_norm<T: Tape<f32, Cpu>>(
                 }
             }
             let g = data(&gamma);
-            let dx = grad_mut(grads, &x);
-            for_channels(dx, m, |pl, out| {
-                let span = pl * m..(pl + 1) * m;
+            for_channels(&mut dz, m, |pl, d| {
                 let means = batch_stats.then(|| (sums[pl].0 / m as f32, sums[pl].1 / m as f32));
-                input_grad_on(isa(), out, &dz[span.clone()], &xs[span], mean[pl], inv[pl], g[pl / segments], means);
+                input_grad_on(isa(), d, &xs[pl * m..(pl + 1) * m], mean[pl], inv[pl], g[pl / segments], means);
             });
+            add_grad(grads, &x, dz);
             Ok(())
         });
     }

@@ -32,7 +32,7 @@ pub fn activation<T: Tape<f32, Cpu>>(x: T4<T>, act: Act) -> T4<T> {
         tape.add_backward_op(move |grads| {
             let mut dz = take_grad(grads, &y2);
             super::act::act_backward(&mut dz, data(&y2), act);
-            add_into(grad_mut(grads, &x), &dz);
+            add_grad(grads, &x, dz);
             Ok(())
         });
     }
@@ -51,6 +51,36 @@ pub(crate) fn add_into(dst: &mut [f32], src: &[f32]) {
         for (a, b) in dst.iter_mut().zip(src) {
             *a += b;
         }
+    }
+}
+
+/// The gradient `t` has received so far, taken out, if any: a buffer of t's size.
+pub(crate) fn remove_grad(grads: &mut Grads, t: &T4) -> Option<Vec<f32>> {
+    let g = grads.remove(t)?;
+    assert_eq!(g.len(), numel(dims(t)), "the gradient of a {:?} tensor holds {} values", dims(t), g.len());
+    Some(g)
+}
+
+/// Adds `g` to t's gradient. A tensor's first gradient is moved in as it is, with no zeroed
+/// buffer to add it to: a later one is added to it (`g + prior` is `prior + g` bit for bit, so
+/// the sums are those of adding each to zeros in turn, but for the sign of a zero sum).
+pub(crate) fn add_grad(grads: &mut Grads, t: &T4, mut g: Vec<f32>) {
+    assert_eq!(g.len(), numel(dims(t)), "{} gradient values for a {:?} tensor", g.len(), dims(t));
+    if let Some(prior) = remove_grad(grads, t) {
+        add_into(&mut g, &prior);
+    }
+    grads.insert(t, g);
+}
+
+/// [`add_grad`] for a gradient that is part of a larger buffer: copied in when it is the first.
+pub(crate) fn add_grad_slice(grads: &mut Grads, t: &T4, g: &[f32]) {
+    assert_eq!(g.len(), numel(dims(t)), "{} gradient values for a {:?} tensor", g.len(), dims(t));
+    match remove_grad(grads, t) {
+        Some(mut prior) => {
+            add_into(&mut prior, g);
+            grads.insert(t, prior);
+        }
+        None => grads.insert(t, g.to_vec()),
     }
 }
 
@@ -77,7 +107,7 @@ pub fn concat<T: Tape<f32, Cpu>>(xs: Vec<T4<T>>) -> T4<T> {
             let mut off = 0;
             for x in &xs {
                 let n = numel(dims(x));
-                add_into(grad_mut(grads, x), &dy[off..off + n]);
+                add_grad_slice(grads, x, &dy[off..off + n]);
                 off += n;
             }
             Ok(())
@@ -114,10 +144,11 @@ pub fn concat_batch<T: Tape<f32, Cpu>>(xs: Vec<T4<T>>) -> T4<T> {
             let mut off = 0;
             for x in &xs {
                 let block = dims(x)[1] * p;
-                let dx = grad_mut(grads, x);
+                let mut dx = Vec::with_capacity(c * block);
                 for ch in 0..c {
-                    add_into(&mut dx[ch * block..(ch + 1) * block], &dy[ch * n * p + off..ch * n * p + off + block]);
+                    dx.extend_from_slice(&dy[ch * n * p + off..ch * n * p + off + block]);
                 }
+                add_grad(grads, x, dx);
                 off += block;
             }
             Ok(())
@@ -347,8 +378,8 @@ pub fn lstm_update<T: Tape<f32, Cpu>>(gates: T4<T>, c_prev: T4<T>) -> (T4<T>, T4
             let mut dg = vec![0f32; 4 * m];
             let mut dcp = vec![0f32; m];
             lstm_backward_on(isa(), &act, cn, cp, &dh, &dc, &mut dg, &mut dcp);
-            add_into(grad_mut(grads, &gates), &dg);
-            add_into(grad_mut(grads, &c_prev), &dcp);
+            add_grad(grads, &gates, dg);
+            add_grad(grads, &c_prev, dcp);
             Ok(())
         });
     }
@@ -424,10 +455,10 @@ pub fn reparameterize<T: Tape<f32, Cpu>>(mu: T4<T>, logvar: T4<T>, eps: &T4) -> 
         let (z2, eps) = (z.clone(), eps.clone());
         tape.add_backward_op(move |grads| {
             let dz = take_grad(grads, &z2);
-            add_into(grad_mut(grads, &mu), &dz);
             let (lv, e) = (data(&logvar), data(&eps));
             let dlv: Vec<f32> = (0..dz.len()).map(|k| dz[k] * e[k] * 0.5 * (0.5 * lv[k]).exp()).collect();
-            add_into(grad_mut(grads, &logvar), &dlv);
+            add_grad(grads, &mu, dz);
+            add_grad(grads, &logvar, dlv);
             Ok(())
         });
     }
@@ -444,7 +475,7 @@ pub fn reshape<T: Tape<f32, Cpu>>(x: T4<T>, to: [usize; 4]) -> T4<T> {
         let y2 = y.clone();
         tape.add_backward_op(move |grads| {
             let dy = take_grad(grads, &y2);
-            add_into(grad_mut(grads, &x), &dy);
+            add_grad(grads, &x, dy);
             Ok(())
         });
     }
