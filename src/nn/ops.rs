@@ -54,6 +54,32 @@ pub(crate) fn add_into(dst: &mut [f32], src: &[f32]) {
     }
 }
 
+/// The concatenation of `parts` in a new buffer, copied by all the pool's threads when it is
+/// large: the decoder's channel concats, copied by one thread, left the other core idle for
+/// about a twentieth of a training step.
+pub fn concat_copy(parts: &[&[f32]]) -> Vec<f32> {
+    let total: usize = parts.iter().map(|p| p.len()).sum();
+    let mut v = Vec::with_capacity(total);
+    if total < PAR_MIN {
+        parts.iter().for_each(|p| v.extend_from_slice(p));
+        return v;
+    }
+    let mut pieces = Vec::with_capacity(total / PAR_MIN + parts.len());
+    let mut rest = &mut v.spare_capacity_mut()[..total];
+    for src in parts.iter().flat_map(|p| p.chunks(PAR_MIN)) {
+        let (dst, tail) = std::mem::take(&mut rest).split_at_mut(src.len());
+        pieces.push((dst, src));
+        rest = tail;
+    }
+    pieces.into_par_iter().for_each(|(dst, src)| {
+        // SAFETY: as long as each other, and dst is spare capacity, apart from src.
+        unsafe { std::ptr::copy_nonoverlapping(src.as_ptr(), dst.as_mut_ptr().cast::<f32>(), src.len()) };
+    });
+    // SAFETY: the pieces cover all `total` elements, each written above.
+    unsafe { v.set_len(total) };
+    v
+}
+
 /// The gradient `t` has received so far, taken out, if any: a buffer of t's size.
 pub(crate) fn remove_grad(grads: &mut Grads, t: &T4) -> Option<Vec<f32>> {
     let g = grads.remove(t)?;
@@ -80,7 +106,7 @@ pub(crate) fn add_grad_slice(grads: &mut Grads, t: &T4, g: &[f32]) {
             add_into(&mut prior, g);
             grads.insert(t, prior);
         }
-        None => grads.insert(t, g.to_vec()),
+        None => grads.insert(t, concat_copy(&[g])),
     }
 }
 
@@ -95,10 +121,7 @@ pub fn concat<T: Tape<f32, Cpu>>(xs: Vec<T4<T>>) -> T4<T> {
         assert_eq!(d[1..], d0[1..], "concat: {d:?} vs {d0:?}");
         c += d[0];
     }
-    let mut y = Vec::with_capacity(c * d0[1] * d0[2] * d0[3]);
-    for x in &xs {
-        y.extend_from_slice(data(x));
-    }
+    let y = concat_copy(&xs.iter().map(data).collect::<Vec<_>>());
     let y = tensor(xs[0].device(), y, [c, d0[1], d0[2], d0[3]]);
     if T::OWNS_TAPE {
         let y2 = y.clone();
@@ -129,14 +152,15 @@ pub fn concat_batch<T: Tape<f32, Cpu>>(xs: Vec<T4<T>>) -> T4<T> {
         assert!(d[0] == c && d[2..] == d0[2..], "concat_batch: {d:?} vs {d0:?}");
         n += d[1];
     }
-    let mut y = Vec::with_capacity(c * n * p);
-    for ch in 0..c {
-        for x in &xs {
-            let block = dims(x)[1] * p;
-            y.extend_from_slice(&data(x)[ch * block..(ch + 1) * block]);
-        }
-    }
-    let y = tensor(xs[0].device(), y, [c, n, d0[2], d0[3]]);
+    let blocks: Vec<&[f32]> = (0..c)
+        .flat_map(|ch| {
+            xs.iter().map(move |x| {
+                let block = dims(x)[1] * p;
+                &data(x)[ch * block..(ch + 1) * block]
+            })
+        })
+        .collect();
+    let y = tensor(xs[0].device(), concat_copy(&blocks), [c, n, d0[2], d0[3]]);
     if T::OWNS_TAPE {
         let y2 = y.clone();
         tape.add_backward_op(move |grads| {
@@ -144,11 +168,8 @@ pub fn concat_batch<T: Tape<f32, Cpu>>(xs: Vec<T4<T>>) -> T4<T> {
             let mut off = 0;
             for x in &xs {
                 let block = dims(x)[1] * p;
-                let mut dx = Vec::with_capacity(c * block);
-                for ch in 0..c {
-                    dx.extend_from_slice(&dy[ch * n * p + off..ch * n * p + off + block]);
-                }
-                add_grad(grads, x, dx);
+                let parts: Vec<&[f32]> = (0..c).map(|ch| &dy[ch * n * p + off..][..block]).collect();
+                add_grad(grads, x, concat_copy(&parts));
                 off += block;
             }
             Ok(())
@@ -480,4 +501,33 @@ pub fn reshape<T: Tape<f32, Cpu>>(x: T4<T>, to: [usize; 4]) -> T4<T> {
         });
     }
     y.put_tape(tape)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The parallel copy is the parts one after the other, for parts below and above the size
+    /// it splits at, not multiples of it, and empty ones.
+    #[test]
+    fn concat_copy_is_the_parts_in_order() {
+        let sizes = [3, PAR_MIN + 5, 0, 2 * PAR_MIN - 1, 7];
+        let mut next = 0f32;
+        let parts: Vec<Vec<f32>> = sizes
+            .iter()
+            .map(|&n| {
+                (0..n)
+                    .map(|_| {
+                        next += 1.0;
+                        next
+                    })
+                    .collect()
+            })
+            .collect();
+        let refs: Vec<&[f32]> = parts.iter().map(|p| p.as_slice()).collect();
+        let want: Vec<f32> = parts.concat();
+        assert_eq!(concat_copy(&refs), want);
+        assert_eq!(concat_copy(&refs[..1]), parts[0]);
+        assert!(concat_copy(&[]).is_empty());
+    }
 }

@@ -611,13 +611,9 @@ impl Predictor {
 /// `from..from + 1` is one step's frames.
 pub fn sequence_frames(dev: &Dev, batch: &SequenceBatch, from: usize, to: usize) -> T4 {
     let (n, px) = (batch.batch, batch.size * batch.size);
-    let mut v = Vec::with_capacity(3 * (to - from) * n * px);
-    for c in 0..3 {
-        for t in from..to {
-            v.extend_from_slice(&batch.frames_at(t)[c * n * px..(c + 1) * n * px]);
-        }
-    }
-    tensor(dev, v, [3, (to - from) * n, batch.size, batch.size])
+    let parts: Vec<&[f32]> =
+        (0..3).flat_map(|c| (from..to).map(move |t| &batch.frames_at(t)[c * n * px..(c + 1) * n * px])).collect();
+    tensor(dev, crate::nn::ops::concat_copy(&parts), [3, (to - from) * n, batch.size, batch.size])
 }
 
 /// Actions (N x 3, row per sample) as a (3, N, 1, 1) tensor.
