@@ -30,7 +30,7 @@ fn bench_times_the_main_jobs_wider_predictors_and_refuses_what_a_spec_refuses() 
 
 /// `--ops` names each layer's kernel set and how its forward product runs: straight from the
 /// input (the direct kernels, where the CPU has AVX2 and the rows fill vectors; by output phase
-/// for the transposed convolutions) or through im2col and gemm.
+/// for the transposed convolutions) or through im2col and gemm, the linear state's layers too.
 #[test]
 fn ops_names_the_kernels_and_the_forward_path_of_each_layer() {
     let dir = tempfile::tempdir().unwrap();
@@ -51,6 +51,8 @@ fn ops_names_the_kernels_and_the_forward_path_of_each_layer() {
     assert_eq!(e1["forward_path"], want_e1, "{e1}");
     // d1's output phases have rows of 32: whole vectors at either width.
     assert_eq!(d1["forward_path"], want_d1, "{d1}");
+    // The linear state's 4x4 map to its vector: rows of one, so im2col and gemm on every CPU.
+    assert_eq!(layer("lin.g")["forward_path"], "im2col + gemm");
     let text = ok(dir.path(), &["bench", "--ops", "--batch", "2", "--iters", "1"]);
     assert!(text.contains("(forward: "), "the text names the forward path: {text}");
 }

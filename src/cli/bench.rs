@@ -390,6 +390,13 @@ fn bench_ops(a: &BenchArgs) -> Result<i32> {
         ("dec.d3 convT 4x4/2", 32 + 4 * nf, 2 * nf, 8, down, true),
         ("dec.d2 convT 4x4/2", 4 * nf, nf, 16, down, true),
         ("dec.d1 convT 4x4/2", 2 * nf, 3, 32, down, true),
+        // The linear state's own layers (architecture.md's widths, g 128), and Mix's first
+        // convolution (`mix_kernel = 3`).
+        ("lin.e4 conv 4x4/2", 4 * nf, 8 * nf, 8, down, false),
+        ("lin.g conv 4x4 valid", 8 * nf, 128, 4, ConvGeom::new(4, 1, 0), false),
+        ("lin.stem convT 4x4 valid", 128, 8 * nf, 1, ConvGeom::new(4, 1, 0), true),
+        ("lin.up convT 4x4/2", 8 * nf, 4 * nf, 4, down, true),
+        ("lin.mix conv 3x3", 8 * nf, 4 * nf, 8, ConvGeom::new(3, 1, 1), false),
     ];
     let cpu0 = CpuTimes::now();
     // The machine's fp32 matrix-product rate through the same kernels: what a layer's rate is
