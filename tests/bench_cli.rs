@@ -15,11 +15,18 @@ fn bench_times_the_main_jobs_wider_predictors_and_refuses_what_a_spec_refuses() 
     assert_eq!(line["model"], "det-linear");
     assert_eq!(line["mix_kernel"], 3);
     assert_eq!(line["fuse_kernel"], 1);
+    // The decision's products at the machine's 1024^3 product rate: the least time they take.
+    let (gflop, rate, floor) =
+        (line["gflop"].as_f64(), line["matmul_gflops"].as_f64(), line["products_at_matmul_rate_ms"].as_f64());
+    let (gflop, rate, floor) = (gflop.unwrap(), rate.unwrap(), floor.unwrap());
+    assert!(gflop > 1.0 && rate > 0.0, "{line}");
+    assert!((floor - gflop / rate * 1e3).abs() < 1e-6 * floor, "floor {floor} ms for {gflop} GFLOP at {rate} GFLOP/s");
     // The hypervisor's share of the time, a fraction, or null when too little ran to tell.
     let stolen = line.get("stolen_share").expect("the JSON line has stolen_share");
     assert!(stolen.is_null() || stolen.as_f64().is_some_and(|s| (0.0..=1.0).contains(&s)), "stolen_share {stolen}");
     let text = ok(dir.path(), &["bench", "--decision", "--model", "det-conv", "--iters", "2"]);
     assert!(text.contains("stolen"), "the text line names the stolen time: {text}");
+    assert!(text.contains("at this machine's 1024^3 product rate"), "the text line gives the products' floor: {text}");
     for (model, flag) in [("det-conv", "--mix-kernel"), ("det-linear", "--fuse-kernel"), ("paper-arch", "--mix-kernel")]
     {
         let o = run(dir.path(), &["bench", "--decision", "--model", model, flag, "3", "--iters", "1"]);

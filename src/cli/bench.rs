@@ -261,20 +261,26 @@ fn bench_decision(a: &BenchArgs) -> Result<i32> {
         policy.scores(&frame);
     });
     let per_decision = (flops_done() - f0) as f64 / (a.iters + 1) as f64;
+    // The least time the decision's products could take here: at the machine's 1024^3 product
+    // rate on the same threads. A decision cannot beat it by faster kernels, only by fewer FLOPs.
+    let rate = matmul_rate(1024, 3);
+    let floor_ms = per_decision / (rate * 1e9) * 1e3;
     if a.json {
         println!(
             "{}",
             serde_json::json!({
                 "bench": "decision", "model": pc.name(), "fuse_kernel": pc.fuse_kernel, "mix_kernel": pc.mix_kernel, "nf": nf, "candidates": k, "threads": a.threads,
                 "kernels": crate::nn::isa::isa().name(), "decision_ms_median": median * 1e3,
-                "decision_ms_min": min * 1e3, "gflop": per_decision / 1e9, "peak_memory_mib": process_peak_memory_mib(),
+                "decision_ms_min": min * 1e3, "gflop": per_decision / 1e9, "matmul_gflops": rate,
+                "products_at_matmul_rate_ms": floor_ms, "peak_memory_mib": process_peak_memory_mib(),
                 "stolen_share": stolen,
             })
         );
     } else {
         println!(
             "decision: {} predictor and critic, nf {nf}, {k} candidates, threads {}: {:.1} ms median, {:.1} ms min; \
-             {:.2} GFLOP of gemm work at {:.1} GFLOP/s; {}; {}",
+             {:.2} GFLOP of gemm work at {:.1} GFLOP/s, {floor_ms:.1} ms at this machine's 1024^3 product rate \
+             ({rate:.1} GFLOP/s); {}; {}",
             model_label(&pc),
             a.threads,
             median * 1e3,
