@@ -56,7 +56,7 @@ pub(crate) fn add_into(dst: &mut [f32], src: &[f32]) {
 
 /// The concatenation of `parts` in a new buffer, copied by all the pool's threads when it is
 /// large: the decoder's channel concats, copied by one thread, left the other core idle for
-/// about a twentieth of a training step.
+/// about 4% of a two-thread training step.
 pub fn concat_copy(parts: &[&[f32]]) -> Vec<f32> {
     let total: usize = parts.iter().map(|p| p.len()).sum();
     let mut v = Vec::with_capacity(total);
@@ -72,7 +72,8 @@ pub fn concat_copy(parts: &[&[f32]]) -> Vec<f32> {
         rest = tail;
     }
     pieces.into_par_iter().for_each(|(dst, src)| {
-        // SAFETY: as long as each other, and dst is spare capacity, apart from src.
+        // SAFETY: dst and src have the same length, and dst is this buffer's spare capacity,
+        // which no source can overlap.
         unsafe { std::ptr::copy_nonoverlapping(src.as_ptr(), dst.as_mut_ptr().cast::<f32>(), src.len()) };
     });
     // SAFETY: the pieces cover all `total` elements, each written above.
