@@ -58,6 +58,13 @@ fn ops_names_the_kernels_and_the_forward_path_of_each_layer() {
     assert_eq!(e1["forward_path"], want_e1, "{e1}");
     // d1's output phases have rows of 32: whole vectors at either width.
     assert_eq!(d1["forward_path"], want_d1, "{d1}");
+    // e3's output rows are 8 long: 16 lanes over pairs of rows with AVX-512, else 8 lanes.
+    let want_e3 = match e1["kernels"].as_str().unwrap() {
+        "avx512" => "direct, 16 lanes over pairs of rows",
+        "avx2" => "direct, 8 lanes",
+        _ => "im2col + gemm",
+    };
+    assert_eq!(layer("enc.e3")["forward_path"], want_e3);
     // The linear state's 4x4 map to its vector: rows of one, so im2col and gemm on every CPU.
     assert_eq!(layer("lin.g")["forward_path"], "im2col + gemm");
     let text = ok(dir.path(), &["bench", "--ops", "--batch", "2", "--iters", "1"]);

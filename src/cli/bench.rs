@@ -422,7 +422,7 @@ fn bench_ops(a: &BenchArgs) -> Result<i32> {
         let path = if transposed {
             conv::transposed_forward_path(cin, cout, g, n, hw, hw)
         } else {
-            conv::forward_path(cin, cout, g, g.out(hw))
+            conv::forward_path(cin, cout, g, g.out(hw), g.out(hw))
         };
         let (tf, tb, gf, gb) = if transposed {
             let w = rand([cin, cout, g.k, g.k]);

@@ -415,11 +415,11 @@ fn im2col(x: &[f32], e: Extents, g: ConvGeom, imgs: Range<usize>, sc: &mut Scrat
 /// gemm, bit for bit.
 ///
 /// # Safety
-/// `isa` is what [`direct::kernel`] chose for this layer, and `out` is valid for the cout rows of
-/// these images' columns, which no other task writes.
+/// `kernel` is what [`direct::kernel`] chose for this layer, and `out` is valid for the cout
+/// rows of these images' columns, which no other task writes.
 #[allow(clippy::too_many_arguments)]
 unsafe fn direct_product(
-    isa: Isa,
+    kernel: direct::Kernel,
     kc: usize,
     x: &[f32],
     e: Extents,
@@ -440,7 +440,7 @@ unsafe fn direct_product(
     for (i, offsets) in sc.offsets.chunks_exact(terms).enumerate() {
         let win = direct::Windows { data: &ph.data, offsets, ho: e.ho, wo: e.wo, wq: ph.wq };
         // SAFETY: the caller's contract; image i's output columns start i * px along.
-        unsafe { direct::forward(isa, &win, kc, w, cout, out.add(i * px), out_rs) };
+        unsafe { direct::forward(kernel, &win, kc, w, cout, out.add(i * px), out_rs) };
     }
     sc.split = ph.data;
 }
@@ -523,7 +523,7 @@ fn phases_fit(g: ConvGeom, ho: usize, wo: usize) -> bool {
     g.k.is_multiple_of(g.stride) && ho.is_multiple_of(g.stride) && wo.is_multiple_of(g.stride)
 }
 
-/// The kernel set a transposed convolution from `cin` to `cout` channels, output `ho` x `wo`,
+/// The kernel a transposed convolution from `cin` to `cout` channels, output `ho` x `wo`,
 /// takes directly by phase ([`TransposedPhases`]), if any: its phases must fit, their rows fill
 /// vectors ([`direct::kernel`]), and gemm's block depth for the product it replaces on each
 /// chunk of `groups` (cout*k*k rows of `cin` terms, `px` columns an image) must hold all input
@@ -535,13 +535,13 @@ fn transposed_kernel(
     (ho, wo): (usize, usize),
     groups: &[Vec<Range<usize>>],
     px: usize,
-) -> Option<Isa> {
+) -> Option<direct::Kernel> {
     if !phases_fit(g, ho, wo) {
         return None;
     }
     // The product gemm would run has cout*k*k rows; two or more, and more than two terms.
     let rows = cout * g.k * g.k;
-    let set = direct::kernel(isa, wo / g.stride, rows, cin)?;
+    let set = direct::kernel(isa, ho / g.stride, wo / g.stride, rows, cin)?;
     let depth_holds = |imgs: &Range<usize>| direct::gemm_depth(isa, imgs.len() * px, rows, cin) >= cin;
     groups.iter().flatten().all(depth_holds).then_some(set)
 }
@@ -552,11 +552,11 @@ fn transposed_kernel(
 /// (`accumulate`, as col2im adds a convolution's input gradient to what it holds).
 ///
 /// # Safety
-/// `set` is what [`transposed_kernel`] chose for this layer, and no other task writes these
-/// images of `y`.
+/// `set` is what [`transposed_kernel`] chose for this layer (or another kernel that suits its
+/// phases and that the CPU runs), and no other task writes these images of `y`.
 #[allow(clippy::too_many_arguments)]
 unsafe fn direct_transposed_product(
-    set: Isa,
+    set: direct::Kernel,
     x: &[f32],
     ex: Extents,
     phases: &TransposedPhases,
@@ -706,7 +706,7 @@ fn conv2d_product(x: &T4, w: &T4, g: ConvGeom, ep: Epilogue<'_>) -> (Vec<f32>, [
     let (px, npx, ckk) = (ho * wo, n * ho * wo, cin * k * k);
     let groups = image_groups(n, ckk * px);
     let isa = super::isa::isa();
-    let direct = direct::kernel(isa, wo, cout, ckk);
+    let direct = direct::kernel(isa, ho, wo, cout, ckk);
     let mut y: Vec<f32> = Vec::with_capacity(cout * npx);
     // SAFETY: y's capacity holds cout * npx elements, and the tasks write each once (below).
     let out = unsafe { SharedMut::from_raw(y.as_mut_ptr(), cout * npx) };
@@ -739,14 +739,13 @@ fn conv2d_product(x: &T4, w: &T4, g: ConvGeom, ep: Epilogue<'_>) -> (Vec<f32>, [
 /// How [`conv2d`]'s forward product runs for `cin` -> `cout` channels, geometry `g` and output
 /// rows of `wo` on this CPU, for `fisx bench --ops`: straight from the input's phases
 /// ([`direct`]) or through im2col and gemm.
-pub fn forward_path(cin: usize, cout: usize, g: ConvGeom, wo: usize) -> &'static str {
+pub fn forward_path(cin: usize, cout: usize, g: ConvGeom, ho: usize, wo: usize) -> String {
     if g.pointwise() {
-        return "gemm";
+        return "gemm".into();
     }
-    match direct::kernel(super::isa::isa(), wo, cout, cin * g.k * g.k) {
-        Some(Isa::Avx512) => "direct, 16 lanes",
-        Some(_) => "direct, 8 lanes",
-        None => "im2col + gemm",
+    match direct::kernel(super::isa::isa(), ho, wo, cout, cin * g.k * g.k) {
+        Some(k) => format!("direct, {}", k.describe()),
+        None => "im2col + gemm".into(),
     }
 }
 
@@ -940,14 +939,13 @@ fn conv_transpose2d_product(x: &T4, w: &T4, g: ConvGeom, ep: Epilogue<'_>) -> (V
 
 /// How [`conv_transpose2d`]'s forward product runs for `cin` -> `cout` channels over `n`
 /// images of `h` x `w`, geometry `g`, on this CPU, for `fisx bench --ops`.
-pub fn transposed_forward_path(cin: usize, cout: usize, g: ConvGeom, n: usize, h: usize, w: usize) -> &'static str {
+pub fn transposed_forward_path(cin: usize, cout: usize, g: ConvGeom, n: usize, h: usize, w: usize) -> String {
     let (ho, wo) = (g.transposed_out(h), g.transposed_out(w));
     let px = h * w;
     let groups = image_groups(n, cout * g.k * g.k * px);
     match transposed_kernel(super::isa::isa(), g, (cin, cout), (ho, wo), &groups, px) {
-        Some(Isa::Avx512) => "direct by phase, 16 lanes",
-        Some(_) => "direct by phase, 8 lanes",
-        None => "im2col + gemm",
+        Some(k) => format!("direct by phase, {}", k.describe()),
+        None => "im2col + gemm".into(),
     }
 }
 
@@ -1057,26 +1055,29 @@ mod tests {
             // product reads with.
             let in_use = super::super::isa::isa();
             let kc = direct::gemm_depth(in_use, npx, cout, terms);
-            for isa in [Isa::Avx2, Isa::Avx512] {
-                if isa > in_use || direct::kernel(isa, wo, cout, terms) != Some(isa) {
+            for kernel in direct::Kernel::ALL {
+                if kernel.isa() > in_use || !kernel.suits(ho, wo, cout, terms) {
                     continue;
                 }
                 taken += 1;
                 let mut got = vec![f32::NAN; cout * npx];
-                // SAFETY: the CPU runs `isa`, it suits the layer, and got holds every output.
-                unsafe { direct_product(isa, kc, &x, e, g, 0..n, &mut sc, &w, cout, got.as_mut_ptr(), npx) };
+                // SAFETY: the CPU runs the kernel, it suits the layer, and got holds every output.
+                unsafe { direct_product(kernel, kc, &x, e, g, 0..n, &mut sc, &w, cout, got.as_mut_ptr(), npx) };
                 let differ = got.iter().zip(&want).filter(|(a, b)| a.to_bits() != b.to_bits()).count();
                 assert_eq!(
                     differ,
                     0,
-                    "{isa:?}, {cin}->{cout} at {hw}x{hw}, {g:?}, blocks of {kc}: {differ} of {} outputs differ",
+                    "{kernel:?}, {cin}->{cout} at {hw}x{hw}, {g:?}, blocks of {kc}: {differ} of {} outputs differ",
                     got.len()
                 );
             }
         }
-        if super::super::isa::isa() >= Isa::Avx2 {
-            // Every case on 8 lanes (and those with rows of 16 or more on 16).
-            assert!(taken >= 11, "the direct product took only {taken} of the cases");
+        match super::super::isa::isa() {
+            // Every case on 8 lanes, those with rows of 16 or more on 16 too, and the six with
+            // rows of 8 in pairs.
+            Isa::Avx512 => assert_eq!(taken, 11 + 5 + 6, "the direct product took only {taken} runs of the cases"),
+            Isa::Avx2 => assert_eq!(taken, 11, "the direct product took only {taken} of the cases"),
+            Isa::Portable => {}
         }
     }
 
@@ -1106,30 +1107,34 @@ mod tests {
         let isa = super::super::isa::isa();
         // The whole batch as one chunk.
         let one_chunk: Vec<Range<usize>> = std::iter::once(0..n).collect();
-        let Some(set) = transposed_kernel(isa, g, (cin, cout), (ho, ho), &[one_chunk], px) else {
+        if transposed_kernel(isa, g, (cin, cout), (ho, ho), &[one_chunk], px).is_none() {
             return false;
-        };
+        }
         let phases = TransposedPhases::new(g, (h, h), (ho, ho), w, (cin, cout));
-        let mut got = if accumulate { init.to_vec() } else { vec![f32::NAN; init.len()] };
         let ex = Extents { c: cin, n, h, w: h, ho: h, wo: h };
-        // SAFETY: the kernel set suits the layer, and got holds every output.
-        unsafe {
-            direct_transposed_product(
-                set,
-                src,
-                ex,
-                &phases,
-                cout,
-                g.stride,
-                0..n,
-                &mut sc,
-                &SharedMut::new(&mut got),
-                (ho, ho),
-                accumulate,
-            )
-        };
-        let differ = got.iter().zip(&want).filter(|(a, b)| a.to_bits() != b.to_bits()).count();
-        assert_eq!(differ, 0, "{set:?}, {cin}->{cout} at {h}x{h}, {g:?}: {differ} of {} outputs differ", got.len());
+        let hp = ho / g.stride;
+        // Every kernel the CPU runs that suits the phases, not only the one chosen.
+        for set in direct::Kernel::ALL.into_iter().filter(|k| k.isa() <= isa && k.suits(hp, hp, rows, cin)) {
+            let mut got = if accumulate { init.to_vec() } else { vec![f32::NAN; init.len()] };
+            // SAFETY: the kernel suits the layer and the CPU runs it, and got holds every output.
+            unsafe {
+                direct_transposed_product(
+                    set,
+                    src,
+                    ex,
+                    &phases,
+                    cout,
+                    g.stride,
+                    0..n,
+                    &mut sc,
+                    &SharedMut::new(&mut got),
+                    (ho, ho),
+                    accumulate,
+                )
+            };
+            let differ = got.iter().zip(&want).filter(|(a, b)| a.to_bits() != b.to_bits()).count();
+            assert_eq!(differ, 0, "{set:?}, {cin}->{cout} at {h}x{h}, {g:?}: {differ} of {} outputs differ", got.len());
+        }
         true
     }
 

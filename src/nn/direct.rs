@@ -12,20 +12,59 @@
 
 use super::isa::Isa;
 
-/// The kernel set [`forward`] takes a layer with when the products run on kernel set `isa`,
-/// if any: `wo` is the output rows' length, `cout` its channels, `terms` = cin * k * k.
-/// 16-lane vectors where rows fill them, else 8 (AVX2's width: every CPU with AVX-512 runs it,
-/// and gemm's AVX-512 chains are the same). Products gemm routes to its matrix-vector paths
-/// (one output channel, or at most two terms), which sum otherwise, stay with gemm.
-pub(super) fn kernel(isa: Isa, wo: usize, cout: usize, terms: usize) -> Option<Isa> {
-    if cout < 2 || terms <= 2 {
-        return None;
+/// A direct kernel: its vector width and how a vector's lanes lie on the output rows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Kernel {
+    /// 16 lanes of one output row (AVX-512), for rows of a multiple of 16.
+    Rows16,
+    /// 16 lanes over two output rows of 8 (AVX-512), each vector loaded as two halves: on
+    /// CPUs that run 512-bit FMAs at full width (Zen 5, Xeons) twice the FLOPs an instruction
+    /// of [`Kernel::Rows8`], for the 8x8 maps of the encoder's third layer and head, the
+    /// ConvLSTM gates, Mix and d3's phases.
+    RowPairs8,
+    /// 8 lanes of one output row (AVX2 with FMA), for rows of a multiple of 8.
+    Rows8,
+}
+
+impl Kernel {
+    /// Every kernel, in the order [`kernel`] prefers them.
+    pub const ALL: [Kernel; 3] = [Kernel::Rows16, Kernel::RowPairs8, Kernel::Rows8];
+
+    /// The kernel set whose instructions it runs.
+    pub fn isa(self) -> Isa {
+        match self {
+            Kernel::Rows16 | Kernel::RowPairs8 => Isa::Avx512,
+            Kernel::Rows8 => Isa::Avx2,
+        }
     }
-    match isa {
-        Isa::Avx512 if wo.is_multiple_of(16) => Some(Isa::Avx512),
-        Isa::Avx512 | Isa::Avx2 if wo.is_multiple_of(8) => Some(Isa::Avx2),
-        _ => None,
+
+    /// For `fisx bench --ops`.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Kernel::Rows16 => "16 lanes",
+            Kernel::RowPairs8 => "16 lanes over pairs of rows",
+            Kernel::Rows8 => "8 lanes",
+        }
     }
+
+    /// Whether it covers `ho` output rows of `wo` in whole vectors, for a product of `cout`
+    /// output channels over `terms` = cin * k * k. Products gemm routes to its matrix-vector
+    /// paths (one output channel, or at most two terms), which sum otherwise, stay with gemm.
+    pub fn suits(self, ho: usize, wo: usize, cout: usize, terms: usize) -> bool {
+        let rows = match self {
+            Kernel::Rows16 => wo.is_multiple_of(16),
+            Kernel::RowPairs8 => wo == 8 && ho.is_multiple_of(2),
+            Kernel::Rows8 => wo.is_multiple_of(8),
+        };
+        rows && cout >= 2 && terms > 2
+    }
+}
+
+/// The kernel [`forward`] takes a layer with when the products run on kernel set `isa`, if
+/// any: the first of [`Kernel::ALL`] that `isa` runs and that suits the layer. Every CPU with
+/// AVX-512 runs the 8-lane kernel too, and gemm's chains are the same at both widths.
+pub(super) fn kernel(isa: Isa, ho: usize, wo: usize, cout: usize, terms: usize) -> Option<Kernel> {
+    Kernel::ALL.into_iter().find(|k| k.isa() <= isa && k.suits(ho, wo, cout, terms))
 }
 
 /// The block depth gemm sums `terms` in for a product of `pixels` x `cout` outputs on kernel
@@ -57,11 +96,11 @@ pub(super) struct Windows<'a> {
 /// `w` is (cout, terms) row-major.
 ///
 /// # Safety
-/// `isa` is what [`kernel`] chose (so the CPU has its instructions), every window of `win` lies
-/// inside `win.data`, `w` holds cout * terms values, and `out` is valid for writes of `cout`
-/// rows of ho * wo at stride `out_rs` that nothing else touches meanwhile.
+/// The CPU runs `kernel`'s instructions and it suits the layer ([`Kernel::suits`]), every
+/// window of `win` lies inside `win.data`, `w` holds cout * terms values, and `out` is valid
+/// for writes of `cout` rows of ho * wo at stride `out_rs` that nothing else touches meanwhile.
 pub(super) unsafe fn forward(
-    isa: Isa,
+    kernel: Kernel,
     win: &Windows<'_>,
     kc: usize,
     w: &[f32],
@@ -71,34 +110,80 @@ pub(super) unsafe fn forward(
 ) {
     let terms = win.offsets.len();
     assert!(w.len() >= cout * terms && terms > 0 && kc > 0, "direct conv: {} weights for {cout} x {terms}", w.len());
-    // SAFETY: the caller's contract (kernel() chose a set the CPU has).
+    // SAFETY: the caller's contract (the CPU runs the kernel's instructions).
+    #[cfg(target_arch = "x86_64")]
     unsafe {
-        match isa {
-            #[cfg(target_arch = "x86_64")]
-            Isa::Avx512 => avx512::run(win, kc, w, cout, out, out_rs),
-            #[cfg(target_arch = "x86_64")]
-            Isa::Avx2 => avx2::run(win, kc, w, cout, out, out_rs),
-            _ => unreachable!("direct conv on {isa:?}: kernel() never chooses it"),
+        match kernel {
+            Kernel::Rows16 => rows16::run(win, kc, w, cout, out, out_rs),
+            Kernel::RowPairs8 => row_pairs8::run(win, kc, w, cout, out, out_rs),
+            Kernel::Rows8 => rows8::run(win, kc, w, cout, out, out_rs),
         }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    unreachable!("direct conv with {kernel:?}: kernel() chooses none off x86_64")
+}
+
+/// How a kernel loads a vector of `$lanes` pixels from a window: `p` its first pixel, `wq`
+/// the window's row stride.
+#[cfg(target_arch = "x86_64")]
+mod loads {
+    use std::arch::x86_64::*;
+
+    /// 16 pixels of one row.
+    ///
+    /// # Safety
+    /// AVX-512 F present; `p` valid for 16 reads.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    pub unsafe fn row16(p: *const f32, _wq: usize) -> __m512 {
+        // SAFETY: the caller's contract.
+        unsafe { _mm512_loadu_ps(p) }
+    }
+
+    /// 8 pixels of a row, then the 8 below them.
+    ///
+    /// # Safety
+    /// AVX-512 F present; `p` and `p + wq` each valid for 8 reads.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    pub unsafe fn row_pair8(p: *const f32, wq: usize) -> __m512 {
+        // SAFETY: the caller's contract.
+        unsafe {
+            let lo = _mm512_castps_pd(_mm512_castps256_ps512(_mm256_loadu_ps(p)));
+            let hi = _mm256_castps_pd(_mm256_loadu_ps(p.add(wq)));
+            _mm512_castpd_ps(_mm512_insertf64x4::<1>(lo, hi))
+        }
+    }
+
+    /// 8 pixels of one row.
+    ///
+    /// # Safety
+    /// AVX2 present; `p` valid for 8 reads.
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    pub unsafe fn row8(p: *const f32, _wq: usize) -> __m256 {
+        // SAFETY: the caller's contract.
+        unsafe { _mm256_loadu_ps(p) }
     }
 }
 
-/// One kernel set: `$lanes` floats a vector, at most `$nj` output channels a block (with two
-/// vectors of pixels, 2 * $nj sums stay in registers).
+/// One kernel: `$lanes` floats a vector, loaded by `$load`, at most `$nj` output channels a
+/// block (with two vectors of pixels, 2 * $nj sums stay in registers).
 macro_rules! direct_kernel {
-    ($name:ident, $feature:literal, $lanes:literal, $nj:literal, $vec:ty, $zero:ident, $load:ident, $set1:ident, $fmadd:ident, $add:ident, $store:ident) => {
+    ($name:ident, $feature:literal, $lanes:literal, $nj:literal, $vec:ty, $zero:ident, $load:path, $set1:ident, $fmadd:ident, $add:ident, $store:ident) => {
         #[cfg(target_arch = "x86_64")]
         mod $name {
             use super::Windows;
             use std::arch::x86_64::*;
 
             /// What every block of one image reads and writes: the windows (`offsets` into
-            /// `data`, summed in blocks of `kc`), the first of its channels' weight rows (`w`,
+            /// `data`, rows `wq` apart, summed in blocks of `kc`), the first of its channels' weight rows (`w`,
             /// rows of `terms`) and output rows (`out`, `out_rs` apart).
             #[derive(Clone, Copy)]
             struct Operands<'a> {
                 data: *const f32,
                 offsets: &'a [usize],
+                wq: usize,
                 kc: usize,
                 w: *const f32,
                 terms: usize,
@@ -115,7 +200,7 @@ macro_rules! direct_kernel {
             /// `offsets.len()` at stride `terms`, `out` NJ rows at stride `out_rs` around `store`.
             #[target_feature(enable = $feature)]
             unsafe fn block<const V: usize, const NJ: usize>(op: Operands<'_>, load: [usize; V], store: [usize; V]) {
-                let Operands { data, offsets, kc, w, terms, out, out_rs } = op;
+                let Operands { data, offsets, wq, kc, w, terms, out, out_rs } = op;
                 // SAFETY: the caller's contract covers every load and store.
                 unsafe {
                     let mut sum: [[$vec; NJ]; V] = [[$zero(); NJ]; V];
@@ -124,7 +209,7 @@ macro_rules! direct_kernel {
                         let mut acc: [[$vec; NJ]; V] = [[$zero(); NJ]; V];
                         for (r, &off) in offsets.iter().enumerate() {
                             let base = data.add(off);
-                            let x: [$vec; V] = std::array::from_fn(|q| $load(base.add(load[q])));
+                            let x: [$vec; V] = std::array::from_fn(|q| $load(base.add(load[q]), wq));
                             for j in 0..NJ {
                                 let wv = $set1(*w.add(j * terms + k0 + r));
                                 for q in 0..V {
@@ -181,13 +266,22 @@ macro_rules! direct_kernel {
             pub unsafe fn run(win: &Windows<'_>, kc: usize, w: &[f32], cout: usize, out: *mut f32, out_rs: usize) {
                 let (terms, wo, wq) = (win.offsets.len(), win.wo, win.wq);
                 let vectors = win.ho * wo / $lanes;
-                // Vector v of the image: where its pixels are in a window and in the output.
+                // Vector v of the image: where its pixels are in a window (with rows of 8 in
+                // pairs, where its first row's are) and in the output.
                 let at = |v: usize| {
                     let p = v * $lanes;
                     ((p / wo) * wq + p % wo, p)
                 };
-                let image =
-                    Operands { data: win.data.as_ptr(), offsets: win.offsets, kc, w: w.as_ptr(), terms, out, out_rs };
+                let image = Operands {
+                    data: win.data.as_ptr(),
+                    offsets: win.offsets,
+                    wq,
+                    kc,
+                    w: w.as_ptr(),
+                    terms,
+                    out,
+                    out_rs,
+                };
                 // SAFETY: the caller's contract; each block stays inside its channels and pixels.
                 unsafe {
                     let mut v = 0;
@@ -214,28 +308,64 @@ macro_rules! direct_kernel {
 }
 
 direct_kernel!(
-    avx512,
+    rows16,
     "avx512f",
     16,
     8,
     __m512,
     _mm512_setzero_ps,
-    _mm512_loadu_ps,
+    super::loads::row16,
     _mm512_set1_ps,
     _mm512_fmadd_ps,
     _mm512_add_ps,
     _mm512_storeu_ps
 );
 direct_kernel!(
-    avx2,
+    row_pairs8,
+    "avx512f",
+    16,
+    8,
+    __m512,
+    _mm512_setzero_ps,
+    super::loads::row_pair8,
+    _mm512_set1_ps,
+    _mm512_fmadd_ps,
+    _mm512_add_ps,
+    _mm512_storeu_ps
+);
+direct_kernel!(
+    rows8,
     "avx2,fma",
     8,
     6,
     __m256,
     _mm256_setzero_ps,
-    _mm256_loadu_ps,
+    super::loads::row8,
     _mm256_set1_ps,
     _mm256_fmadd_ps,
     _mm256_add_ps,
     _mm256_storeu_ps
 );
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each layer takes the widest kernel that covers its rows: 16 lanes of a row where rows
+    /// fill them, rows of 8 in pairs where there is an even number of them, else 8 lanes; none
+    /// for products gemm sums as matrix-vector products, or without AVX2.
+    #[test]
+    fn a_layer_takes_the_widest_kernel_that_covers_its_rows() {
+        let (cout, terms) = (32, 576);
+        assert_eq!(kernel(Isa::Avx512, 32, 32, cout, terms), Some(Kernel::Rows16));
+        assert_eq!(kernel(Isa::Avx512, 8, 8, cout, terms), Some(Kernel::RowPairs8));
+        assert_eq!(kernel(Isa::Avx512, 7, 8, cout, terms), Some(Kernel::Rows8));
+        assert_eq!(kernel(Isa::Avx512, 8, 24, cout, terms), Some(Kernel::Rows8));
+        assert_eq!(kernel(Isa::Avx2, 8, 8, cout, terms), Some(Kernel::Rows8));
+        assert_eq!(kernel(Isa::Avx2, 32, 32, cout, terms), Some(Kernel::Rows8));
+        assert_eq!(kernel(Isa::Avx512, 4, 4, cout, terms), None);
+        assert_eq!(kernel(Isa::Avx512, 8, 8, 1, terms), None);
+        assert_eq!(kernel(Isa::Avx512, 8, 8, cout, 2), None);
+        assert_eq!(kernel(Isa::Portable, 32, 32, cout, terms), None);
+    }
+}
