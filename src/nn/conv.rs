@@ -19,7 +19,7 @@
 
 use super::act::{act_backward, bias_affine_act, bias_affine_act_channel, bias_grad, Act, ChannelAffine};
 use super::direct;
-use super::gemm::{matmul, matmul_abt_into, matmul_new, matmul_serial, Strided};
+use super::gemm::{matmul, matmul_abt_into, matmul_new, matmul_serial, Strided, ABT_MIN_K};
 use super::isa::Isa;
 use super::ops::remove_grad;
 use super::shared::SharedMut;
@@ -344,6 +344,8 @@ struct Scratch {
     cols: Vec<f32>,
     /// Where each (image, im2col row)'s window starts in `split` or `padded` (the direct products).
     offsets: Vec<usize>,
+    /// A chunk's dZ transposed (pixels x channels), for the direct weight gradient.
+    dzt: Vec<f32>,
     /// The zero-padded input of a direct transposed product (apart from `split`, which the
     /// backward's im2col of the layer's input holds at the same time), and its layout.
     padded: Vec<f32>,
@@ -409,6 +411,36 @@ fn im2col(x: &[f32], e: Extents, g: ConvGeom, imgs: Range<usize>, sc: &mut Scrat
     sc.split = data;
 }
 
+/// offsets[i * terms + r]: where image i's window of im2col row r starts in the phases `ph`.
+fn window_offsets(ph: &Phases, e: Extents, g: ConvGeom, offsets: &mut Vec<usize>) {
+    let terms = e.c * g.k * g.k;
+    offsets.resize(ph.n * terms, 0);
+    ph.for_each_window(e, g, |r, i, at| offsets[i * terms + r] = at);
+}
+
+/// out[p * rows + c] = m[c * ld + j0 + p] for the `cols` columns from j0 of the `rows` rows of
+/// `m` (row stride `ld`).
+fn transpose_columns(m: &[f32], rows: usize, ld: usize, j0: usize, cols: usize, out: &mut Vec<f32>) {
+    out.resize(rows * cols, 0.0);
+    transpose(&m[j0..], ld, rows, cols, out, rows);
+}
+
+/// dst[j * dst_ld + i] = src[i * src_ld + j] for i < rows, j < cols, in tiles of 16 x 16, so
+/// that both sides touch a few cache lines at a time where a row-by-row pass writes each
+/// element to another line.
+fn transpose(src: &[f32], src_ld: usize, rows: usize, cols: usize, dst: &mut [f32], dst_ld: usize) {
+    const T: usize = 16;
+    for i0 in (0..rows).step_by(T) {
+        for j0 in (0..cols).step_by(T) {
+            for i in i0..(i0 + T).min(rows) {
+                for j in j0..(j0 + T).min(cols) {
+                    dst[j * dst_ld + i] = src[i * src_ld + j];
+                }
+            }
+        }
+    }
+}
+
 /// W (cout x cin*k*k) times the im2col matrix of x's images `imgs`, read from their phases
 /// where they lie ([`direct`]) and summed in blocks of `kc` terms, into the columns at `out`
 /// (row stride `out_rs`): with gemm's block depth for the chunk, the values of im2col then
@@ -433,9 +465,7 @@ unsafe fn direct_product(
 ) {
     let ph = split_in_scratch(x, e, g, imgs.clone(), sc);
     let (terms, px) = (e.c * g.k * g.k, e.ho * e.wo);
-    sc.offsets.resize(imgs.len() * terms, 0);
-    let offsets = &mut sc.offsets;
-    ph.for_each_window(e, g, |r, i, at| offsets[i * terms + r] = at);
+    window_offsets(&ph, e, g, &mut sc.offsets);
     super::gemm::count_flops(cout * terms * imgs.len() * px);
     for (i, offsets) in sc.offsets.chunks_exact(terms).enumerate() {
         let win = direct::Windows { data: &ph.data, offsets, ho: e.ho, wo: e.wo, wq: ph.wq };
@@ -797,14 +827,31 @@ pub fn conv2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom, act: Act
             // each before it is read (below).
             let dx_out = dx.as_mut().map(|v| unsafe { SharedMut::from_raw(v.as_mut_ptr(), dx_len) });
             let ez = Extents { c: cout, n, h: ho, w: wo, ho, wo };
+            // dW straight from x's phases where the kernels take the layer, else from im2col.
+            let pixels: Vec<usize> = groups.iter().flatten().map(|imgs| imgs.len() * px).collect();
+            let dw_lanes = direct::weight_grad_lanes(super::isa::isa(), cout, ckk, wo, &pixels, ABT_MIN_K);
             // Per group: dW += dZ cols^T over its images, and dX += col2im(W^T dZ).
             let partials = each_group(&groups, 2 * cout * npx * ckk, |chunks| {
+                // Transposed (ckk x cout) on the direct path, until the group's last chunk.
                 let mut dw = vec![0f32; cout * ckk];
                 with_scratch(|sc| {
                     for imgs in chunks {
-                        im2col(data(&x), e, g, imgs.clone(), sc);
                         let (j0, nc) = (imgs.start * px, imgs.len() * px);
-                        matmul_abt_into(cout, ckk, nc, &dz[j0..], npx, &sc.cols, nc, &mut dw, ckk);
+                        if let Some(lanes) = dw_lanes {
+                            let ph = split_in_scratch(data(&x), e, g, imgs.clone(), sc);
+                            window_offsets(&ph, e, g, &mut sc.offsets);
+                            transpose_columns(&dz, cout, npx, j0, nc, &mut sc.dzt);
+                            super::gemm::count_flops(cout * ckk * nc);
+                            let win =
+                                direct::Windows { data: &ph.data, offsets: &sc.offsets, ho: e.ho, wo: e.wo, wq: ph.wq };
+                            // SAFETY: weight_grad_lanes chose the lanes; the windows lie in the
+                            // phases, dzt holds the chunk's nc rows of cout, dw ckk rows of cout.
+                            unsafe { direct::weight_grad(lanes, &win, imgs.len(), &sc.dzt, cout, &mut dw) };
+                            sc.split = ph.data;
+                        } else {
+                            im2col(data(&x), e, g, imgs.clone(), sc);
+                            matmul_abt_into(cout, ckk, nc, &dz[j0..], npx, &sc.cols, nc, &mut dw, ckk);
+                        }
                         let dzm = Strided::columns(&dz, cout, npx, j0, nc);
                         if let (Some(dx_out), Some((set, phases))) = (dx_out, &dx_direct) {
                             // SAFETY: the kernel set suits the layer; this task owns the dX of
@@ -834,6 +881,11 @@ pub fn conv2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom, act: Act
                         }
                     }
                 });
+                if dw_lanes.is_some() {
+                    let mut out = vec![0f32; cout * ckk];
+                    transpose(&dw, cout, ckk, cout, &mut out, ckk);
+                    dw = out;
+                }
                 dw
             });
             add_partials(grad_mut(grads, &w), partials);
@@ -1077,6 +1129,75 @@ mod tests {
             // rows of 8 in pairs.
             Isa::Avx512 => assert_eq!(taken, 11 + 5 + 6, "the direct product took only {taken} runs of the cases"),
             Isa::Avx2 => assert_eq!(taken, 11, "the direct product took only {taken} of the cases"),
+            Isa::Portable => {}
+        }
+    }
+
+    /// The direct weight gradient gives im2col then the A B^T product's values bit for bit,
+    /// added to what dW held, with each width the CPU runs: on the layers whose chunks sum
+    /// fewer than 256 pixels (e3 at two images a chunk, the encoder head, Mix, the critic's 8x8
+    /// layer), with one image a chunk and several, and channel counts of one vector and
+    /// several.
+    #[test]
+    fn the_direct_weight_gradient_is_im2col_then_the_product_bit_for_bit() {
+        let mut rng = StdRng::seed_from_u64(13);
+        let mut taken = 0;
+        for (cin, cout, hw, g, n) in [
+            (32, 64, 16, ConvGeom::new(4, 2, 1), 2),
+            (64, 32, 8, ConvGeom::new(3, 1, 1), 3),
+            (96, 64, 8, ConvGeom::new(3, 1, 1), 2),
+            (128, 64, 8, ConvGeom::new(3, 1, 1), 1),
+            (32, 64, 16, ConvGeom::new(4, 2, 1), 1),
+            (5, 16, 8, ConvGeom::new(3, 1, 1), 3),
+            (7, 48, 16, ConvGeom::new(4, 2, 1), 2),
+        ] {
+            let (ho, wo) = (g.out(hw), g.out(hw));
+            let e = Extents { c: cin, n, h: hw, w: hw, ho, wo };
+            let (terms, nc) = (cin * g.k * g.k, n * ho * wo);
+            let x: Vec<f32> = (0..cin * n * hw * hw).map(|_| rng.gen_range(-1.0..1.0)).collect();
+            let dz: Vec<f32> = (0..cout * nc).map(|_| rng.gen_range(-1.0..1.0)).collect();
+            let dw0: Vec<f32> = (0..cout * terms).map(|_| rng.gen_range(-1.0..1.0)).collect();
+            let mut sc = Scratch::default();
+            im2col(&x, e, g, 0..n, &mut sc);
+            let mut want = dw0.clone();
+            matmul_abt_into(cout, terms, nc, &dz, nc, &sc.cols, nc, &mut want, terms);
+            let in_use = super::super::isa::isa();
+            for isa in [Isa::Avx2, Isa::Avx512] {
+                if isa > in_use {
+                    continue;
+                }
+                let Some(lanes) = direct::weight_grad_lanes(in_use, cout, terms, wo, &[nc], ABT_MIN_K) else {
+                    continue;
+                };
+                // The narrower width sums in the same order (gemm's chains are those of both).
+                let lanes = if isa == Isa::Avx2 { 8 } else { lanes };
+                taken += 1;
+                let ph = split_in_scratch(&x, e, g, 0..n, &mut sc);
+                window_offsets(&ph, e, g, &mut sc.offsets);
+                transpose_columns(&dz, cout, nc, 0, nc, &mut sc.dzt);
+                let mut got: Vec<f32> = (0..terms)
+                    .flat_map(|r| (0..cout).map(move |co| (r, co)))
+                    .map(|(r, co)| dw0[co * terms + r])
+                    .collect();
+                let win = direct::Windows { data: &ph.data, offsets: &sc.offsets, ho, wo, wq: ph.wq };
+                // SAFETY: the CPU runs these lanes and cout is a multiple of them; the buffers
+                // hold the operands.
+                unsafe { direct::weight_grad(lanes, &win, n, &sc.dzt, cout, &mut got) };
+                sc.split = ph.data;
+                let differ = (0..cout * terms)
+                    .filter(|&i| got[(i % terms) * cout + i / terms].to_bits() != want[i].to_bits())
+                    .count();
+                assert_eq!(
+                    differ,
+                    0,
+                    "{lanes} lanes, {cin}->{cout} at {hw}x{hw}, {g:?}, {n} images: {differ} of {} weights differ",
+                    want.len()
+                );
+            }
+        }
+        match super::super::isa::isa() {
+            Isa::Avx512 => assert_eq!(taken, 14, "the direct weight gradient took only {taken} runs of the cases"),
+            Isa::Avx2 => assert_eq!(taken, 7, "the direct weight gradient took only {taken} of the cases"),
             Isa::Portable => {}
         }
     }

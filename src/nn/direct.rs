@@ -3,6 +3,9 @@
 //! reads once; for a decision's 60 images that copy was a fifth of the time. Here the product's
 //! vector loads read the windows where they lie.
 //!
+//! A convolution's weight gradient, a sum over the pixels of dZ times the same windows, reads
+//! them where they lie too ([`weight_grad`]), where im2col copied them for the product.
+//!
 //! The values are gemm's bit for bit, so which path a layer takes changes no number. gemm sums
 //! each output over the im2col rows in blocks of its depth `kc`: a fused multiply-add chain from
 //! +0 over each block in order, each block's chain then added to the sum so far. These kernels
@@ -122,6 +125,241 @@ pub(super) unsafe fn forward(
     #[cfg(not(target_arch = "x86_64"))]
     unreachable!("direct conv with {kernel:?}: kernel() chooses none off x86_64")
 }
+
+/// The lanes [`weight_grad`] runs with on kernel set `isa` for a layer of `cout` output
+/// channels, output rows of `wo` and chunks of `pixels` each, if it takes the layer: gemm's
+/// route for the product dW += dZ cols^T it replaces must be one fused multiply-add chain a
+/// weight over the chunk's pixels, in order, from +0, then added to dW (a product of fewer
+/// than `abt_min` terms, one block deep), and the channels must fill whole vectors. Measured
+/// on a Zen 5 EPYC, it is faster for up to 64 channels (the encoder head by a quarter, e3 and
+/// Mix by a tenth), where gemm's product is narrow; with 128 (the ConvLSTM gates) gemm was
+/// 6% faster, and on rows shorter than 8 the kernel spends its time on its loop (the linear
+/// state's 4x4 layers took twice gemm's): those stay with gemm.
+pub(super) fn weight_grad_lanes(
+    isa: Isa,
+    cout: usize,
+    terms: usize,
+    wo: usize,
+    pixels: &[usize],
+    abt_min: usize,
+) -> Option<usize> {
+    let lanes = match isa {
+        Isa::Avx512 => 16,
+        Isa::Avx2 => 8,
+        Isa::Portable => return None,
+    };
+    let one_chain = |&nc: &usize| nc > 0 && nc < abt_min && gemm_depth(isa, terms, cout, nc) >= nc;
+    // gemm's matrix-vector paths (one output row or column, or at most two terms) sum otherwise.
+    (wo >= 8
+        && cout <= 64
+        && cout.is_multiple_of(lanes)
+        && terms >= 2
+        && pixels.iter().all(|nc| *nc > 2 && one_chain(nc)))
+    .then_some(lanes)
+}
+
+/// dwt[r * cout + co] += (the chain over the chunk's pixels p of dzt[p * cout + co] *
+/// window_r(p)), for every im2col row r = (c, kh, kw) of the `images` whose windows `win`
+/// gives (`win.offsets` holds each image's `terms` offsets in turn): the weight gradient of a
+/// chunk, transposed, with gemm's bits ([`weight_grad_lanes`]). `dzt` is the chunk's dZ
+/// transposed (pixels x cout), so that a vector holds one pixel's channels.
+///
+/// # Safety
+/// `lanes` is what [`weight_grad_lanes`] chose (so the CPU has the instructions and `cout` is a
+/// multiple of it), every window lies inside `win.data`, `dzt` holds images * ho * wo rows of
+/// `cout`, and `dwt` holds `terms` rows of `cout`.
+pub(super) unsafe fn weight_grad(
+    lanes: usize,
+    win: &Windows<'_>,
+    images: usize,
+    dzt: &[f32],
+    cout: usize,
+    dwt: &mut [f32],
+) {
+    let terms = win.offsets.len() / images.max(1);
+    assert!(
+        win.offsets.len() == images * terms
+            && dzt.len() >= images * win.ho * win.wo * cout
+            && dwt.len() >= terms * cout,
+        "direct weight gradient: operands too small"
+    );
+    // SAFETY: the caller's contract (the CPU runs the lanes' instructions).
+    #[cfg(target_arch = "x86_64")]
+    unsafe {
+        match lanes {
+            16 => wgrad16::run(win, images, terms, dzt, cout, dwt),
+            8 => wgrad8::run(win, images, terms, dzt, cout, dwt),
+            _ => unreachable!("weight gradient on {lanes} lanes"),
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    unreachable!("direct weight gradient on {lanes} lanes: weight_grad_lanes() chooses none off x86_64")
+}
+
+/// One width of [`weight_grad`]: `$lanes` channels a vector, two vectors and up to `$nj`
+/// im2col rows a block, or four by four where `$wide` (32 vector registers).
+macro_rules! weight_grad_kernel {
+    ($name:ident, $feature:literal, $lanes:literal, $nj:literal, $wide:literal, $vec:ty, $zero:ident, $load:ident, $set1:ident, $fmadd:ident, $add:ident, $store:ident) => {
+        #[cfg(target_arch = "x86_64")]
+        mod $name {
+            use super::Windows;
+            use std::arch::x86_64::*;
+
+            /// Rows r0..r0 + NJ of dwt, V vectors of channels from co0: one chain a weight over
+            /// every pixel of the images in order (image, row, column), from +0, then added.
+            ///
+            /// # Safety
+            /// The target features present; the windows, dzt and dwt hold what they index.
+            #[target_feature(enable = $feature)]
+            #[allow(clippy::too_many_arguments)]
+            unsafe fn block<const V: usize, const NJ: usize>(
+                win: &Windows<'_>,
+                images: usize,
+                terms: usize,
+                r0: usize,
+                dzt: *const f32,
+                cout: usize,
+                co0: usize,
+                dwt: *mut f32,
+            ) {
+                // SAFETY: the caller's contract covers every load and store.
+                unsafe {
+                    let mut acc: [[$vec; NJ]; V] = [[$zero(); NJ]; V];
+                    let mut x = dzt.add(co0);
+                    for i in 0..images {
+                        let base: [*const f32; NJ] =
+                            std::array::from_fn(|j| win.data.as_ptr().add(win.offsets[i * terms + r0 + j]));
+                        for oh in 0..win.ho {
+                            for ow in 0..win.wo {
+                                let at = oh * win.wq + ow;
+                                let xv: [$vec; V] = std::array::from_fn(|q| $load(x.add(q * $lanes)));
+                                for j in 0..NJ {
+                                    let wv = $set1(*base[j].add(at));
+                                    for q in 0..V {
+                                        acc[q][j] = $fmadd(xv[q], wv, acc[q][j]);
+                                    }
+                                }
+                                x = x.add(cout);
+                            }
+                        }
+                    }
+                    for j in 0..NJ {
+                        for q in 0..V {
+                            let d = dwt.add((r0 + j) * cout + co0 + q * $lanes);
+                            $store(d, $add($load(d), acc[q][j]));
+                        }
+                    }
+                }
+            }
+
+            /// [`block`] for `nj` rows (1 to $nj).
+            ///
+            /// # Safety
+            /// As [`block`].
+            #[target_feature(enable = $feature)]
+            #[allow(clippy::too_many_arguments)]
+            unsafe fn rows<const V: usize>(
+                nj: usize,
+                win: &Windows<'_>,
+                images: usize,
+                terms: usize,
+                r0: usize,
+                dzt: *const f32,
+                cout: usize,
+                co0: usize,
+                dwt: *mut f32,
+            ) {
+                // SAFETY: the caller's contract.
+                unsafe {
+                    match nj {
+                        1 => block::<V, 1>(win, images, terms, r0, dzt, cout, co0, dwt),
+                        2 => block::<V, 2>(win, images, terms, r0, dzt, cout, co0, dwt),
+                        3 => block::<V, 3>(win, images, terms, r0, dzt, cout, co0, dwt),
+                        4 => block::<V, 4>(win, images, terms, r0, dzt, cout, co0, dwt),
+                        5 => block::<V, 5>(win, images, terms, r0, dzt, cout, co0, dwt),
+                        6 => block::<V, 6>(win, images, terms, r0, dzt, cout, co0, dwt),
+                        7 => block::<V, 7>(win, images, terms, r0, dzt, cout, co0, dwt),
+                        8 => block::<V, 8>(win, images, terms, r0, dzt, cout, co0, dwt),
+                        _ => unreachable!("blocks of 1 to 8 rows"),
+                    }
+                }
+            }
+
+            /// Every block of rows and channels.
+            ///
+            /// # Safety
+            /// As [`super::weight_grad`].
+            #[target_feature(enable = $feature)]
+            pub unsafe fn run(
+                win: &Windows<'_>,
+                images: usize,
+                terms: usize,
+                dzt: &[f32],
+                cout: usize,
+                dwt: &mut [f32],
+            ) {
+                let (dzt, dwt) = (dzt.as_ptr(), dwt.as_mut_ptr());
+                // SAFETY: the caller's contract; each block stays inside its rows and channels.
+                unsafe {
+                    let mut co0 = 0;
+                    while co0 < cout {
+                        // The widest block of channels left: 4 vectors by 4 rows where there
+                        // are registers for it, else 2 or 1 by up to $nj rows. A wider block
+                        // reads each window value for more channels.
+                        let v = if $wide && cout - co0 >= 4 * $lanes {
+                            4
+                        } else if cout - co0 >= 2 * $lanes {
+                            2
+                        } else {
+                            1
+                        };
+                        let nj_max = if v == 4 { 4 } else { $nj };
+                        let mut r0 = 0;
+                        while r0 < terms {
+                            let nj = (terms - r0).min(nj_max);
+                            match v {
+                                4 => rows::<4>(nj, win, images, terms, r0, dzt, cout, co0, dwt),
+                                2 => rows::<2>(nj, win, images, terms, r0, dzt, cout, co0, dwt),
+                                _ => rows::<1>(nj, win, images, terms, r0, dzt, cout, co0, dwt),
+                            }
+                            r0 += nj;
+                        }
+                        co0 += v * $lanes;
+                    }
+                }
+            }
+        }
+    };
+}
+
+weight_grad_kernel!(
+    wgrad16,
+    "avx512f",
+    16,
+    8,
+    true,
+    __m512,
+    _mm512_setzero_ps,
+    _mm512_loadu_ps,
+    _mm512_set1_ps,
+    _mm512_fmadd_ps,
+    _mm512_add_ps,
+    _mm512_storeu_ps
+);
+weight_grad_kernel!(
+    wgrad8,
+    "avx2,fma",
+    8,
+    6,
+    false,
+    __m256,
+    _mm256_setzero_ps,
+    _mm256_loadu_ps,
+    _mm256_set1_ps,
+    _mm256_fmadd_ps,
+    _mm256_add_ps,
+    _mm256_storeu_ps
+);
 
 /// How a kernel loads a vector of `$lanes` pixels from a window: `p` its first pixel, `wq`
 /// the window's row stride.

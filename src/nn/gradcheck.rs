@@ -238,6 +238,46 @@ fn conv_transpose2d_gradients() {
     }
 }
 
+/// On 8x8 maps of 16 channels the weight gradient is summed straight from the input's
+/// phases, where the CPU has the kernels; with one image a chunk and both in one.
+#[test]
+fn conv2d_gradients_on_whole_vectors() {
+    for budget in [usize::MAX, 1] {
+        conv::with_chunk_budget(budget, || {
+            let dev = Dev::default();
+            let mut rng = StdRng::seed_from_u64(23);
+            for g in [ConvGeom::new(3, 1, 1), ConvGeom::new(4, 2, 1)] {
+                let inputs = vec![
+                    randn(&dev, [3, 2, 8, 8], 1.0, &mut rng),
+                    randn(&dev, [16, 3, g.k, g.k], 0.3, &mut rng),
+                    randn(&dev, [16, 1, 1, 1], 0.3, &mut rng),
+                ];
+                check(&format!("conv2d 8x8 -> 16 channels {g:?}"), inputs, &|v| {
+                    let (x, r) = first_and_rest(v);
+                    Out::Map(conv2d(x, &r[0], &r[1], g, Act::Tanh, true))
+                });
+            }
+        });
+    }
+}
+
+/// On 8x8 inputs to 16x16 the forward runs directly by phase, with rows of 8 in pairs where
+/// the CPU has AVX-512.
+#[test]
+fn conv_transpose2d_gradients_on_whole_vectors() {
+    let dev = Dev::default();
+    let mut rng = StdRng::seed_from_u64(22);
+    let inputs = vec![
+        randn(&dev, [3, 2, 8, 8], 1.0, &mut rng),
+        randn(&dev, [3, 2, 4, 4], 0.4, &mut rng),
+        randn(&dev, [2, 1, 1, 1], 0.3, &mut rng),
+    ];
+    check("conv_transpose2d 8x8 k4 s2 p1", inputs, &|v| {
+        let (x, r) = first_and_rest(v);
+        Out::Map(conv_transpose2d(x, &r[0], &r[1], ConvGeom::new(4, 2, 1), Act::Tanh))
+    });
+}
+
 /// An input that feeds several ops gets the sum of their gradients, whichever op's backward
 /// gives it its first (moved in as computed) and whichever add to it: each op's backward runs
 /// once first and once after others, in one chunk and with one image a chunk. The 8-wide
