@@ -7,7 +7,7 @@ use super::tensor::*;
 use crate::atomic;
 use anyhow::{bail, Context, Result};
 use safetensors::tensor::{Dtype, TensorView};
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 
 fn to_bytes(v: &[f32]) -> Vec<u8> {
@@ -28,7 +28,7 @@ pub fn save(path: &Path, ps: &ParamStore, adam: Option<&Adam>, meta: &HashMap<St
             }
         }
     }
-    let mut meta = meta.clone();
+    let mut meta: BTreeMap<String, String> = meta.iter().map(|(k, v)| (k.clone(), v.clone())).collect();
     if let Some(a) = adam {
         meta.insert("adam.step".into(), a.step.to_string());
         meta.insert("adam.lr".into(), a.lr.to_string());
@@ -37,8 +37,26 @@ pub fn save(path: &Path, ps: &ParamStore, adam: Option<&Adam>, meta: &HashMap<St
         .iter()
         .map(|(n, s, b)| Ok((n.clone(), TensorView::new(Dtype::F32, s.clone(), b)?)))
         .collect::<Result<_, safetensors::SafeTensorError>>()?;
-    let bytes = safetensors::serialize(views, &Some(meta))?;
+    let bytes = with_metadata(safetensors::serialize(views, &None)?, &meta)?;
     atomic::write_file(path, &bytes)
+}
+
+/// A serialised safetensors file (written without metadata) with `meta` in its header, keys
+/// in order. safetensors writes its metadata from a HashMap, in an order that changes from one
+/// process to the next, so the same checkpoint differed byte for byte between two runs.
+fn with_metadata(bytes: Vec<u8>, meta: &BTreeMap<String, String>) -> Result<Vec<u8>> {
+    let len = u64::from_le_bytes(bytes[..8].try_into().expect("8 bytes")) as usize;
+    let header = std::str::from_utf8(&bytes[8..8 + len]).context("safetensors header is not UTF-8")?;
+    let Some(rest) = header.trim_end().strip_prefix('{') else { bail!("safetensors header is not an object") };
+    let sep = if rest.trim_start().starts_with('}') { "" } else { "," };
+    let mut out = format!(r#"{{"__metadata__":{}{sep}{rest}"#, serde_json::to_string(meta)?).into_bytes();
+    // The data starts 8-aligned, as safetensors pads it.
+    out.resize(out.len().next_multiple_of(8), b' ');
+    let mut file = Vec::with_capacity(8 + out.len() + bytes.len() - 8 - len);
+    file.extend_from_slice(&(out.len() as u64).to_le_bytes());
+    file.extend_from_slice(&out);
+    file.extend_from_slice(&bytes[8 + len..]);
+    Ok(file)
 }
 
 /// Loads `path` into `ps` (every store tensor must be present with its shape) and, when given,
@@ -150,6 +168,31 @@ mod tests {
         assert_eq!(got.get("step").map(String::as_str), Some("42"));
         assert_eq!(adam2.step, 7);
         assert_eq!(run(&mut a, &c, &l, &x), run(&mut b, &c2, &l2, &x));
+    }
+
+    /// The same store and metadata give the same bytes, whatever order the metadata's map
+    /// holds its keys in (each map hashes with its own keys), and they load back.
+    #[test]
+    fn the_same_checkpoint_is_the_same_bytes() {
+        let d = tempfile::tempdir().unwrap();
+        let (a, _, _) = model(1);
+        let meta: HashMap<String, String> = (0..12).map(|i| (format!("key{i}"), format!("value {i}"))).collect();
+        let files: Vec<Vec<u8>> = (0..3)
+            .map(|i| {
+                let meta: HashMap<String, String> = meta.clone().into_iter().collect();
+                let path = d.path().join(format!("ck{i}.safetensors"));
+                save(&path, &a, Some(&Adam::new(1e-3)), &meta).unwrap();
+                std::fs::read(&path).unwrap()
+            })
+            .collect();
+        assert!(files.iter().all(|f| f == &files[0]), "one checkpoint, different bytes");
+        let (mut b, _, _) = model(2);
+        let got = load(&d.path().join("ck0.safetensors"), &mut b, None).unwrap();
+        assert_eq!(got.len(), 14, "{got:?}");
+        assert_eq!(got.get("key7").map(String::as_str), Some("value 7"));
+        let empty = d.path().join("empty.safetensors");
+        save(&empty, &ParamStore::new(0), None, &HashMap::new()).unwrap();
+        assert!(load(&empty, &mut ParamStore::new(0), None).unwrap().is_empty());
     }
 
     #[test]
