@@ -37,7 +37,8 @@ fn bench_times_the_main_jobs_wider_predictors_and_refuses_what_a_spec_refuses() 
 
 /// `--ops` names each layer's kernel set and how its forward product runs: straight from the
 /// input (the direct kernels, where the CPU has AVX2 and the rows fill vectors; by output phase
-/// for the transposed convolutions) or through im2col and gemm, the linear state's layers too.
+/// for the transposed convolutions) or through im2col and gemm, the linear state's layers too,
+/// and whether its weight gradient is summed from the input's phases.
 #[test]
 fn ops_names_the_kernels_and_the_forward_path_of_each_layer() {
     let dir = tempfile::tempdir().unwrap();
@@ -65,6 +66,11 @@ fn ops_names_the_kernels_and_the_forward_path_of_each_layer() {
         _ => "im2col + gemm",
     };
     assert_eq!(layer("enc.e3")["forward_path"], want_e3);
+    // The encoder head's weight gradient (32 channels, rows of 8) is summed from the phases
+    // wherever there are vector kernels; lin.g's (rows of one) never is.
+    let want_head_dw = if e1["kernels"] == "portable" { "im2col + product" } else { "direct" };
+    assert_eq!(layer("enc.head")["weight_grad_path"], want_head_dw);
+    assert_eq!(layer("lin.g")["weight_grad_path"], "im2col + product");
     // The linear state's 4x4 map to its vector: rows of one, so im2col and gemm on every CPU.
     assert_eq!(layer("lin.g")["forward_path"], "im2col + gemm");
     let text = ok(dir.path(), &["bench", "--ops", "--batch", "2", "--iters", "1"]);

@@ -419,10 +419,10 @@ fn bench_ops(a: &BenchArgs) -> Result<i32> {
     for (name, cin, cout, hw, g, transposed) in layers {
         let x = rand([cin, n, hw, hw]);
         let b = rand([cout, 1, 1, 1]);
-        let path = if transposed {
-            conv::transposed_forward_path(cin, cout, g, n, hw, hw)
+        let (path, dw_path) = if transposed {
+            (conv::transposed_forward_path(cin, cout, g, n, hw, hw), "im2col + product")
         } else {
-            conv::forward_path(cin, cout, g, g.out(hw), g.out(hw))
+            (conv::forward_path(cin, cout, g, g.out(hw), g.out(hw)), conv::weight_grad_path(cin, cout, g, n, hw, hw))
         };
         let (tf, tb, gf, gb) = if transposed {
             let w = rand([cin, cout, g.k, g.k]);
@@ -437,12 +437,12 @@ fn bench_ops(a: &BenchArgs) -> Result<i32> {
             println!(
                 "{}",
                 serde_json::json!({"layer": name, "cin": cin, "cout": cout, "input_hw": hw, "batch": n, "threads": a.threads,
-                    "kernels": crate::nn::isa::isa().name(), "forward_path": path,
+                    "kernels": crate::nn::isa::isa().name(), "forward_path": path, "weight_grad_path": dw_path,
                     "forward_s": tf, "backward_s": tb, "forward_gflops": gf, "backward_gflops": gb})
             );
         } else {
             println!(
-                "{name:<26} {cin:>3}->{cout:<3} at {hw:>2}x{hw:<2} batch {n}: forward {:6.2} ms {gf:5.1} GFLOP/s, backward {:6.2} ms {gb:5.1} GFLOP/s (forward: {path})",
+                "{name:<26} {cin:>3}->{cout:<3} at {hw:>2}x{hw:<2} batch {n}: forward {:6.2} ms {gf:5.1} GFLOP/s, backward {:6.2} ms {gb:5.1} GFLOP/s (forward: {path}; dW: {dw_path})",
                 tf * 1e3,
                 tb * 1e3
             );

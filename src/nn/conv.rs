@@ -766,8 +766,8 @@ fn conv2d_product(x: &T4, w: &T4, g: ConvGeom, ep: Epilogue<'_>) -> (Vec<f32>, [
     (y, [cout, n, ho, wo])
 }
 
-/// How [`conv2d`]'s forward product runs for `cin` -> `cout` channels, geometry `g` and output
-/// rows of `wo` on this CPU, for `fisx bench --ops`: straight from the input's phases
+/// How [`conv2d`]'s forward product runs for `cin` -> `cout` channels, geometry `g` and `ho`
+/// output rows of `wo` on this CPU, for `fisx bench --ops`: straight from the input's phases
 /// ([`direct`]) or through im2col and gemm.
 pub fn forward_path(cin: usize, cout: usize, g: ConvGeom, ho: usize, wo: usize) -> String {
     if g.pointwise() {
@@ -776,6 +776,21 @@ pub fn forward_path(cin: usize, cout: usize, g: ConvGeom, ho: usize, wo: usize) 
     match direct::kernel(super::isa::isa(), ho, wo, cout, cin * g.k * g.k) {
         Some(k) => format!("direct, {}", k.describe()),
         None => "im2col + gemm".into(),
+    }
+}
+
+/// How [`conv2d`]'s weight gradient runs for `cin` -> `cout` channels over `n` images of `h` x
+/// `w` on this CPU, for `fisx bench --ops`: straight from the input's phases ([`direct`]) or
+/// through im2col and the A B^T product.
+pub fn weight_grad_path(cin: usize, cout: usize, g: ConvGeom, n: usize, h: usize, w: usize) -> &'static str {
+    let (ho, wo) = (g.out(h), g.out(w));
+    let ckk = cin * g.k * g.k;
+    let pixels: Vec<usize> = image_groups(n, ckk * ho * wo).iter().flatten().map(|imgs| imgs.len() * ho * wo).collect();
+    match (g.pointwise(), direct::weight_grad_lanes(super::isa::isa(), cout, ckk, wo, &pixels, ABT_MIN_K)) {
+        // The input is its own im2col matrix.
+        (true, _) => "product",
+        (false, Some(_)) => "direct",
+        (false, None) => "im2col + product",
     }
 }
 
