@@ -202,9 +202,11 @@ fn the_smoke_sweep_through_slurm_gives_the_local_results_bit_for_bit() {
 
 #[test]
 fn a_cancelled_sweep_resumes_when_run_again() {
+    // Long enough to be stopped mid-run after its first checkpoint on any of these CPUs.
+    let total = bc_steps_lasting(15.0, 1500);
     let c = Cluster::up();
     let d = tempfile::tempdir().unwrap();
-    fs::write(d.path().join("s.toml"), bc_spec("c", "bc", 1500, "kind = \"slurm\"\ncpus_per_task = 1")).unwrap();
+    fs::write(d.path().join("s.toml"), bc_spec("c", "bc", total, "kind = \"slurm\"\ncpus_per_task = 1")).unwrap();
     let sweep = c
         .fisx(d.path())
         .args(["sweep", "s.toml", "--no-tui"])
@@ -245,14 +247,17 @@ fn a_cancelled_sweep_resumes_when_run_again() {
     let mut unique = steps.clone();
     unique.dedup();
     assert_eq!(steps, unique, "each step logged once across the cancel (stopped at {stopped_at})");
-    assert_eq!(steps.last(), Some(&1500));
+    assert!(stopped_at < total, "stopped at {stopped_at} of {total}: mid-run");
+    assert_eq!(steps.last(), Some(&total));
 }
 
 #[test]
 fn submitted_jobs_are_left_to_the_cluster_then_cancelled_from_the_sweep() {
+    // Still running after the second sweep, the local one and the watch (a few seconds each).
+    let total = bc_steps_lasting(60.0, 3000);
     let c = Cluster::up();
     let d = tempfile::tempdir().unwrap();
-    fs::write(d.path().join("s.toml"), bc_spec("n", "bc", 3000, "kind = \"slurm\"\ncpus_per_task = 1")).unwrap();
+    fs::write(d.path().join("s.toml"), bc_spec("n", "bc", total, "kind = \"slurm\"\ncpus_per_task = 1")).unwrap();
     let out = stdout(&c.run(d.path(), &["sweep", "s.toml", "--no-wait"]));
     assert!(out.contains("2 Slurm job(s) stay on the cluster"), "{out}");
     let root = d.path().join("runs/n");
@@ -282,14 +287,43 @@ extern "C" {
     fn libc_kill(pid: i32, sig: i32) -> i32;
 }
 
+/// Steps of [`bc_spec`]'s behavioral cloning that train for about `secs` seconds on one thread
+/// of this machine, and never fewer than `least`. The tests that stop a job mid-run need it
+/// still running when they act, and the CPUs this runs on differ fourfold on this model
+/// (15,000 steps took 90 s on one, 23 s on a Zen 5), so the rate is timed once per test binary
+/// on a local run of 2,000 steps.
+fn bc_steps_lasting(secs: f64, least: u64) -> u64 {
+    static STEPS_PER_S: std::sync::OnceLock<f64> = std::sync::OnceLock::new();
+    let rate = *STEPS_PER_S.get_or_init(|| {
+        let d = tempfile::tempdir().unwrap();
+        fs::write(d.path().join("s.toml"), bc_spec("cal", "bc", 2000, "kind = \"local\"")).unwrap();
+        ok(d.path(), &["sweep", "s.toml", "--no-tui", "--no-report", "--jobs", "1", "--threads", "1"]);
+        let results = json(&run_named(&d.path().join("runs/cal"), "kind = \"bc\"").join("results.json"));
+        let train_s = find_key(&results, "train_s").and_then(|v| v.as_f64()).expect("results.json gives train_s");
+        2000.0 / train_s.max(1e-3)
+    });
+    ((secs * rate).ceil() as u64).max(least)
+}
+
+/// The first value under `key` anywhere in `v`.
+fn find_key<'a>(v: &'a serde_json::Value, key: &str) -> Option<&'a serde_json::Value> {
+    match v {
+        serde_json::Value::Object(m) => m.get(key).or_else(|| m.values().find_map(|x| find_key(x, key))),
+        serde_json::Value::Array(a) => a.iter().find_map(|x| find_key(x, key)),
+        _ => None,
+    }
+}
+
 #[test]
 fn a_job_at_its_time_limit_is_requeued_and_resumes_from_its_checkpoint() {
+    // One minute of limit, the warning at most 10 s (plus Slurm's up to 60 s of slack) before
+    // it, and about two minutes of training at 1 thread: the job must be warned, requeued and
+    // resumed.
+    let steps = bc_steps_lasting(120.0, 15000);
     let c = Cluster::up();
     let d = tempfile::tempdir().unwrap();
-    // One minute of limit, the warning at most 10 s (plus Slurm's up to 60 s of slack) before
-    // it, and about 90 s of training at 1 thread: the job must be warned, requeued and resumed.
     let launcher = "kind = \"slurm\"\ncpus_per_task = 1\ntime = \"1\"\nsignal_s = 10\nrequeue = true";
-    fs::write(d.path().join("s.toml"), bc_spec("t", "bc", 15000, launcher)).unwrap();
+    fs::write(d.path().join("s.toml"), bc_spec("t", "bc", steps, launcher)).unwrap();
     let o = c.run(d.path(), &["sweep", "s.toml", "--no-tui", "--no-report"]);
     let out = stdout(&o);
     assert!(o.status.success(), "{out}\n{}", stderr(&o));
