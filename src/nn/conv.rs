@@ -779,14 +779,21 @@ pub fn forward_path(cin: usize, cout: usize, g: ConvGeom, ho: usize, wo: usize) 
     }
 }
 
+/// The lanes of the direct weight gradient for a convolution to `cout` channels over `ckk`
+/// im2col rows and output rows of `wo`, chunked into `groups` of images of `px` pixels, if it
+/// takes the layer on this CPU ([`direct::weight_grad_lanes`]).
+fn weight_grad_lanes(cout: usize, ckk: usize, wo: usize, groups: &[Vec<Range<usize>>], px: usize) -> Option<usize> {
+    let pixels: Vec<usize> = groups.iter().flatten().map(|imgs| imgs.len() * px).collect();
+    direct::weight_grad_lanes(super::isa::isa(), cout, ckk, wo, &pixels, ABT_MIN_K)
+}
+
 /// How [`conv2d`]'s weight gradient runs for `cin` -> `cout` channels over `n` images of `h` x
 /// `w` on this CPU, for `fisx bench --ops`: straight from the input's phases ([`direct`]) or
 /// through im2col and the A B^T product.
 pub fn weight_grad_path(cin: usize, cout: usize, g: ConvGeom, n: usize, h: usize, w: usize) -> &'static str {
     let (ho, wo) = (g.out(h), g.out(w));
     let ckk = cin * g.k * g.k;
-    let pixels: Vec<usize> = image_groups(n, ckk * ho * wo).iter().flatten().map(|imgs| imgs.len() * ho * wo).collect();
-    match (g.pointwise(), direct::weight_grad_lanes(super::isa::isa(), cout, ckk, wo, &pixels, ABT_MIN_K)) {
+    match (g.pointwise(), weight_grad_lanes(cout, ckk, wo, &image_groups(n, ckk * ho * wo), ho * wo)) {
         // The input is its own im2col matrix.
         (true, _) => "product",
         (false, Some(_)) => "direct",
@@ -843,8 +850,7 @@ pub fn conv2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom, act: Act
             let dx_out = dx.as_mut().map(|v| unsafe { SharedMut::from_raw(v.as_mut_ptr(), dx_len) });
             let ez = Extents { c: cout, n, h: ho, w: wo, ho, wo };
             // dW straight from x's phases where the kernels take the layer, else from im2col.
-            let pixels: Vec<usize> = groups.iter().flatten().map(|imgs| imgs.len() * px).collect();
-            let dw_lanes = direct::weight_grad_lanes(super::isa::isa(), cout, ckk, wo, &pixels, ABT_MIN_K);
+            let dw_lanes = weight_grad_lanes(cout, ckk, wo, &groups, px);
             // Per group: dW += dZ cols^T over its images, and dX += col2im(W^T dZ).
             let partials = each_group(&groups, 2 * cout * npx * ckk, |chunks| {
                 // Transposed (ckk x cout) on the direct path, until the group's last chunk.

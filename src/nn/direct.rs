@@ -205,23 +205,26 @@ macro_rules! weight_grad_kernel {
             use super::Windows;
             use std::arch::x86_64::*;
 
+            /// What every block of one chunk reads and writes: the `images`' windows (`terms`
+            /// rows each), dZ transposed (a row of `cout` channels a pixel) and dW transposed.
+            #[derive(Clone, Copy)]
+            struct Operands<'a> {
+                win: &'a Windows<'a>,
+                images: usize,
+                terms: usize,
+                dzt: *const f32,
+                cout: usize,
+                dwt: *mut f32,
+            }
+
             /// Rows r0..r0 + NJ of dwt, V vectors of channels from co0: one chain a weight over
             /// every pixel of the images in order (image, row, column), from +0, then added.
             ///
             /// # Safety
             /// The target features present; the windows, dzt and dwt hold what they index.
             #[target_feature(enable = $feature)]
-            #[allow(clippy::too_many_arguments)]
-            unsafe fn block<const V: usize, const NJ: usize>(
-                win: &Windows<'_>,
-                images: usize,
-                terms: usize,
-                r0: usize,
-                dzt: *const f32,
-                cout: usize,
-                co0: usize,
-                dwt: *mut f32,
-            ) {
+            unsafe fn block<const V: usize, const NJ: usize>(op: Operands<'_>, r0: usize, co0: usize) {
+                let Operands { win, images, terms, dzt, cout, dwt } = op;
                 // SAFETY: the caller's contract covers every load and store.
                 unsafe {
                     let mut acc: [[$vec; NJ]; V] = [[$zero(); NJ]; V];
@@ -257,29 +260,18 @@ macro_rules! weight_grad_kernel {
             /// # Safety
             /// As [`block`].
             #[target_feature(enable = $feature)]
-            #[allow(clippy::too_many_arguments)]
-            unsafe fn rows<const V: usize>(
-                nj: usize,
-                win: &Windows<'_>,
-                images: usize,
-                terms: usize,
-                r0: usize,
-                dzt: *const f32,
-                cout: usize,
-                co0: usize,
-                dwt: *mut f32,
-            ) {
+            unsafe fn rows<const V: usize>(nj: usize, op: Operands<'_>, r0: usize, co0: usize) {
                 // SAFETY: the caller's contract.
                 unsafe {
                     match nj {
-                        1 => block::<V, 1>(win, images, terms, r0, dzt, cout, co0, dwt),
-                        2 => block::<V, 2>(win, images, terms, r0, dzt, cout, co0, dwt),
-                        3 => block::<V, 3>(win, images, terms, r0, dzt, cout, co0, dwt),
-                        4 => block::<V, 4>(win, images, terms, r0, dzt, cout, co0, dwt),
-                        5 => block::<V, 5>(win, images, terms, r0, dzt, cout, co0, dwt),
-                        6 => block::<V, 6>(win, images, terms, r0, dzt, cout, co0, dwt),
-                        7 => block::<V, 7>(win, images, terms, r0, dzt, cout, co0, dwt),
-                        8 => block::<V, 8>(win, images, terms, r0, dzt, cout, co0, dwt),
+                        1 => block::<V, 1>(op, r0, co0),
+                        2 => block::<V, 2>(op, r0, co0),
+                        3 => block::<V, 3>(op, r0, co0),
+                        4 => block::<V, 4>(op, r0, co0),
+                        5 => block::<V, 5>(op, r0, co0),
+                        6 => block::<V, 6>(op, r0, co0),
+                        7 => block::<V, 7>(op, r0, co0),
+                        8 => block::<V, 8>(op, r0, co0),
                         _ => unreachable!("blocks of 1 to 8 rows"),
                     }
                 }
@@ -298,7 +290,7 @@ macro_rules! weight_grad_kernel {
                 cout: usize,
                 dwt: &mut [f32],
             ) {
-                let (dzt, dwt) = (dzt.as_ptr(), dwt.as_mut_ptr());
+                let op = Operands { win, images, terms, dzt: dzt.as_ptr(), cout, dwt: dwt.as_mut_ptr() };
                 // SAFETY: the caller's contract; each block stays inside its rows and channels.
                 unsafe {
                     let mut co0 = 0;
@@ -318,9 +310,9 @@ macro_rules! weight_grad_kernel {
                         while r0 < terms {
                             let nj = (terms - r0).min(nj_max);
                             match v {
-                                4 => rows::<4>(nj, win, images, terms, r0, dzt, cout, co0, dwt),
-                                2 => rows::<2>(nj, win, images, terms, r0, dzt, cout, co0, dwt),
-                                _ => rows::<1>(nj, win, images, terms, r0, dzt, cout, co0, dwt),
+                                4 => rows::<4>(nj, op, r0, co0),
+                                2 => rows::<2>(nj, op, r0, co0),
+                                _ => rows::<1>(nj, op, r0, co0),
                             }
                             r0 += nj;
                         }
