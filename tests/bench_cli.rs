@@ -38,7 +38,8 @@ fn bench_times_the_main_jobs_wider_predictors_and_refuses_what_a_spec_refuses() 
 /// `--ops` names each layer's kernel set and how its forward product runs: straight from the
 /// input (the direct kernels, where the CPU has AVX2 and the rows fill vectors; by output phase
 /// for the transposed convolutions) or through im2col and gemm, the linear state's layers too,
-/// and whether its weight gradient is summed from the input's phases.
+/// and how its input and weight gradients run: from the phases where the inputs lie, or
+/// through im2col.
 #[test]
 fn ops_names_the_kernels_and_the_forward_path_of_each_layer() {
     let dir = tempfile::tempdir().unwrap();
@@ -71,6 +72,22 @@ fn ops_names_the_kernels_and_the_forward_path_of_each_layer() {
     let want_head_dw = if e1["kernels"] == "portable" { "im2col + product" } else { "direct" };
     assert_eq!(layer("enc.head")["weight_grad_path"], want_head_dw);
     assert_eq!(layer("lin.g")["weight_grad_path"], "im2col + product");
+    // e2's weight gradient (32 rows, rows of 16, a chunk of 256 pixels or more) reads its
+    // rows where they lie; so does d2's, whose input gradient is the direct product, and d3's
+    // (96 channels, chunks under 256 pixels) is summed from dZ's phases.
+    let vector = e1["kernels"] != "portable";
+    let (d2, d3) = (layer("dec.d2"), layer("dec.d3"));
+    let want = |v: &'static str| if vector { v } else { "im2col + product" };
+    assert_eq!(layer("enc.e2")["weight_grad_path"], want("product over windows"));
+    assert_eq!(d2["weight_grad_path"], want("product over windows"), "{d2}");
+    assert_eq!(d3["weight_grad_path"], want("direct"), "{d3}");
+    let want_d2_dx = match e1["kernels"].as_str().unwrap() {
+        "avx512" => "direct, 16 lanes",
+        "avx2" => "direct, 8 lanes",
+        _ => "im2col + product",
+    };
+    assert_eq!(d2["input_grad_path"], want_d2_dx, "{d2}");
+    assert_eq!(e1["input_grad_path"], "none", "the first layer's input is data: {e1}");
     // The linear state's 4x4 map to its vector: rows of one, so im2col and gemm on every CPU.
     assert_eq!(layer("lin.g")["forward_path"], "im2col + gemm");
     let text = ok(dir.path(), &["bench", "--ops", "--batch", "2", "--iters", "1"]);

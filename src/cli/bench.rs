@@ -419,30 +419,36 @@ fn bench_ops(a: &BenchArgs) -> Result<i32> {
     for (name, cin, cout, hw, g, transposed) in layers {
         let x = rand([cin, n, hw, hw]);
         let b = rand([cout, 1, 1, 1]);
-        let (path, dw_path) = if transposed {
-            (conv::transposed_forward_path(cin, cout, g, n, hw, hw), "im2col + product")
+        // As in the predictor: the first layer's input is data, so it has no input gradient.
+        let input_grad = cin != 3;
+        let (path, dx_path, dw_path) = if transposed {
+            let (dx, dw) = conv::transposed_backward_path(cin, cout, g, n, hw, hw);
+            (conv::transposed_forward_path(cin, cout, g, n, hw, hw), dx, dw)
         } else {
-            (conv::forward_path(cin, cout, g, g.out(hw), g.out(hw)), conv::weight_grad_path(cin, cout, g, n, hw, hw))
+            let dx = if input_grad { conv::input_grad_path(cin, cout, g, n, hw, hw) } else { "none".into() };
+            (
+                conv::forward_path(cin, cout, g, g.out(hw), g.out(hw)),
+                dx,
+                conv::weight_grad_path(cin, cout, g, n, hw, hw),
+            )
         };
         let (tf, tb, gf, gb) = if transposed {
             let w = rand([cin, cout, g.k, g.k]);
             time_layer(&|x| conv::conv_transpose2d(x, &w, &b, g, Act::Identity), &x, a.iters.max(3))
         } else {
             let w = rand([cout, cin, g.k, g.k]);
-            // As in the predictor: the first layer's input is data, so it has no input gradient.
-            let input_grad = cin != 3;
             time_layer(&|x| conv::conv2d(x, &w, &b, g, Act::Identity, input_grad), &x, a.iters.max(3))
         };
         if a.json {
             println!(
                 "{}",
                 serde_json::json!({"layer": name, "cin": cin, "cout": cout, "input_hw": hw, "batch": n, "threads": a.threads,
-                    "kernels": crate::nn::isa::isa().name(), "forward_path": path, "weight_grad_path": dw_path,
+                    "kernels": crate::nn::isa::isa().name(), "forward_path": path, "input_grad_path": dx_path, "weight_grad_path": dw_path,
                     "forward_s": tf, "backward_s": tb, "forward_gflops": gf, "backward_gflops": gb})
             );
         } else {
             println!(
-                "{name:<26} {cin:>3}->{cout:<3} at {hw:>2}x{hw:<2} batch {n}: forward {:6.2} ms {gf:5.1} GFLOP/s, backward {:6.2} ms {gb:5.1} GFLOP/s (forward: {path}; dW: {dw_path})",
+                "{name:<26} {cin:>3}->{cout:<3} at {hw:>2}x{hw:<2} batch {n}: forward {:6.2} ms {gf:5.1} GFLOP/s, backward {:6.2} ms {gb:5.1} GFLOP/s (forward: {path}; dX: {dx_path}; dW: {dw_path})",
                 tf * 1e3,
                 tb * 1e3
             );

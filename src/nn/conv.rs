@@ -19,7 +19,9 @@
 
 use super::act::{act_backward, bias_affine_act, bias_affine_act_channel, bias_grad, Act, ChannelAffine};
 use super::direct;
-use super::gemm::{matmul, matmul_abt_into, matmul_new, matmul_serial, Strided, ABT_MIN_K};
+use super::gemm::{
+    abt_reads_windows, matmul, matmul_abt_into, matmul_abt_windows, matmul_new, matmul_serial, Strided, ABT_MIN_K,
+};
 use super::isa::Isa;
 use super::ops::remove_grad;
 use super::shared::SharedMut;
@@ -463,16 +465,38 @@ unsafe fn direct_product(
     out: *mut f32,
     out_rs: usize,
 ) {
-    let ph = split_in_scratch(x, e, g, imgs.clone(), sc);
-    let (terms, px) = (e.c * g.k * g.k, e.ho * e.wo);
+    let ph = split_in_scratch(x, e, g, imgs, sc);
     window_offsets(&ph, e, g, &mut sc.offsets);
-    super::gemm::count_flops(cout * terms * imgs.len() * px);
-    for (i, offsets) in sc.offsets.chunks_exact(terms).enumerate() {
+    // SAFETY: the caller's contract.
+    unsafe { direct_product_from(kernel, kc, &ph, e, g, &sc.offsets, w, cout, out, out_rs) };
+    sc.split = ph.data;
+}
+
+/// [`direct_product`] over the images whose phases `ph` holds, their windows at `offsets`
+/// ([`window_offsets`]).
+///
+/// # Safety
+/// As [`direct_product`].
+#[allow(clippy::too_many_arguments)]
+unsafe fn direct_product_from(
+    kernel: direct::Kernel,
+    kc: usize,
+    ph: &Phases,
+    e: Extents,
+    g: ConvGeom,
+    offsets: &[usize],
+    w: &[f32],
+    cout: usize,
+    out: *mut f32,
+    out_rs: usize,
+) {
+    let (terms, px) = (e.c * g.k * g.k, e.ho * e.wo);
+    super::gemm::count_flops(cout * terms * ph.n * px);
+    for (i, offsets) in offsets.chunks_exact(terms).enumerate() {
         let win = direct::Windows { data: &ph.data, offsets, ho: e.ho, wo: e.wo, wq: ph.wq };
         // SAFETY: the caller's contract; image i's output columns start i * px along.
         unsafe { direct::forward(kernel, &win, kc, w, cout, out.add(i * px), out_rs) };
     }
-    sc.split = ph.data;
 }
 
 /// A transposed convolution's output split by stride phase, for its direct product: phase
@@ -788,16 +812,48 @@ fn weight_grad_lanes(cout: usize, ckk: usize, wo: usize, groups: &[Vec<Range<usi
 }
 
 /// How [`conv2d`]'s weight gradient runs for `cin` -> `cout` channels over `n` images of `h` x
-/// `w` on this CPU, for `fisx bench --ops`: straight from the input's phases ([`direct`]) or
-/// through im2col and the A B^T product.
+/// `w` on this CPU, for `fisx bench --ops`: straight from the input's phases ([`direct`]),
+/// through the A B^T product reading its rows from the phases' windows, or through im2col
+/// and that product.
 pub fn weight_grad_path(cin: usize, cout: usize, g: ConvGeom, n: usize, h: usize, w: usize) -> &'static str {
     let (ho, wo) = (g.out(h), g.out(w));
     let ckk = cin * g.k * g.k;
-    match (g.pointwise(), weight_grad_lanes(cout, ckk, wo, &image_groups(n, ckk * ho * wo), ho * wo)) {
+    let groups = image_groups(n, ckk * ho * wo);
+    if g.pointwise() {
         // The input is its own im2col matrix.
-        (true, _) => "product",
-        (false, Some(_)) => "direct",
-        (false, None) => "im2col + product",
+        return "product";
+    }
+    if weight_grad_lanes(cout, ckk, wo, &groups, ho * wo).is_some() {
+        return "direct";
+    }
+    over_windows_path(cout, &groups, ho * wo, wo)
+}
+
+/// How a weight gradient's product of `m` rows takes chunks of images of `px` pixels in rows
+/// of `wo`: reading its rows from the windows ([`abt_reads_windows`]) or from im2col.
+fn over_windows_path(m: usize, groups: &[Vec<Range<usize>>], px: usize, wo: usize) -> &'static str {
+    let over_windows: Vec<bool> =
+        groups.iter().flatten().map(|imgs| abt_reads_windows(m, imgs.len() * px, wo)).collect();
+    match (over_windows.iter().all(|&b| b), over_windows.iter().any(|&b| b)) {
+        (true, _) => "product over windows",
+        (false, true) => "product over windows or im2col",
+        (false, false) => "im2col + product",
+    }
+}
+
+/// How [`conv2d`]'s input gradient runs for `cin` -> `cout` channels over `n` images of `h`
+/// x `w` on this CPU, for `fisx bench --ops`: by the direct transposed product, by phase, or
+/// through the product and col2im.
+pub fn input_grad_path(cin: usize, cout: usize, g: ConvGeom, n: usize, h: usize, w: usize) -> String {
+    let (ho, wo) = (g.out(h), g.out(w));
+    let px = ho * wo;
+    let groups = image_groups(n, cin * g.k * g.k * px);
+    if g.pointwise() {
+        return "product".into();
+    }
+    match transposed_kernel(super::isa::isa(), g, (cout, cin), (h, w), &groups, px) {
+        Some(k) => format!("direct by phase, {}", k.describe()),
+        None => "product + col2im".into(),
     }
 }
 
@@ -868,6 +924,14 @@ pub fn conv2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom, act: Act
                             // SAFETY: weight_grad_lanes chose the lanes; the windows lie in the
                             // phases, dzt holds the chunk's nc rows of cout, dw ckk rows of cout.
                             unsafe { direct::weight_grad(lanes, &win, imgs.len(), &sc.dzt, cout, &mut dw) };
+                            sc.split = ph.data;
+                        } else if abt_reads_windows(cout, nc, wo) {
+                            // The product's own kernel reads the im2col rows in the phases.
+                            let ph = split_in_scratch(data(&x), e, g, imgs.clone(), sc);
+                            window_offsets(&ph, e, g, &mut sc.offsets);
+                            let win =
+                                direct::Windows { data: &ph.data, offsets: &sc.offsets, ho: e.ho, wo: e.wo, wq: ph.wq };
+                            matmul_abt_windows(cout, &dz[j0..], npx, &win, imgs.len(), &mut dw, ckk);
                             sc.split = ph.data;
                         } else {
                             im2col(data(&x), e, g, imgs.clone(), sc);
@@ -1022,6 +1086,45 @@ pub fn transposed_forward_path(cin: usize, cout: usize, g: ConvGeom, n: usize, h
     }
 }
 
+/// How [`conv_transpose2d`]'s backward runs on kernel set `isa` for `cin` input channels
+/// (of `h` x `w`), `ckk` = cout * k * k im2col rows of dZ and these chunks: dX, the
+/// convolution of dZ with W, by the direct product from dZ's phases where x has no gradient
+/// yet (`accumulate` false: the direct product writes, gemm can add), and with it dW from the
+/// same phases, by the direct weight gradient where it takes the layer (its lanes) or else by
+/// the product reading the windows where it takes a chunk ([`abt_reads_windows`]); otherwise
+/// both from im2col(dZ).
+fn transposed_backward_plan(
+    isa: Isa,
+    cin: usize,
+    ckk: usize,
+    (h, w): (usize, usize),
+    groups: &[Vec<Range<usize>>],
+    px: usize,
+    accumulate: bool,
+) -> (Option<direct::Kernel>, Option<usize>) {
+    let dx = (!accumulate).then(|| direct::kernel(isa, h, w, cin, ckk)).flatten();
+    (dx, dx.and(weight_grad_lanes(cin, ckk, w, groups, px)))
+}
+
+/// How [`conv_transpose2d`]'s backward runs for `cin` -> `cout` channels over `n` images of
+/// `h` x `w` (where x has no other gradient) on this CPU, for `fisx bench --ops`: (dX, dW).
+pub fn transposed_backward_path(
+    cin: usize,
+    cout: usize,
+    g: ConvGeom,
+    n: usize,
+    h: usize,
+    w: usize,
+) -> (String, &'static str) {
+    let ckk = cout * g.k * g.k;
+    let groups = image_groups(n, ckk * h * w);
+    match transposed_backward_plan(super::isa::isa(), cin, ckk, (h, w), &groups, h * w, false) {
+        (Some(k), Some(_)) => (format!("direct, {}", k.describe()), "direct"),
+        (Some(k), None) => (format!("direct, {}", k.describe()), over_windows_path(cin, &groups, h * w, w)),
+        (None, _) => ("im2col + product".into(), "im2col + product"),
+    }
+}
+
 /// act(affine(conv_transpose(x, w) + b)) without a tape: an eval-mode BatchNorm folded into
 /// the output pass, as [`conv2d_affine`].
 pub fn conv_transpose2d_affine(x: &T4, w: &T4, b: &T4, g: ConvGeom, affine: &ChannelAffine, act: Act) -> T4 {
@@ -1051,21 +1154,66 @@ pub fn conv_transpose2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom
             // SAFETY: the capacity holds cin * nin elements; the chunks' products write or
             // add to every one of them.
             let dx_out = unsafe { SharedMut::from_raw(dx.as_mut_ptr(), cin * nin) };
-            // Per group: cols = im2col(dZ); dX += W cols and dW += x cols^T over its images.
+            // dW is transposed on the direct path until the group's last chunk, as in conv2d.
+            let isa = super::isa::isa();
+            let (dx_direct, dw_lanes) = transposed_backward_plan(isa, cin, ckk, (h, wd), &groups, px, accumulate);
+            // Per group, over its images: dX += W cols and dW += x cols^T, where cols =
+            // im2col(dZ).
             let partials = each_group(&groups, 2 * cout * nin * ckk, |chunks| {
                 let mut dw = vec![0f32; cin * ckk];
                 with_scratch(|sc| {
                     for imgs in chunks {
-                        im2col(&dz, e, g, imgs.clone(), sc);
                         let (j0, nc) = (imgs.start * px, imgs.len() * px);
-                        let (colsm, wm) = (Strided::rows(&sc.cols, ckk, nc), Strided::rows(data(&w), cin, ckk));
-                        // SAFETY: this task owns the dX columns of its images.
-                        unsafe {
-                            matmul_serial(cin, nc, ckk, wm, colsm, columns(&dx_out, cin, nin, j0, nc), nin, accumulate)
-                        };
-                        matmul_abt_into(cin, ckk, nc, &data(&x)[j0..], nin, &sc.cols, nc, &mut dw, ckk);
+                        let dst = columns(&dx_out, cin, nin, j0, nc);
+                        match (dx_direct, dw_lanes) {
+                            (Some(kernel), Some(lanes)) => {
+                                let ph = split_in_scratch(&dz, e, g, imgs.clone(), sc);
+                                window_offsets(&ph, e, g, &mut sc.offsets);
+                                let kc = direct::gemm_depth(isa, nc, cin, ckk);
+                                // SAFETY: the kernel suits the layer; this task owns the dX
+                                // columns of its images.
+                                unsafe {
+                                    direct_product_from(kernel, kc, &ph, e, g, &sc.offsets, data(&w), cin, dst, nin)
+                                };
+                                transpose_columns(data(&x), cin, nin, j0, nc, &mut sc.dzt);
+                                super::gemm::count_flops(cin * ckk * nc);
+                                let win =
+                                    direct::Windows { data: &ph.data, offsets: &sc.offsets, ho: h, wo: wd, wq: ph.wq };
+                                // SAFETY: weight_grad_lanes chose the lanes; the windows lie in the
+                                // phases, dzt holds the chunk's nc rows of cin, dw ckk rows of cin.
+                                unsafe { direct::weight_grad(lanes, &win, imgs.len(), &sc.dzt, cin, &mut dw) };
+                                sc.split = ph.data;
+                            }
+                            // Both products read the columns where they lie, in dZ's phases.
+                            (Some(kernel), None) if abt_reads_windows(cin, nc, wd) => {
+                                let ph = split_in_scratch(&dz, e, g, imgs.clone(), sc);
+                                window_offsets(&ph, e, g, &mut sc.offsets);
+                                let kc = direct::gemm_depth(isa, nc, cin, ckk);
+                                // SAFETY: the kernel suits the layer; this task owns the dX
+                                // columns of its images.
+                                unsafe {
+                                    direct_product_from(kernel, kc, &ph, e, g, &sc.offsets, data(&w), cin, dst, nin)
+                                };
+                                let win =
+                                    direct::Windows { data: &ph.data, offsets: &sc.offsets, ho: h, wo: wd, wq: ph.wq };
+                                matmul_abt_windows(cin, &data(&x)[j0..], nin, &win, imgs.len(), &mut dw, ckk);
+                                sc.split = ph.data;
+                            }
+                            _ => {
+                                im2col(&dz, e, g, imgs.clone(), sc);
+                                let (colsm, wm) = (Strided::rows(&sc.cols, ckk, nc), Strided::rows(data(&w), cin, ckk));
+                                // SAFETY: this task owns the dX columns of its images.
+                                unsafe { matmul_serial(cin, nc, ckk, wm, colsm, dst, nin, accumulate) };
+                                matmul_abt_into(cin, ckk, nc, &data(&x)[j0..], nin, &sc.cols, nc, &mut dw, ckk);
+                            }
+                        }
                     }
                 });
+                if dw_lanes.is_some() {
+                    let mut out = vec![0f32; cin * ckk];
+                    transpose(&dw, cin, ckk, cin, &mut out, ckk);
+                    dw = out;
+                }
                 dw
             });
             add_partials(grad_mut(grads, &w), partials);
@@ -1171,6 +1319,8 @@ mod tests {
             (32, 64, 16, ConvGeom::new(4, 2, 1), 1),
             (5, 16, 8, ConvGeom::new(3, 1, 1), 3),
             (7, 48, 16, ConvGeom::new(4, 2, 1), 2),
+            // d3's transposed weight gradient: dZ's 32 channels at 16x16 against 96.
+            (32, 96, 16, ConvGeom::new(4, 2, 1), 2),
         ] {
             let (ho, wo) = (g.out(hw), g.out(hw));
             let e = Extents { c: cin, n, h: hw, w: hw, ho, wo };
@@ -1217,9 +1367,58 @@ mod tests {
             }
         }
         match super::super::isa::isa() {
-            Isa::Avx512 => assert_eq!(taken, 14, "the direct weight gradient took only {taken} runs of the cases"),
-            Isa::Avx2 => assert_eq!(taken, 7, "the direct weight gradient took only {taken} of the cases"),
+            Isa::Avx512 => assert_eq!(taken, 16, "the direct weight gradient took only {taken} runs of the cases"),
+            Isa::Avx2 => assert_eq!(taken, 8, "the direct weight gradient took only {taken} of the cases"),
             Isa::Portable => {}
+        }
+    }
+
+    /// The weight gradient's product reading im2col's rows from the phases' windows gives
+    /// im2col then the product's values bit for bit, on the layers it takes on this CPU: 4x4 at
+    /// stride 2 with rows of 32 and 16 (e1's input with 32 channels out, e2), the ConvLSTM
+    /// gates' 3x3 (rows of 8, with AVX2 only) with chunks of 256 pixels and more, and a padded
+    /// 3x3 at stride 1 on 16x16.
+    #[test]
+    fn the_product_over_windows_is_im2col_then_the_product_bit_for_bit() {
+        let mut rng = StdRng::seed_from_u64(17);
+        let mut taken = 0;
+        for (cin, cout, hw, g, n) in [
+            (3, 32, 64, ConvGeom::new(4, 2, 1), 1),
+            (16, 32, 32, ConvGeom::new(4, 2, 1), 2),
+            (64, 128, 8, ConvGeom::new(3, 1, 1), 4),
+            (5, 37, 16, ConvGeom::new(3, 1, 1), 2),
+        ] {
+            let (ho, wo) = (g.out(hw), g.out(hw));
+            let e = Extents { c: cin, n, h: hw, w: hw, ho, wo };
+            let (terms, nc) = (cin * g.k * g.k, n * ho * wo);
+            if !abt_reads_windows(cout, nc, wo) {
+                continue;
+            }
+            taken += 1;
+            let x: Vec<f32> = (0..cin * n * hw * hw).map(|_| rng.gen_range(-1.0..1.0)).collect();
+            let dz: Vec<f32> = (0..cout * nc).map(|_| rng.gen_range(-1.0..1.0)).collect();
+            let dw0: Vec<f32> = (0..cout * terms).map(|_| rng.gen_range(-1.0..1.0)).collect();
+            let mut sc = Scratch::default();
+            im2col(&x, e, g, 0..n, &mut sc);
+            let mut want = dw0.clone();
+            matmul_abt_into(cout, terms, nc, &dz, nc, &sc.cols, nc, &mut want, terms);
+            let ph = split_in_scratch(&x, e, g, 0..n, &mut sc);
+            window_offsets(&ph, e, g, &mut sc.offsets);
+            let win = direct::Windows { data: &ph.data, offsets: &sc.offsets, ho, wo, wq: ph.wq };
+            let mut got = dw0.clone();
+            matmul_abt_windows(cout, &dz, nc, &win, n, &mut got, terms);
+            let differ = got.iter().zip(&want).filter(|(a, b)| a.to_bits() != b.to_bits()).count();
+            assert_eq!(
+                differ,
+                0,
+                "{cin}->{cout} at {hw}x{hw}, {g:?}, {n} images: {differ} of {} weights differ",
+                want.len()
+            );
+        }
+        match super::super::isa::isa() {
+            Isa::Avx512 => assert_eq!(taken, 3, "the product over windows took only {taken} of the cases"),
+            Isa::Avx2 => assert_eq!(taken, 4, "the product over windows took only {taken} of the cases"),
+            Isa::Portable => assert_eq!(taken, 0),
         }
     }
 

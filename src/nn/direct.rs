@@ -131,10 +131,11 @@ pub(super) unsafe fn forward(
 /// route for the product dW += dZ cols^T it replaces must be one fused multiply-add chain a
 /// weight over the chunk's pixels, in order, from +0, then added to dW (a product of fewer
 /// than `abt_min` terms, one block deep), and the channels must fill whole vectors. Measured
-/// on a Zen 5 EPYC, it is faster for up to 64 channels (the encoder head by a quarter, e3 and
-/// Mix by a tenth), where gemm's product is narrow; with 128 (the ConvLSTM gates) gemm was
-/// 6% faster, and on rows shorter than 8 the kernel spends its time on its loop (the linear
-/// state's 4x4 layers took twice gemm's): those stay with gemm.
+/// on a Zen 5 EPYC, it is faster for up to 96 channels (the encoder head by a quarter, e3 and
+/// Mix by a tenth, d3's transposed weight gradient over 96 input channels by 4-6% on one
+/// thread), where gemm's product is narrow; with 128 (the ConvLSTM gates) gemm was 6% faster,
+/// and on rows shorter than 8 the kernel spends its time on its loop (the linear state's 4x4
+/// layers took twice gemm's): those stay with gemm.
 pub(super) fn weight_grad_lanes(
     isa: Isa,
     cout: usize,
@@ -151,7 +152,7 @@ pub(super) fn weight_grad_lanes(
     let one_chain = |&nc: &usize| nc > 0 && nc < abt_min && gemm_depth(isa, terms, cout, nc) >= nc;
     // gemm's matrix-vector paths (one output row or column, or at most two terms) sum otherwise.
     (wo >= 8
-        && cout <= 64
+        && cout <= 96
         && cout.is_multiple_of(lanes)
         && terms >= 2
         && pixels.iter().all(|nc| *nc > 2 && one_chain(nc)))

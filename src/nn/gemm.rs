@@ -1,6 +1,7 @@
 //! Row-major matrix products through the `gemm` crate, with transposes expressed as strides
 //! (no transposed copies).
 
+use super::direct::Windows;
 use super::isa::Isa;
 use super::shared::SharedMut;
 use std::marker::PhantomData;
@@ -306,11 +307,12 @@ fn abt(
         let isa = super::isa::isa();
         if isa >= Isa::Avx2 {
             FLOPS.fetch_add(2 * (m * n * k) as u64, Ordering::Relaxed);
+            let (a, b, c) = (a.as_ptr(), RowsOfB::Contiguous { b: b.as_ptr(), ldb }, c.as_mut_ptr());
             // SAFETY: isa() never exceeds what the CPU has; the bounds were asserted above.
             unsafe {
                 match isa {
-                    Isa::Avx512 => abt_avx512::run(m, n, k, a, lda, b, ldb, c, ldc),
-                    _ => abt_avx2::run(m, n, k, a, lda, b, ldb, c, ldc),
+                    Isa::Avx512 => abt_avx512::run(m, n, k, a, lda, b, c, ldc),
+                    _ => abt_avx2::run(m, n, k, a, lda, b, c, ldc),
                 }
             }
             return;
@@ -322,6 +324,70 @@ fn abt(
     unsafe { matmul_serial(m, n, k, am, bm.t(), c.as_mut_ptr(), ldc, true) }
 }
 
+/// Whether [`matmul_abt_windows`] takes a product of `m` rows of A over `k` terms from
+/// windows with rows of `wo`: where [`matmul_abt_into`] takes fisx's kernel on this CPU and a
+/// vector never straddles two rows of a window (so the kernel reads the same values in the
+/// same order), for 32 rows or more. Measured on a Zen 5 EPYC, one thread: e2's weight
+/// gradient (32 rows) 7% faster than through im2col, the decoder's 5-10%, but e1's (16 rows,
+/// whose im2col is 48 rows short) 10% slower; it keeps im2col.
+pub(super) fn abt_reads_windows(m: usize, k: usize, wo: usize) -> bool {
+    let lanes = match super::isa::isa() {
+        Isa::Avx512 => 16,
+        Isa::Avx2 => 8,
+        Isa::Portable => return false,
+    };
+    cfg!(target_arch = "x86_64") && m >= 32 && k >= ABT_MIN_K && wo.is_multiple_of(lanes)
+}
+
+/// C (m x terms, row stride `ldc`) += A B^T, where A is m x k (row stride `lda`) and B is
+/// the im2col matrix of `images` whose windows `win` gives (row r of image i at
+/// `win.offsets[i * terms + r]`), read where it lies instead of copied out first: the values
+/// of [`matmul_abt_into`] on the im2col matrix, bit for bit, where [`abt_reads_windows`].
+pub(super) fn matmul_abt_windows(
+    m: usize,
+    a: &[f32],
+    lda: usize,
+    win: &Windows<'_>,
+    images: usize,
+    c: &mut [f32],
+    ldc: usize,
+) {
+    let terms = win.offsets.len() / images.max(1);
+    let k = images * win.ho * win.wo;
+    assert!(abt_reads_windows(m, k, win.wo), "matmul_abt_windows: {m} x {k} over rows of {} does not suit", win.wo);
+    if terms == 0 {
+        return;
+    }
+    let span = (win.ho - 1) * win.wq + win.wo;
+    assert!(
+        win.offsets.len() == images * terms
+            && win.offsets.iter().all(|&o| o + span <= win.data.len())
+            && a.len() >= (m - 1) * lda + k
+            && c.len() >= (m - 1) * ldc + terms,
+        "matmul_abt_windows {m}x{k} * ({terms}x{k})^T: buffers too small"
+    );
+    FLOPS.fetch_add(2 * (m * terms * k) as u64, Ordering::Relaxed);
+    let b = RowsOfB::Windows { win, images, terms };
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: abt_reads_windows() checked that the CPU runs the kernel and that its vectors
+    // tile the windows' rows; the bounds were asserted above.
+    unsafe {
+        match super::isa::isa() {
+            Isa::Avx512 => abt_avx512::run(m, terms, k, a.as_ptr(), lda, b, c.as_mut_ptr(), ldc),
+            _ => abt_avx2::run(m, terms, k, a.as_ptr(), lda, b, c.as_mut_ptr(), ldc),
+        }
+    }
+}
+
+/// Where fisx's A B^T kernel reads B's n rows of k: contiguous rows, or the windows of a
+/// convolution's input phases (the im2col rows where they lie, each k = images x ho x wo
+/// terms long, image by image and row by row).
+#[derive(Clone, Copy)]
+enum RowsOfB<'a> {
+    Contiguous { b: *const f32, ldb: usize },
+    Windows { win: &'a Windows<'a>, images: usize, terms: usize },
+}
+
 /// fisx's A B^T kernel for one vector width: `$feature` the target features, `$lanes` floats
 /// per vector, and the intrinsics for that width.
 macro_rules! abt_kernel {
@@ -330,19 +396,22 @@ macro_rules! abt_kernel {
         mod $name {
             use std::arch::x86_64::*;
 
-            /// Dot products of MI rows of A with NJ rows of B, added into C.
+            use super::RowsOfB;
+
+            /// Dot products of MI rows of A with the NJ rows of B from row `j0`, added into C:
+            /// each a chain of vector multiply-adds over the terms in order, a tree of adds
+            /// over its lanes, then the terms past the last whole vector.
             ///
             /// # Safety
-            /// The target features present; `a` holds MI rows of `k` at stride `lda`, `b` NJ rows of `k` at
-            /// stride `ldb`, `c` MI rows of NJ at stride `ldc`.
+            /// The target features present; `a` holds MI rows of `k` at stride `lda`, `b` rows
+            /// j0..j0 + NJ of `k` terms, `c` MI rows of NJ at stride `ldc`.
             #[target_feature(enable = $feature)]
-            #[allow(clippy::too_many_arguments)]
             unsafe fn block<const MI: usize, const NJ: usize>(
                 k: usize,
                 a: *const f32,
                 lda: usize,
-                b: *const f32,
-                ldb: usize,
+                b: RowsOfB<'_>,
+                j0: usize,
                 c: *mut f32,
                 ldc: usize,
             ) {
@@ -351,26 +420,51 @@ macro_rules! abt_kernel {
                 unsafe {
                     let mut acc = [[$zero(); NJ]; MI];
                     let mut p = 0;
-                    while p + $lanes <= k {
-                        let mut bv = [$zero(); NJ];
-                        for (j, v) in bv.iter_mut().enumerate() {
-                            *v = $load(b.add(j * ldb + p));
-                        }
-                        for (i, row) in acc.iter_mut().enumerate() {
-                            let av = $load(a.add(i * lda + p));
-                            for (j, sum) in row.iter_mut().enumerate() {
-                                *sum = $fmadd(av, bv[j], *sum);
+                    match b {
+                        RowsOfB::Contiguous { b, ldb } => {
+                            while p + $lanes <= k {
+                                let bv: [_; NJ] = std::array::from_fn(|j| $load(b.add((j0 + j) * ldb + p)));
+                                for (i, row) in acc.iter_mut().enumerate() {
+                                    let av = $load(a.add(i * lda + p));
+                                    for (j, sum) in row.iter_mut().enumerate() {
+                                        *sum = $fmadd(av, bv[j], *sum);
+                                    }
+                                }
+                                p += $lanes;
                             }
                         }
-                        p += $lanes;
+                        // The same terms in the same order: image by image, row by row of
+                        // the window, whose rows hold whole vectors.
+                        RowsOfB::Windows { win, images, terms } => {
+                            for img in 0..images {
+                                let base: [*const f32; NJ] =
+                                    std::array::from_fn(|j| win.data.as_ptr().add(win.offsets[img * terms + j0 + j]));
+                                for oh in 0..win.ho {
+                                    let row = oh * win.wq;
+                                    for ow in (0..win.wo).step_by($lanes) {
+                                        let bv: [_; NJ] = std::array::from_fn(|j| $load(base[j].add(row + ow)));
+                                        for (i, sums) in acc.iter_mut().enumerate() {
+                                            let av = $load(a.add(i * lda + p));
+                                            for (j, sum) in sums.iter_mut().enumerate() {
+                                                *sum = $fmadd(av, bv[j], *sum);
+                                            }
+                                        }
+                                        p += $lanes;
+                                    }
+                                }
+                            }
+                        }
                     }
                     for (i, row) in acc.iter().enumerate() {
                         for (j, sum) in row.iter().enumerate() {
                             // A tree of vector adds: the sums are as short as 256 terms, so a
                             // lane-by-lane scalar reduction took as long as the products.
                             let mut t = $hsum(*sum);
-                            for q in p..k {
-                                t += *a.add(i * lda + q) * *b.add(j * ldb + q);
+                            // Windows hold whole vectors (matmul_abt_windows): no tail.
+                            if let RowsOfB::Contiguous { b, ldb } = b {
+                                for q in p..k {
+                                    t += *a.add(i * lda + q) * *b.add((j0 + j) * ldb + q);
+                                }
                             }
                             *c.add(i * ldc + j) += t;
                         }
@@ -386,14 +480,12 @@ macro_rules! abt_kernel {
                 m: usize,
                 n: usize,
                 k: usize,
-                a: &[f32],
+                a: *const f32,
                 lda: usize,
-                b: &[f32],
-                ldb: usize,
-                c: &mut [f32],
+                b: RowsOfB<'_>,
+                c: *mut f32,
                 ldc: usize,
             ) {
-                let (a, b, c) = (a.as_ptr(), b.as_ptr(), c.as_mut_ptr());
                 // SAFETY: blocks of at most 4 x 3 tile the m x n result; each reads its rows of a and
                 // b and writes its block of c, all inside the operands the caller vouches for.
                 unsafe {
@@ -403,20 +495,17 @@ macro_rules! abt_kernel {
                         let mut j = 0;
                         while j < n {
                             let cols = (n - j).min(3);
-                            let (ap, bp, cp) = (a.add(i * lda), b.add(j * ldb), c.add(i * ldc + j));
+                            let (ap, cp) = (a.add(i * lda), c.add(i * ldc + j));
                             match (rows, cols) {
-                                (4, 3) => block::<4, 3>(k, ap, lda, bp, ldb, cp, ldc),
-                                (4, 2) => block::<4, 2>(k, ap, lda, bp, ldb, cp, ldc),
-                                (4, 1) => block::<4, 1>(k, ap, lda, bp, ldb, cp, ldc),
-                                (_, 3) => (0..rows).for_each(|r| {
-                                    block::<1, 3>(k, ap.add(r * lda), lda, bp, ldb, cp.add(r * ldc), ldc)
-                                }),
-                                (_, 2) => (0..rows).for_each(|r| {
-                                    block::<1, 2>(k, ap.add(r * lda), lda, bp, ldb, cp.add(r * ldc), ldc)
-                                }),
-                                _ => (0..rows).for_each(|r| {
-                                    block::<1, 1>(k, ap.add(r * lda), lda, bp, ldb, cp.add(r * ldc), ldc)
-                                }),
+                                (4, 3) => block::<4, 3>(k, ap, lda, b, j, cp, ldc),
+                                (4, 2) => block::<4, 2>(k, ap, lda, b, j, cp, ldc),
+                                (4, 1) => block::<4, 1>(k, ap, lda, b, j, cp, ldc),
+                                (_, 3) => (0..rows)
+                                    .for_each(|r| block::<1, 3>(k, ap.add(r * lda), lda, b, j, cp.add(r * ldc), ldc)),
+                                (_, 2) => (0..rows)
+                                    .for_each(|r| block::<1, 2>(k, ap.add(r * lda), lda, b, j, cp.add(r * ldc), ldc)),
+                                _ => (0..rows)
+                                    .for_each(|r| block::<1, 1>(k, ap.add(r * lda), lda, b, j, cp.add(r * ldc), ldc)),
                             }
                             j += cols;
                         }
@@ -527,6 +616,10 @@ mod tests {
 
     /// The A B^T product by each of fisx's kernels this CPU can run and by gemm, on shapes
     /// with every edge block (tails of each vector width included).
+    fn contiguous(b: &[f32], ldb: usize) -> RowsOfB<'_> {
+        RowsOfB::Contiguous { b: b.as_ptr(), ldb }
+    }
+
     #[test]
     fn abt_products_match_the_naive_sum() {
         type Kernel = fn(usize, usize, usize, &[f32], usize, &[f32], usize, &mut [f32], usize);
@@ -538,13 +631,13 @@ mod tests {
                 kernels.push(("avx2", |m, n, k, a, lda, b, ldb, c, ldc| {
                     // SAFETY: pushed only where the CPU has the features; the test's buffers
                     // hold the operands at these strides.
-                    unsafe { abt_avx2::run(m, n, k, a, lda, b, ldb, c, ldc) }
+                    unsafe { abt_avx2::run(m, n, k, a.as_ptr(), lda, contiguous(b, ldb), c.as_mut_ptr(), ldc) }
                 }));
             }
             if super::super::isa::detected() >= Isa::Avx512 {
                 kernels.push(("avx512", |m, n, k, a, lda, b, ldb, c, ldc| {
                     // SAFETY: as above.
-                    unsafe { abt_avx512::run(m, n, k, a, lda, b, ldb, c, ldc) }
+                    unsafe { abt_avx512::run(m, n, k, a.as_ptr(), lda, contiguous(b, ldb), c.as_mut_ptr(), ldc) }
                 }));
             }
         }
@@ -566,6 +659,89 @@ mod tests {
             }
         }
         println!("A B^T kernels checked: {:?}", kernels.iter().map(|k| k.0).collect::<Vec<_>>());
+    }
+
+    /// fisx's A B^T kernel reading B's rows from windows gives the bits it gives on a copy of
+    /// them (the im2col matrix), with each width the CPU runs: windows of one vector a row and
+    /// of several, one image and three, edge blocks of rows and columns, rows at a stride
+    /// past their end and windows that overlap.
+    #[test]
+    fn abt_over_windows_is_abt_over_their_copy_bit_for_bit() {
+        #[cfg(target_arch = "x86_64")]
+        {
+            type Kernel = unsafe fn(usize, usize, usize, *const f32, usize, RowsOfB<'_>, *mut f32, usize);
+            let mut kernels: Vec<(usize, Kernel)> = Vec::new();
+            if super::super::isa::detected() >= Isa::Avx2 {
+                kernels.push((8, abt_avx2::run));
+            }
+            if super::super::isa::detected() >= Isa::Avx512 {
+                kernels.push((16, abt_avx512::run));
+            }
+            let mut taken = 0;
+            for &(m, terms, images, ho, wo, wq) in
+                &[(5, 7, 1, 3, 16, 19), (4, 6, 3, 2, 32, 32), (9, 4, 2, 5, 8, 11), (1, 1, 1, 1, 16, 16)]
+            {
+                let data: Vec<f32> = (0..900).map(|i| ((i % 83) as f32 * 0.29).sin()).collect();
+                let span = (ho - 1) * wq + wo;
+                let offsets: Vec<usize> = (0..images * terms).map(|i| (i * 37) % (data.len() - span)).collect();
+                let win = Windows { data: &data, offsets: &offsets, ho, wo, wq };
+                let k = images * ho * wo;
+                // B's rows copied out: row r is image 0's window r, then image 1's, ...
+                let b: Vec<f32> = (0..terms)
+                    .flat_map(|r| (0..images).map(move |i| (r, i)))
+                    .flat_map(|(r, i)| (0..ho).flat_map(move |oh| (0..wo).map(move |ow| (r, i, oh, ow))))
+                    .map(|(r, i, oh, ow)| data[offsets[i * terms + r] + oh * wq + ow])
+                    .collect();
+                let lda = k + 5;
+                let a: Vec<f32> = (0..m * lda).map(|i| ((i % 97) as f32 * 0.37).cos()).collect();
+                for &(lanes, kernel) in &kernels {
+                    if wo % lanes != 0 {
+                        continue;
+                    }
+                    taken += 1;
+                    let (mut want, mut got) = (vec![0.25f32; m * terms], vec![0.25f32; m * terms]);
+                    // SAFETY: the CPU runs the kernel; the operands hold m x k, terms x k and m x
+                    // terms at these strides, and the windows' rows hold whole vectors.
+                    unsafe {
+                        kernel(
+                            m,
+                            terms,
+                            k,
+                            a.as_ptr(),
+                            lda,
+                            RowsOfB::Contiguous { b: b.as_ptr(), ldb: k },
+                            want.as_mut_ptr(),
+                            terms,
+                        );
+                        kernel(
+                            m,
+                            terms,
+                            k,
+                            a.as_ptr(),
+                            lda,
+                            RowsOfB::Windows { win: &win, images, terms },
+                            got.as_mut_ptr(),
+                            terms,
+                        );
+                    }
+                    let differ = got.iter().zip(&want).filter(|(x, y)| x.to_bits() != y.to_bits()).count();
+                    assert_eq!(
+                        differ, 0,
+                        "{lanes} lanes, {m}x{terms} over {images} windows of {ho}x{wo}: {differ} differ"
+                    );
+                    let naive: Vec<f32> = (0..m * terms)
+                        .map(|o| 0.25 + (0..k).map(|p| a[o / terms * lda + p] * b[o % terms * k + p]).sum::<f32>())
+                        .collect();
+                    assert!(got.iter().zip(&naive).all(|(x, y)| (x - y).abs() < 1e-3), "{lanes} lanes: not the sum");
+                }
+            }
+            let want_taken = match super::super::isa::detected() {
+                Isa::Avx512 => 4 + 3,
+                Isa::Avx2 => 4,
+                Isa::Portable => 0,
+            };
+            assert_eq!(taken, want_taken, "the windowed kernels ran on {taken} of the cases");
+        }
     }
 
     #[test]
