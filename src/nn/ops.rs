@@ -127,12 +127,23 @@ pub fn concat<T: Tape<f32, Cpu>>(xs: Vec<T4<T>>) -> T4<T> {
     if T::OWNS_TAPE {
         let y2 = y.clone();
         tape.add_backward_op(move |grads| {
-            let dy = take_grad(grads, &y2);
+            let mut dy = take_grad(grads, &y2);
+            // The first input's share stays in dy's buffer and the others are copied out of
+            // it, unless an input appears twice (its shares are then added in order).
+            let same = |a: &T4, b: &T4| std::ptr::eq(data(a).as_ptr(), data(b).as_ptr());
+            let keep_first = !xs[1..].iter().any(|x| same(x, &xs[0]));
+            let first = numel(dims(&xs[0]));
             let mut off = 0;
-            for x in &xs {
+            for (i, x) in xs.iter().enumerate() {
                 let n = numel(dims(x));
-                add_grad_slice(grads, x, &dy[off..off + n]);
+                if i > 0 || !keep_first {
+                    add_grad_slice(grads, x, &dy[off..off + n]);
+                }
                 off += n;
+            }
+            if keep_first {
+                dy.truncate(first);
+                add_grad(grads, &xs[0], dy);
             }
             Ok(())
         });
