@@ -387,7 +387,21 @@ fn pointwise_and_layout_op_gradients() {
         });
     }
     let cat = vec![randn(&dev, [2, 3, 2, 2], 1.0, &mut rng), randn(&dev, [3, 3, 2, 2], 1.0, &mut rng)];
-    check("concat", cat, &|v| Out::Map(ops::concat(v)));
+    check("concat", cat.clone(), &|v| Out::Map(ops::concat(v)));
+    // An input twice (its shares are added in order), and a first input with a gradient of
+    // its own from another use (the kept share is added to it).
+    check("concat of an input twice", cat.clone(), &|v| {
+        let mut it = v.into_iter();
+        let (a, b) = (it.next().unwrap(), it.next().unwrap());
+        Out::Map(ops::concat(vec![share(&a), b, a]))
+    });
+    check("concat of an input used again", cat, &|v| {
+        let mut it = v.into_iter();
+        let (a, b) = (it.next().unwrap(), it.next().unwrap());
+        let t = ops::activation(a, Act::Tanh);
+        let inner = ops::concat(vec![share(&t), b]);
+        Out::Map(ops::concat(vec![inner, t]))
+    });
     let steps = vec![randn(&dev, [2, 3, 2, 2], 1.0, &mut rng), randn(&dev, [2, 1, 2, 2], 1.0, &mut rng)];
     check("concat_batch", steps, &|v| Out::Map(ops::concat_batch(v)));
     check("slice_batch", vec![randn(&dev, [2, 5, 2, 3], 1.0, &mut rng)], &|v| {
