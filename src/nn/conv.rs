@@ -590,14 +590,42 @@ fn transposed_kernel(
     groups: &[Vec<Range<usize>>],
     px: usize,
 ) -> Option<direct::Kernel> {
-    if !phases_fit(g, ho, wo) {
-        return None;
-    }
     // The product gemm would run has cout*k*k rows; two or more, and more than two terms.
     let rows = cout * g.k * g.k;
-    let set = direct::kernel(isa, ho / g.stride, wo / g.stride, rows, cin)?;
+    transposed_fits(isa, g, (cin, cout), (ho, wo), groups, px)
+        .then(|| direct::kernel(isa, ho / g.stride, wo / g.stride, rows, cin))
+        .flatten()
+}
+
+/// Whether a transposed convolution's product by phase gives gemm then col2im's values and
+/// does not spend most of its time on padding ([`transposed_kernel`] without the kernel).
+fn transposed_fits(
+    isa: Isa,
+    g: ConvGeom,
+    (cin, cout): (usize, usize),
+    (ho, wo): (usize, usize),
+    groups: &[Vec<Range<usize>>],
+    px: usize,
+) -> bool {
+    let rows = cout * g.k * g.k;
     let depth_holds = |imgs: &Range<usize>| direct::gemm_depth(isa, imgs.len() * px, rows, cin) >= cin;
-    groups.iter().flatten().all(depth_holds).then_some(set)
+    phases_fit(g, ho, wo)
+        && meets_input(g, g.out(ho), ho)
+        && meets_input(g, g.out(wo), wo)
+        && groups.iter().flatten().all(depth_holds)
+}
+
+/// Whether at least half of the multiply-adds of a transposed convolution's phases along one
+/// axis (input `h`, output `ho`) meet the input rather than its zero padding: each output
+/// sums k / s taps, of which those off the input multiply zeros. The linear state's 4x4 map
+/// from its 1x1 vector (and its 4x4 convolution's input gradient) meets it in one tap of 4 a
+/// side, a sixteenth of the work: the direct product took five times gemm's.
+fn meets_input(g: ConvGeom, h: usize, ho: usize) -> bool {
+    let on_input = (0..h)
+        .flat_map(|i| (0..g.k).map(move |t| (i * g.stride + t) as isize - g.pad as isize))
+        .filter(|&o| (0..ho as isize).contains(&o))
+        .count();
+    2 * on_input >= ho * (g.k / g.stride)
 }
 
 /// conv_transpose(x, w) for x's images `imgs`, read from x's zero-padded planes where they lie
@@ -1240,7 +1268,7 @@ mod tests {
     /// to the one in use (gemm's FMA chains are the same at both widths; its portable kernel,
     /// under `FISX_ISA=portable`, rounds each product apart, and the direct one is not used),
     /// on the layers it takes: the first two of the encoder and the critic (4x4, stride 2), a
-    /// 3x3 at stride 1, channel counts off the block sizes, rows of one vector, and sums gemm
+    /// 3x3 at stride 1, channel counts off the block sizes, rows of one vector and of 4, and sums gemm
     /// takes in one block, in two unequal ones (a small product: 512 terms, then the rest) and in
     /// the blocks of its cache rule (the encoder head's, the ConvLSTM gates' and Mix's shapes),
     /// with one image a chunk and several.
@@ -1260,6 +1288,11 @@ mod tests {
             (64, 32, 8, ConvGeom::new(3, 1, 1), 3),
             (64, 128, 8, ConvGeom::new(3, 1, 1), 2),
             (128, 64, 8, ConvGeom::new(3, 1, 1), 2),
+            // Rows of 4: the linear state's e4 and the critic's last layer (8x8 -> 4x4), and a
+            // 3x3 on 4x4 with channels off the block sizes.
+            (64, 128, 8, ConvGeom::new(4, 2, 1), 2),
+            (64, 128, 8, ConvGeom::new(4, 2, 1), 1),
+            (10, 21, 4, ConvGeom::new(3, 1, 1), 3),
         ] {
             let (ho, wo) = (g.out(hw), g.out(hw));
             let e = Extents { c: cin, n, h: hw, w: hw, ho, wo };
@@ -1294,19 +1327,22 @@ mod tests {
             }
         }
         match super::super::isa::isa() {
-            // Every case on 8 lanes, those with rows of 16 or more on 16 too, and the six with
-            // rows of 8 in pairs.
-            Isa::Avx512 => assert_eq!(taken, 11 + 5 + 6, "the direct product took only {taken} runs of the cases"),
-            Isa::Avx2 => assert_eq!(taken, 11, "the direct product took only {taken} of the cases"),
+            // Every case with rows of 8 or more on 8 lanes, those with rows of 16 or more on 16
+            // too, the six with rows of 8 in pairs, and the three with rows of 4 in pairs.
+            Isa::Avx512 => {
+                assert_eq!(taken, 11 + 5 + 6 + 3, "the direct product took only {taken} runs of the cases")
+            }
+            Isa::Avx2 => assert_eq!(taken, 11 + 3, "the direct product took only {taken} of the cases"),
             Isa::Portable => {}
         }
     }
 
     /// The direct weight gradient gives im2col then the A B^T product's values bit for bit,
-    /// added to what dW held, with each width the CPU runs: on the layers whose chunks sum
-    /// fewer than 256 pixels (e3 at two images a chunk, the encoder head, Mix, the critic's 8x8
-    /// layer), with one image a chunk and several, and channel counts of one vector and
-    /// several.
+    /// added to what dW held, with each width the CPU runs where that width's rule takes the
+    /// layer: on the layers whose chunks sum fewer than 256 pixels (e3 at two images a chunk,
+    /// the encoder head, Mix, the critic's 8x8 layer, d3's transposed weight gradient, the
+    /// ConvLSTM gates), with one image a chunk and several, and channel counts of one vector
+    /// and several.
     #[test]
     fn the_direct_weight_gradient_is_im2col_then_the_product_bit_for_bit() {
         let mut rng = StdRng::seed_from_u64(13);
@@ -1321,6 +1357,8 @@ mod tests {
             (7, 48, 16, ConvGeom::new(4, 2, 1), 2),
             // d3's transposed weight gradient: dZ's 32 channels at 16x16 against 96.
             (32, 96, 16, ConvGeom::new(4, 2, 1), 2),
+            // The ConvLSTM gates' 128 channels (8 lanes only).
+            (64, 128, 8, ConvGeom::new(3, 1, 1), 1),
         ] {
             let (ho, wo) = (g.out(hw), g.out(hw));
             let e = Extents { c: cin, n, h: hw, w: hw, ho, wo };
@@ -1337,11 +1375,15 @@ mod tests {
                 if isa > in_use {
                     continue;
                 }
-                let Some(lanes) = direct::weight_grad_lanes(in_use, cout, terms, wo, &[nc], ABT_MIN_K) else {
+                // Each width where its own rule takes the layer and the gemm in use sums each
+                // weight in one chain: the narrower width sums in the same order (gemm's
+                // chains are those of both).
+                let Some(lanes) = direct::weight_grad_lanes(isa, cout, terms, wo, &[nc], ABT_MIN_K) else {
                     continue;
                 };
-                // The narrower width sums in the same order (gemm's chains are those of both).
-                let lanes = if isa == Isa::Avx2 { 8 } else { lanes };
+                if direct::gemm_depth(in_use, terms, cout, nc) < nc {
+                    continue;
+                }
                 taken += 1;
                 let ph = split_in_scratch(&x, e, g, 0..n, &mut sc);
                 window_offsets(&ph, e, g, &mut sc.offsets);
@@ -1367,8 +1409,9 @@ mod tests {
             }
         }
         match super::super::isa::isa() {
-            Isa::Avx512 => assert_eq!(taken, 16, "the direct weight gradient took only {taken} runs of the cases"),
-            Isa::Avx2 => assert_eq!(taken, 8, "the direct weight gradient took only {taken} of the cases"),
+            // Every case on 8 lanes, all but the gates' 128 channels on 16.
+            Isa::Avx512 => assert_eq!(taken, 9 + 8, "the direct weight gradient took only {taken} runs of the cases"),
+            Isa::Avx2 => assert_eq!(taken, 9, "the direct weight gradient took only {taken} of the cases"),
             Isa::Portable => {}
         }
     }
@@ -1422,10 +1465,11 @@ mod tests {
         }
     }
 
-    /// Whether the direct transposed product takes the transposed convolution of `src` (cin, n,
-    /// h, h) with `w` (cin, cout, k, k) to (cout, n, ho, ho); where it does, asserts that it gives
-    /// gemm then col2im's values bit for bit, into fresh outputs (every one written) or added to
-    /// `init` (`accumulate`, as a convolution's input gradient is).
+    /// Whether the direct transposed product can take the transposed convolution of `src`
+    /// (cin, n, h, h) with `w` (cin, cout, k, k) to (cout, n, ho, ho) on this CPU (with any
+    /// kernel it runs, chosen or not); where it can, asserts that each gives gemm then col2im's
+    /// values bit for bit, into fresh outputs (every one written) or added to `init`
+    /// (`accumulate`, as a convolution's input gradient is).
     #[allow(clippy::too_many_arguments)]
     fn direct_transposed_matches_col2im(
         g: ConvGeom,
@@ -1448,14 +1492,16 @@ mod tests {
         let isa = super::super::isa::isa();
         // The whole batch as one chunk.
         let one_chunk: Vec<Range<usize>> = std::iter::once(0..n).collect();
-        if transposed_kernel(isa, g, (cin, cout), (ho, ho), &[one_chunk], px).is_none() {
+        if !transposed_fits(isa, g, (cin, cout), (ho, ho), &[one_chunk], px) {
             return false;
         }
         let phases = TransposedPhases::new(g, (h, h), (ho, ho), w, (cin, cout));
         let ex = Extents { c: cin, n, h, w: h, ho: h, wo: h };
         let hp = ho / g.stride;
         // Every kernel the CPU runs that suits the phases, not only the one chosen.
+        let mut any = false;
         for set in direct::Kernel::ALL.into_iter().filter(|k| k.isa() <= isa && k.suits(hp, hp, rows, cin)) {
+            any = true;
             let mut got = if accumulate { init.to_vec() } else { vec![f32::NAN; init.len()] };
             // SAFETY: the kernel suits the layer and the CPU runs it, and got holds every output.
             unsafe {
@@ -1476,13 +1522,25 @@ mod tests {
             let differ = got.iter().zip(&want).filter(|(a, b)| a.to_bits() != b.to_bits()).count();
             assert_eq!(differ, 0, "{set:?}, {cin}->{cout} at {h}x{h}, {g:?}: {differ} of {} outputs differ", got.len());
         }
-        true
+        any
+    }
+
+    /// The product by phase is left to gemm where most of its work would meet padding: the
+    /// linear state's 1x1 -> 4x4 map (a tap of 4 a side on the input), not the decoder's.
+    #[test]
+    fn a_transposed_product_by_phase_must_mostly_meet_its_input() {
+        let (up, valid4) = (ConvGeom::new(4, 2, 1), ConvGeom::new(4, 1, 0));
+        assert!(!meets_input(valid4, 1, 4));
+        for (h, ho) in [(4, 8), (8, 16), (32, 64)] {
+            assert!(meets_input(up, h, ho), "{h} -> {ho}");
+        }
+        assert!(meets_input(ConvGeom::new(3, 1, 1), 8, 8));
     }
 
     /// The direct transposed product gives gemm then col2im's values bit for bit, on the
-    /// decoder's layers (d3, d2, d1 of both states, and d1 over a decision's candidates), on
-    /// channel counts off the block sizes, at stride 1 and at a 2x2 stride-2 kernel, with one
-    /// image a chunk and several.
+    /// decoder's layers (d3, d2, d1 of both states, the linear state's up-convolution, and d1
+    /// over a decision's candidates), on channel counts off the block sizes, at stride 1 and at
+    /// a 2x2 stride-2 kernel, with one image a chunk and several.
     #[test]
     fn the_direct_transposed_product_is_gemm_then_col2im_bit_for_bit() {
         let mut rng = StdRng::seed_from_u64(11);
@@ -1498,6 +1556,8 @@ mod tests {
             (13, 7, 8, up, 2),
             (9, 5, 8, ConvGeom::new(3, 1, 1), 2),
             (6, 4, 8, ConvGeom::new(2, 2, 0), 2),
+            // The linear state's up-convolution: phases of 4x4.
+            (128, 64, 4, up, 2),
         ] {
             let ho = g.transposed_out(hw);
             let x: Vec<f32> = (0..cin * n * hw * hw).map(|_| rng.gen_range(-1.0..1.0)).collect();
@@ -1506,14 +1566,14 @@ mod tests {
             taken += direct_transposed_matches_col2im(g, (cin, cout), (hw, ho), n, &x, &w, &zeros, false) as usize;
         }
         if super::super::isa::isa() >= Isa::Avx2 {
-            assert_eq!(taken, 9, "the direct transposed product took only {taken} of the cases");
+            assert_eq!(taken, 10, "the direct transposed product took only {taken} of the cases");
         }
     }
 
     /// A convolution's input gradient by the direct transposed product, added to what the
     /// gradient held, gives col2im(W^T dZ) added to it bit for bit: on e2, e3 (and the critic's
-    /// second and third layers), the encoder head and the ConvLSTM gates (3x3), and channel
-    /// counts off the block sizes. The convolution's weights (cout, cin, k, k) are the
+    /// second and third layers), the linear state's e4, the encoder head and the ConvLSTM gates
+    /// (3x3), and channel counts off the block sizes. The convolution's weights (cout, cin, k, k) are the
     /// transposed convolution's (in, out, k, k).
     #[test]
     fn the_direct_input_gradient_is_gemm_then_col2im_bit_for_bit() {
@@ -1526,6 +1586,8 @@ mod tests {
             (64, 32, 8, ConvGeom::new(3, 1, 1), 2),
             (64, 128, 8, ConvGeom::new(3, 1, 1), 1),
             (5, 9, 16, down, 2),
+            // The linear state's e4: dX's phases are 4x4.
+            (64, 128, 8, down, 2),
         ] {
             let ho = g.out(hw);
             let dz: Vec<f32> = (0..cout * n * ho * ho).map(|_| rng.gen_range(-1.0..1.0)).collect();
@@ -1534,7 +1596,7 @@ mod tests {
             taken += direct_transposed_matches_col2im(g, (cout, cin), (ho, hw), n, &dz, &w, &dx0, true) as usize;
         }
         if super::super::isa::isa() >= Isa::Avx2 {
-            assert_eq!(taken, 5, "the direct input gradient took only {taken} of the cases");
+            assert_eq!(taken, 6, "the direct input gradient took only {taken} of the cases");
         }
     }
 }

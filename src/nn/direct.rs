@@ -27,17 +27,22 @@ pub(super) enum Kernel {
     RowPairs8,
     /// 8 lanes of one output row (AVX2 with FMA), for rows of a multiple of 8.
     Rows8,
+    /// 8 lanes over two output rows of 4 (AVX2 with FMA), loaded as two halves: the 4x4 maps
+    /// of the linear state's fourth encoder layer (and its input gradient's phases), its
+    /// up-convolution's phases and the critic's last layer, which took im2col and gemm.
+    /// Taken only where the products run on AVX2 ([`Kernel::chosen_on`]).
+    RowPairs4,
 }
 
 impl Kernel {
     /// Every kernel, in the order [`kernel`] prefers them.
-    pub const ALL: [Kernel; 3] = [Kernel::Rows16, Kernel::RowPairs8, Kernel::Rows8];
+    pub const ALL: [Kernel; 4] = [Kernel::Rows16, Kernel::RowPairs8, Kernel::Rows8, Kernel::RowPairs4];
 
     /// The kernel set whose instructions it runs.
     pub fn isa(self) -> Isa {
         match self {
             Kernel::Rows16 | Kernel::RowPairs8 => Isa::Avx512,
-            Kernel::Rows8 => Isa::Avx2,
+            Kernel::Rows8 | Kernel::RowPairs4 => Isa::Avx2,
         }
     }
 
@@ -47,6 +52,7 @@ impl Kernel {
             Kernel::Rows16 => "16 lanes",
             Kernel::RowPairs8 => "16 lanes over pairs of rows",
             Kernel::Rows8 => "8 lanes",
+            Kernel::RowPairs4 => "8 lanes over pairs of rows",
         }
     }
 
@@ -58,16 +64,29 @@ impl Kernel {
             Kernel::Rows16 => wo.is_multiple_of(16),
             Kernel::RowPairs8 => wo == 8 && ho.is_multiple_of(2),
             Kernel::Rows8 => wo.is_multiple_of(8),
+            Kernel::RowPairs4 => wo == 4 && ho.is_multiple_of(2),
         };
         rows && cout >= 2 && terms > 2
     }
 }
 
+impl Kernel {
+    /// Whether [`kernel`] takes it where the products run on kernel set `isa`: every kernel
+    /// that set runs, but rows of 4 in pairs only with AVX2. Measured on a Zen 5 EPYC, 8-lane
+    /// pairs of rows of 4 were faster than im2col and gemm's 8-lane kernels (the linear
+    /// state's e4 forward 2.69 -> 2.24 ms at 128 images, its up-convolution 3.52 -> 2.71) and
+    /// slower than gemm's 16-lane ones (e4 1.66 -> 2.28, the up-convolution 1.81 -> 2.72);
+    /// four rows of 4 in 16 lanes were slower too (1.95 and 2.34).
+    fn chosen_on(self, isa: Isa) -> bool {
+        self.isa() <= isa && !(self == Kernel::RowPairs4 && isa >= Isa::Avx512)
+    }
+}
+
 /// The kernel [`forward`] takes a layer with when the products run on kernel set `isa`, if
-/// any: the first of [`Kernel::ALL`] that `isa` runs and that suits the layer. Every CPU with
-/// AVX-512 runs the 8-lane kernel too, and gemm's chains are the same at both widths.
+/// any: the first of [`Kernel::ALL`] chosen on `isa` that suits the layer. Every CPU with
+/// AVX-512 runs the 8-lane kernels too, and gemm's chains are the same at both widths.
 pub(super) fn kernel(isa: Isa, ho: usize, wo: usize, cout: usize, terms: usize) -> Option<Kernel> {
-    Kernel::ALL.into_iter().find(|k| k.isa() <= isa && k.suits(ho, wo, cout, terms))
+    Kernel::ALL.into_iter().find(|k| k.chosen_on(isa) && k.suits(ho, wo, cout, terms))
 }
 
 /// The block depth gemm sums `terms` in for a product of `pixels` x `cout` outputs on kernel
@@ -120,6 +139,7 @@ pub(super) unsafe fn forward(
             Kernel::Rows16 => rows16::run(win, kc, w, cout, out, out_rs),
             Kernel::RowPairs8 => row_pairs8::run(win, kc, w, cout, out, out_rs),
             Kernel::Rows8 => rows8::run(win, kc, w, cout, out, out_rs),
+            Kernel::RowPairs4 => row_pairs4::run(win, kc, w, cout, out, out_rs),
         }
     }
     #[cfg(not(target_arch = "x86_64"))]
@@ -133,8 +153,9 @@ pub(super) unsafe fn forward(
 /// than `abt_min` terms, one block deep), and the channels must fill whole vectors. Measured
 /// on a Zen 5 EPYC, it is faster for up to 96 channels (the encoder head by a quarter, e3 and
 /// Mix by a tenth, d3's transposed weight gradient over 96 input channels by 4-6% on one
-/// thread), where gemm's product is narrow; with 128 (the ConvLSTM gates) gemm was 6% faster,
-/// and on rows shorter than 8 the kernel spends its time on its loop (the linear state's 4x4
+/// thread), where gemm's product is narrow, and with AVX2 for 128 too (the ConvLSTM gates'
+/// backward 3-7% faster); with AVX-512 gemm was as fast or faster on the gates (up to 6%).
+/// On rows shorter than 8 the kernel spends its time on its loop (the linear state's 4x4
 /// layers took twice gemm's): those stay with gemm.
 pub(super) fn weight_grad_lanes(
     isa: Isa,
@@ -144,15 +165,15 @@ pub(super) fn weight_grad_lanes(
     pixels: &[usize],
     abt_min: usize,
 ) -> Option<usize> {
-    let lanes = match isa {
-        Isa::Avx512 => 16,
-        Isa::Avx2 => 8,
+    let (lanes, most_channels) = match isa {
+        Isa::Avx512 => (16, 96),
+        Isa::Avx2 => (8, 128),
         Isa::Portable => return None,
     };
     let one_chain = |&nc: &usize| nc > 0 && nc < abt_min && gemm_depth(isa, terms, cout, nc) >= nc;
     // gemm's matrix-vector paths (one output row or column, or at most two terms) sum otherwise.
     (wo >= 8
-        && cout <= 96
+        && cout <= most_channels
         && cout.is_multiple_of(lanes)
         && terms >= 2
         && pixels.iter().all(|nc| *nc > 2 && one_chain(nc)))
@@ -386,6 +407,17 @@ mod loads {
         }
     }
 
+    /// 4 pixels of a row, then the 4 below them.
+    ///
+    /// # Safety
+    /// AVX2 present; `p` and `p + wq` each valid for 4 reads.
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    pub unsafe fn row_pair4(p: *const f32, wq: usize) -> __m256 {
+        // SAFETY: the caller's contract.
+        unsafe { _mm256_loadu2_m128(p.add(wq), p) }
+    }
+
     /// 8 pixels of one row.
     ///
     /// # Safety
@@ -497,8 +529,8 @@ macro_rules! direct_kernel {
             pub unsafe fn run(win: &Windows<'_>, kc: usize, w: &[f32], cout: usize, out: *mut f32, out_rs: usize) {
                 let (terms, wo, wq) = (win.offsets.len(), win.wo, win.wq);
                 let vectors = win.ho * wo / $lanes;
-                // Vector v of the image: where its pixels are in a window (with rows of 8 in
-                // pairs, where its first row's are) and in the output.
+                // Vector v of the image: where its pixels are in a window (with rows of 8 or 4
+                // in pairs, where its first row's are) and in the output.
                 let at = |v: usize| {
                     let p = v * $lanes;
                     ((p / wo) * wq + p % wo, p)
@@ -577,14 +609,28 @@ direct_kernel!(
     _mm256_add_ps,
     _mm256_storeu_ps
 );
+direct_kernel!(
+    row_pairs4,
+    "avx2,fma",
+    8,
+    6,
+    __m256,
+    _mm256_setzero_ps,
+    super::loads::row_pair4,
+    _mm256_set1_ps,
+    _mm256_fmadd_ps,
+    _mm256_add_ps,
+    _mm256_storeu_ps
+);
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
     /// Each layer takes the widest kernel that covers its rows: 16 lanes of a row where rows
-    /// fill them, rows of 8 in pairs where there is an even number of them, else 8 lanes; none
-    /// for products gemm sums as matrix-vector products, or without AVX2.
+    /// fill them, rows of 8 in pairs where there is an even number of them, else 8 lanes; rows
+    /// of 4 in pairs with AVX2 (gemm where there is AVX-512); none for products gemm sums as
+    /// matrix-vector products, on odd rows, or without AVX2.
     #[test]
     fn a_layer_takes_the_widest_kernel_that_covers_its_rows() {
         let (cout, terms) = (32, 576);
@@ -594,7 +640,10 @@ mod tests {
         assert_eq!(kernel(Isa::Avx512, 8, 24, cout, terms), Some(Kernel::Rows8));
         assert_eq!(kernel(Isa::Avx2, 8, 8, cout, terms), Some(Kernel::Rows8));
         assert_eq!(kernel(Isa::Avx2, 32, 32, cout, terms), Some(Kernel::Rows8));
+        assert_eq!(kernel(Isa::Avx2, 4, 4, cout, terms), Some(Kernel::RowPairs4));
         assert_eq!(kernel(Isa::Avx512, 4, 4, cout, terms), None);
+        assert_eq!(kernel(Isa::Avx2, 3, 4, cout, terms), None);
+        assert_eq!(kernel(Isa::Avx2, 4, 2, cout, terms), None);
         assert_eq!(kernel(Isa::Avx512, 8, 8, 1, terms), None);
         assert_eq!(kernel(Isa::Avx512, 8, 8, cout, 2), None);
         assert_eq!(kernel(Isa::Portable, 32, 32, cout, terms), None);
