@@ -429,11 +429,31 @@ fn transpose_columns(m: &[f32], rows: usize, ld: usize, j0: usize, cols: usize, 
 
 /// dst[j * dst_ld + i] = src[i * src_ld + j] for i < rows, j < cols, in tiles of 16 x 16, so
 /// that both sides touch a few cache lines at a time where a row-by-row pass writes each
-/// element to another line.
+/// element to another line. Whole tiles go through 8 x 8 blocks of fixed size (vector
+/// shuffles): the scalar loop was 1.6% of a training step with AVX2.
 fn transpose(src: &[f32], src_ld: usize, rows: usize, cols: usize, dst: &mut [f32], dst_ld: usize) {
     const T: usize = 16;
     for i0 in (0..rows).step_by(T) {
         for j0 in (0..cols).step_by(T) {
+            if i0 + T <= rows && j0 + T <= cols {
+                // A whole tile through registers: sixteen rows in, sixteen columns out, in
+                // blocks of a known size that compile to vector shuffles.
+                for bi in (0..T).step_by(8) {
+                    for bj in (0..T).step_by(8) {
+                        let mut t = [[0f32; 8]; 8];
+                        for (r, row) in t.iter_mut().enumerate() {
+                            let at = (i0 + bi + r) * src_ld + j0 + bj;
+                            row.copy_from_slice(&src[at..at + 8]);
+                        }
+                        for c in 0..8 {
+                            let at = (j0 + bj + c) * dst_ld + i0 + bi;
+                            let out: &mut [f32; 8] = (&mut dst[at..at + 8]).try_into().expect("8 floats");
+                            *out = t.map(|row| row[c]);
+                        }
+                    }
+                }
+                continue;
+            }
             for i in i0..(i0 + T).min(rows) {
                 for j in j0..(j0 + T).min(cols) {
                     dst[j * dst_ld + i] = src[i * src_ld + j];
@@ -1523,6 +1543,24 @@ mod tests {
             assert_eq!(differ, 0, "{set:?}, {cin}->{cout} at {h}x{h}, {g:?}: {differ} of {} outputs differ", got.len());
         }
         any
+    }
+
+    /// The tiled transpose moves every element to its place, in whole tiles and in the edges
+    /// past them, between strided rows, and writes nothing else.
+    #[test]
+    fn transpose_moves_each_element_to_its_place() {
+        for (rows, cols) in [(64, 128), (16, 16), (37, 21), (5, 40), (1, 1)] {
+            let (src_ld, dst_ld) = (cols + 3, rows + 2);
+            let src: Vec<f32> = (0..rows * src_ld).map(|i| i as f32).collect();
+            let mut dst = vec![-1f32; cols * dst_ld];
+            transpose(&src, src_ld, rows, cols, &mut dst, dst_ld);
+            for j in 0..cols {
+                for i in 0..dst_ld {
+                    let want = if i < rows { src[i * src_ld + j] } else { -1.0 };
+                    assert_eq!(dst[j * dst_ld + i], want, "{rows}x{cols}: ({i}, {j})");
+                }
+            }
+        }
     }
 
     /// The product by phase is left to gemm where most of its work would meet padding: the
