@@ -1357,6 +1357,30 @@ mod tests {
         }
     }
 
+    /// A weight gradient to check: random x (all of `e`'s images) and dZ, the dW they are added
+    /// to, and the reference, dW0 + dZ cols^T through im2col and the A B^T product.
+    struct WeightGradCase {
+        x: Vec<f32>,
+        dz: Vec<f32>,
+        dw0: Vec<f32>,
+        want: Vec<f32>,
+        sc: Scratch,
+    }
+
+    impl WeightGradCase {
+        fn new(rng: &mut StdRng, e: Extents, g: ConvGeom, cout: usize) -> WeightGradCase {
+            let (terms, nc) = (e.c * g.k * g.k, e.n * e.ho * e.wo);
+            let x: Vec<f32> = (0..e.c * e.n * e.h * e.w).map(|_| rng.gen_range(-1.0..1.0)).collect();
+            let dz: Vec<f32> = (0..cout * nc).map(|_| rng.gen_range(-1.0..1.0)).collect();
+            let dw0: Vec<f32> = (0..cout * terms).map(|_| rng.gen_range(-1.0..1.0)).collect();
+            let mut sc = Scratch::default();
+            im2col(&x, e, g, 0..e.n, &mut sc);
+            let mut want = dw0.clone();
+            matmul_abt_into(cout, terms, nc, &dz, nc, &sc.cols, nc, &mut want, terms);
+            WeightGradCase { x, dz, dw0, want, sc }
+        }
+    }
+
     /// The direct weight gradient gives im2col then the A B^T product's values bit for bit,
     /// added to what dW held, with each width the CPU runs where that width's rule takes the
     /// layer: on the layers whose chunks sum fewer than 256 pixels (e3 at two images a chunk,
@@ -1383,13 +1407,7 @@ mod tests {
             let (ho, wo) = (g.out(hw), g.out(hw));
             let e = Extents { c: cin, n, h: hw, w: hw, ho, wo };
             let (terms, nc) = (cin * g.k * g.k, n * ho * wo);
-            let x: Vec<f32> = (0..cin * n * hw * hw).map(|_| rng.gen_range(-1.0..1.0)).collect();
-            let dz: Vec<f32> = (0..cout * nc).map(|_| rng.gen_range(-1.0..1.0)).collect();
-            let dw0: Vec<f32> = (0..cout * terms).map(|_| rng.gen_range(-1.0..1.0)).collect();
-            let mut sc = Scratch::default();
-            im2col(&x, e, g, 0..n, &mut sc);
-            let mut want = dw0.clone();
-            matmul_abt_into(cout, terms, nc, &dz, nc, &sc.cols, nc, &mut want, terms);
+            let WeightGradCase { x, dz, dw0, want, mut sc } = WeightGradCase::new(&mut rng, e, g, cout);
             let in_use = super::super::isa::isa();
             for isa in [Isa::Avx2, Isa::Avx512] {
                 if isa > in_use {
@@ -1458,13 +1476,7 @@ mod tests {
                 continue;
             }
             taken += 1;
-            let x: Vec<f32> = (0..cin * n * hw * hw).map(|_| rng.gen_range(-1.0..1.0)).collect();
-            let dz: Vec<f32> = (0..cout * nc).map(|_| rng.gen_range(-1.0..1.0)).collect();
-            let dw0: Vec<f32> = (0..cout * terms).map(|_| rng.gen_range(-1.0..1.0)).collect();
-            let mut sc = Scratch::default();
-            im2col(&x, e, g, 0..n, &mut sc);
-            let mut want = dw0.clone();
-            matmul_abt_into(cout, terms, nc, &dz, nc, &sc.cols, nc, &mut want, terms);
+            let WeightGradCase { x, dz, dw0, want, mut sc } = WeightGradCase::new(&mut rng, e, g, cout);
             let ph = split_in_scratch(&x, e, g, 0..n, &mut sc);
             window_offsets(&ph, e, g, &mut sc.offsets);
             let win = direct::Windows { data: &ph.data, offsets: &sc.offsets, ho, wo, wq: ph.wq };
