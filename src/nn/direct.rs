@@ -68,9 +68,7 @@ impl Kernel {
         };
         rows && cout >= 2 && terms > 2
     }
-}
 
-impl Kernel {
     /// Whether [`kernel`] takes it where the products run on kernel set `isa`: every kernel
     /// that set runs, but rows of 4 in pairs only with AVX2. Measured on a Zen 5 EPYC, 8-lane
     /// pairs of rows of 4 were faster than im2col and gemm's 8-lane kernels (the linear

@@ -328,8 +328,8 @@ fn abt(
 /// windows with rows of `wo`: where [`matmul_abt_into`] takes fisx's kernel on this CPU and a
 /// vector never straddles two rows of a window (so the kernel reads the same values in the
 /// same order), for 32 rows or more. Measured on a Zen 5 EPYC, one thread: e2's weight
-/// gradient (32 rows) 7% faster than through im2col, the decoder's 5-10%, but e1's (16 rows,
-/// whose im2col is 48 rows short) 10% slower; it keeps im2col.
+/// gradient (32 rows) 7% faster than through im2col, d2's and d1's 6-13%, but e1's (16 rows,
+/// over an im2col of only 48) 10% slower; it keeps im2col.
 pub(super) fn abt_reads_windows(m: usize, k: usize, wo: usize) -> bool {
     let lanes = match super::isa::isa() {
         Isa::Avx512 => 16,
