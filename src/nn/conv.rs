@@ -859,6 +859,34 @@ fn weight_grad_lanes(cout: usize, ckk: usize, wo: usize, groups: &[Vec<Range<usi
     direct::weight_grad_lanes(super::isa::isa(), cout, ckk, wo, &pixels, ABT_MIN_K)
 }
 
+/// dW += A cols^T for one chunk: A is columns `cols` of the `rows` rows of `a` (row stride
+/// `ld`; dZ's channels, or a transposed convolution's input channels), cols the im2col rows
+/// that `win` gives of the chunk's `images`, read where they lie. By the direct weight gradient
+/// on `lanes` (A transposed into `dzt` first, dW held transposed: terms rows of `rows`), or
+/// else by the A B^T product over the windows ([`abt_reads_windows`]; dW `rows` rows of terms).
+fn weight_grad_over_windows(
+    lanes: Option<usize>,
+    (a, rows, ld): (&[f32], usize, usize),
+    cols: Range<usize>,
+    win: &direct::Windows<'_>,
+    images: usize,
+    dzt: &mut Vec<f32>,
+    dw: &mut [f32],
+) {
+    let (j0, nc) = (cols.start, cols.len());
+    let terms = win.offsets.len() / images.max(1);
+    match lanes {
+        Some(lanes) => {
+            transpose_columns(a, rows, ld, j0, nc, dzt);
+            super::gemm::count_flops(rows * terms * nc);
+            // SAFETY: weight_grad_lanes chose the lanes; the windows lie in the phases, dzt
+            // holds the chunk's nc rows of `rows`, dw terms rows of `rows`.
+            unsafe { direct::weight_grad(lanes, win, images, dzt, rows, dw) };
+        }
+        None => matmul_abt_windows(rows, &a[j0..], ld, win, images, dw, terms),
+    }
+}
+
 /// How [`conv2d`]'s weight gradient runs for `cin` -> `cout` channels over `n` images of `h` x
 /// `w` on this CPU, for `fisx bench --ops`: straight from the input's phases ([`direct`]),
 /// through the A B^T product reading its rows from the phases' windows, or through im2col
@@ -962,24 +990,13 @@ pub fn conv2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom, act: Act
                 with_scratch(|sc| {
                     for imgs in chunks {
                         let (j0, nc) = (imgs.start * px, imgs.len() * px);
-                        if let Some(lanes) = dw_lanes {
-                            let ph = split_in_scratch(data(&x), e, g, imgs.clone(), sc);
-                            window_offsets(&ph, e, g, &mut sc.offsets);
-                            transpose_columns(&dz, cout, npx, j0, nc, &mut sc.dzt);
-                            super::gemm::count_flops(cout * ckk * nc);
-                            let win =
-                                direct::Windows { data: &ph.data, offsets: &sc.offsets, ho: e.ho, wo: e.wo, wq: ph.wq };
-                            // SAFETY: weight_grad_lanes chose the lanes; the windows lie in the
-                            // phases, dzt holds the chunk's nc rows of cout, dw ckk rows of cout.
-                            unsafe { direct::weight_grad(lanes, &win, imgs.len(), &sc.dzt, cout, &mut dw) };
-                            sc.split = ph.data;
-                        } else if abt_reads_windows(cout, nc, wo) {
-                            // The product's own kernel reads the im2col rows in the phases.
+                        if dw_lanes.is_some() || abt_reads_windows(cout, nc, wo) {
                             let ph = split_in_scratch(data(&x), e, g, imgs.clone(), sc);
                             window_offsets(&ph, e, g, &mut sc.offsets);
                             let win =
                                 direct::Windows { data: &ph.data, offsets: &sc.offsets, ho: e.ho, wo: e.wo, wq: ph.wq };
-                            matmul_abt_windows(cout, &dz[j0..], npx, &win, imgs.len(), &mut dw, ckk);
+                            let a = (&dz[..], cout, npx);
+                            weight_grad_over_windows(dw_lanes, a, j0..j0 + nc, &win, imgs.len(), &mut sc.dzt, &mut dw);
                             sc.split = ph.data;
                         } else {
                             im2col(data(&x), e, g, imgs.clone(), sc);
@@ -1213,27 +1230,9 @@ pub fn conv_transpose2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom
                     for imgs in chunks {
                         let (j0, nc) = (imgs.start * px, imgs.len() * px);
                         let dst = columns(&dx_out, cin, nin, j0, nc);
-                        match (dx_direct, dw_lanes) {
-                            (Some(kernel), Some(lanes)) => {
-                                let ph = split_in_scratch(&dz, e, g, imgs.clone(), sc);
-                                window_offsets(&ph, e, g, &mut sc.offsets);
-                                let kc = direct::gemm_depth(isa, nc, cin, ckk);
-                                // SAFETY: the kernel suits the layer; this task owns the dX
-                                // columns of its images.
-                                unsafe {
-                                    direct_product_from(kernel, kc, &ph, e, g, &sc.offsets, data(&w), cin, dst, nin)
-                                };
-                                transpose_columns(data(&x), cin, nin, j0, nc, &mut sc.dzt);
-                                super::gemm::count_flops(cin * ckk * nc);
-                                let win =
-                                    direct::Windows { data: &ph.data, offsets: &sc.offsets, ho: h, wo: wd, wq: ph.wq };
-                                // SAFETY: weight_grad_lanes chose the lanes; the windows lie in the
-                                // phases, dzt holds the chunk's nc rows of cin, dw ckk rows of cin.
-                                unsafe { direct::weight_grad(lanes, &win, imgs.len(), &sc.dzt, cin, &mut dw) };
-                                sc.split = ph.data;
-                            }
+                        match dx_direct {
                             // Both products read the columns where they lie, in dZ's phases.
-                            (Some(kernel), None) if abt_reads_windows(cin, nc, wd) => {
+                            Some(kernel) if dw_lanes.is_some() || abt_reads_windows(cin, nc, wd) => {
                                 let ph = split_in_scratch(&dz, e, g, imgs.clone(), sc);
                                 window_offsets(&ph, e, g, &mut sc.offsets);
                                 let kc = direct::gemm_depth(isa, nc, cin, ckk);
@@ -1244,7 +1243,16 @@ pub fn conv_transpose2d<T: Tape<f32, Cpu>>(x: T4<T>, w: &T4, b: &T4, g: ConvGeom
                                 };
                                 let win =
                                     direct::Windows { data: &ph.data, offsets: &sc.offsets, ho: h, wo: wd, wq: ph.wq };
-                                matmul_abt_windows(cin, &data(&x)[j0..], nin, &win, imgs.len(), &mut dw, ckk);
+                                let a = (data(&x), cin, nin);
+                                weight_grad_over_windows(
+                                    dw_lanes,
+                                    a,
+                                    j0..j0 + nc,
+                                    &win,
+                                    imgs.len(),
+                                    &mut sc.dzt,
+                                    &mut dw,
+                                );
                                 sc.split = ph.data;
                             }
                             _ => {
