@@ -193,33 +193,30 @@ impl Phases {
     /// The phases of x's images `imgs`, in `buf` (see [`Phases::in_buffer`]).
     fn split(x: &[f32], e: Extents, g: ConvGeom, imgs: Range<usize>, buf: Vec<f32>) -> Phases {
         let mut ph = Phases::in_buffer(e, g, imgs.len(), buf, false);
-        let s = g.stride;
-        let mut data = std::mem::take(&mut ph.data);
-        ph.for_each_row(e, g, |c, i, ih, segs| {
-            let src = &x[((c * e.n + imgs.start + i) * e.h + ih) * e.w..][..e.w];
-            if let [(0, ne, even), (1, no, odd)] = *segs {
-                // Stride 2: even and odd columns in one pass of pairs (vector shuffles).
-                let (ev, od) = two_mut(&mut data, (even, ne), (odd, no));
-                for ((pair, d0), d1) in src.chunks_exact(2).zip(ev.iter_mut()).zip(od.iter_mut()) {
-                    *d0 = pair[0];
-                    *d1 = pair[1];
-                }
-                if ne > no {
-                    ev[no] = src[e.w - 1];
-                }
-                return;
-            }
-            for &(iw0, count, dst) in segs {
-                let dst = &mut data[dst..dst + count];
-                if s == 1 {
-                    // A whole row: one copy, where step_by moves an element at a time.
-                    dst.copy_from_slice(&src[iw0..iw0 + count]);
-                } else {
-                    dst.iter_mut().zip(src[iw0..].iter().step_by(s)).for_each(|(d, v)| *d = *v);
-                }
-            }
-        });
-        ph.data = data;
+        let (s, p) = (g.stride, g.pad);
+        let plane = ph.hq * ph.wq;
+        // Where each input row starts in its (c, i)'s block of s*s planes, and per column
+        // phase in input-column order: (first input column, count, offset in that row).
+        let rows: Vec<usize> = (0..e.h).map(|ih| ((ih + p) % s) * s * plane + (ih + p) / s * ph.wq).collect();
+        let mut cols: Vec<(usize, usize, usize)> = (0..s)
+            .filter_map(|a2| {
+                let v0 = p.saturating_sub(a2).div_ceil(s);
+                let iw0 = s * v0 + a2 - p;
+                (iw0 < e.w).then(|| (iw0, (e.w - iw0).div_ceil(s), a2 * plane + v0))
+            })
+            .collect();
+        cols.sort_unstable();
+        let src = &x[(imgs.start * e.h * e.w)..];
+        let layout = SplitLayout {
+            s,
+            planes: e.c,
+            n: ph.n,
+            stride_n: e.n * e.h * e.w,
+            hw: e.h * e.w,
+            w: e.w,
+            block: s * s * plane,
+        };
+        split_planes(super::isa::isa(), src, &mut ph.data, layout, &rows, &cols);
         ph
     }
 
@@ -283,6 +280,92 @@ fn two_mut(data: &mut [f32], a: (usize, usize), b: (usize, usize)) -> (&mut [f32
     } else {
         let (lo, hi) = data.split_at_mut(a.0);
         (&mut hi[..a.1], &mut lo[b.0..b.0 + b.1])
+    }
+}
+
+/// Where [`split_planes`] reads and writes: `planes` channels of `n` images, the source's
+/// (c, i) plane of `hw` at c * stride_n + i * hw with rows of `w`, the destination's block of
+/// phases for (c, i) at (c * n + i) * block, for a convolution of stride `s`.
+#[derive(Clone, Copy)]
+struct SplitLayout {
+    s: usize,
+    planes: usize,
+    n: usize,
+    stride_n: usize,
+    hw: usize,
+    w: usize,
+    block: usize,
+}
+
+super::isa::vectorized_fn! {
+    /// [`Phases::split`]'s copies at the width of `set`.
+    fn split_planes = split_planes_loops(
+        x: &[f32], data: &mut [f32], l: SplitLayout, rows: &[usize], cols: &[(usize, usize, usize)],
+    )
+}
+
+/// Copies each input row of `x` into the phases: row ih of a plane goes to `rows[ih]` in its
+/// block, its columns iw0, iw0 + s, ... (one entry of `cols` per column phase) to the run at
+/// the entry's offset. The rows are 4 to 64 long, so the common cases get loops of a known
+/// width (a few vector moves and shuffles), where a general loop per row spent most of its
+/// time on its own setup and on calls to memcpy.
+#[inline(always)]
+fn split_planes_loops(x: &[f32], data: &mut [f32], l: SplitLayout, rows: &[usize], cols: &[(usize, usize, usize)]) {
+    match (cols, l.w) {
+        ([(0, _, at)], 8) => split_rows::<8, 1>(x, data, l, rows, [*at, 0]),
+        ([(0, _, at)], 16) => split_rows::<16, 1>(x, data, l, rows, [*at, 0]),
+        ([(0, _, at)], 32) => split_rows::<32, 1>(x, data, l, rows, [*at, 0]),
+        ([(0, _, at)], 64) => split_rows::<64, 1>(x, data, l, rows, [*at, 0]),
+        ([(0, _, even), (1, _, odd)], 8) => split_rows::<8, 2>(x, data, l, rows, [*even, *odd]),
+        ([(0, _, even), (1, _, odd)], 16) => split_rows::<16, 2>(x, data, l, rows, [*even, *odd]),
+        ([(0, _, even), (1, _, odd)], 32) => split_rows::<32, 2>(x, data, l, rows, [*even, *odd]),
+        ([(0, _, even), (1, _, odd)], 64) => split_rows::<64, 2>(x, data, l, rows, [*even, *odd]),
+        _ => each_plane(x, data, l, |src, block| {
+            for (row, &at) in src.chunks_exact(l.w).zip(rows) {
+                for &(iw0, count, off) in cols {
+                    let dst = &mut block[at + off..][..count];
+                    dst.iter_mut().zip(row[iw0..].iter().step_by(l.s)).for_each(|(d, v)| *d = *v);
+                }
+            }
+        }),
+    }
+}
+
+/// [`split_planes_loops`] for rows of `W` and stride `S` (1, or 2 with the even columns at
+/// `at[0]` and the odd ones at `at[1]`).
+#[inline(always)]
+fn split_rows<const W: usize, const S: usize>(
+    x: &[f32],
+    data: &mut [f32],
+    l: SplitLayout,
+    rows: &[usize],
+    at: [usize; 2],
+) {
+    each_plane(x, data, l, |src, block| {
+        for (row, &r) in src.chunks_exact(W).zip(rows) {
+            let row: &[f32; W] = row.try_into().unwrap();
+            if S == 1 {
+                block[r + at[0]..][..W].copy_from_slice(row);
+            } else {
+                let (even, odd) = two_mut(block, (r + at[0], W / 2), (r + at[1], W / 2));
+                for ((pair, e), o) in row.chunks_exact(2).zip(even.iter_mut()).zip(odd.iter_mut()) {
+                    *e = pair[0];
+                    *o = pair[1];
+                }
+            }
+        }
+    })
+}
+
+/// Calls `f(input plane, its block of phases)` for each (channel, image) of the layout.
+#[inline(always)]
+fn each_plane(x: &[f32], data: &mut [f32], l: SplitLayout, mut f: impl FnMut(&[f32], &mut [f32])) {
+    for c in 0..l.planes {
+        for i in 0..l.n {
+            let b = c * l.n + i;
+            let src = &x[c * l.stride_n + i * l.hw..][..l.hw];
+            f(src, &mut data[b * l.block..(b + 1) * l.block]);
+        }
     }
 }
 
@@ -1580,6 +1663,34 @@ mod tests {
                     assert_eq!(dst[j * dst_ld + i], want, "{rows}x{cols}: ({i}, {j})");
                 }
             }
+        }
+    }
+
+    /// Splitting by phase puts xpad[c, i, s*u + a, s*v + a2] at (u, v) of plane (c, i, a, a2)
+    /// and zero everywhere else, for a chunk of images past the first, on the row widths that
+    /// have loops of their own (8 to 64, strides 1 and 2) and on others (odd, short, stride 3).
+    #[test]
+    fn splitting_by_phase_puts_each_element_in_its_place() {
+        for (h, w, s, p) in
+            [(3, 8, 1, 1), (4, 16, 2, 1), (2, 32, 2, 1), (3, 64, 2, 0), (5, 7, 2, 1), (4, 9, 3, 2), (2, 1, 2, 1)]
+        {
+            let (c, n, imgs) = (3, 4, 1..3);
+            let e = Extents { c, n, h, w, ho: 1, wo: 1 };
+            let x: Vec<f32> = (0..c * n * h * w).map(|i| i as f32 + 1.0).collect();
+            let ph = Phases::split(&x, e, ConvGeom::new(1, s, p), imgs.clone(), Vec::new());
+            let mut want = vec![0f32; ph.data.len()];
+            for ci in 0..c {
+                for (i, b) in imgs.clone().enumerate() {
+                    for ih in 0..h {
+                        for iw in 0..w {
+                            let (r, q) = (ih + p, iw + p);
+                            let at = ph.plane_at(ci, i, r % s, q % s) + (r / s) * ph.wq + q / s;
+                            want[at] = x[((ci * n + b) * h + ih) * w + iw];
+                        }
+                    }
+                }
+            }
+            assert_eq!(ph.data, want, "{h}x{w} stride {s} pad {p}");
         }
     }
 
