@@ -780,41 +780,86 @@ unsafe fn direct_transposed_product(
         }
     }
     let cols = &sc.cols[..cout * m * ho * wo];
+    let set = super::isa::isa();
     for c in 0..cout {
         for i in 0..m {
             // SAFETY: this task alone writes the images `imgs`.
             let plane = unsafe { image_plane(y, c, imgs.start + i, ex.n, ho * wo) };
-            for (oh, row) in plane.chunks_exact_mut(wo).enumerate() {
+            let at = OutputPhases { s, wp, phase_len: cout * m * ppx, base: (c * m + i) * ppx };
+            interleave_phases(set, plane, cols, at, accumulate);
+        }
+    }
+    sc.padded = ph.data;
+}
+
+/// Where one output plane's phases lie in a direct transposed product's `cols`: phase
+/// (a, b)'s row u at (a * s + b) * phase_len + base + u * wp.
+#[derive(Clone, Copy)]
+struct OutputPhases {
+    s: usize,
+    wp: usize,
+    phase_len: usize,
+    base: usize,
+}
+
+super::isa::vectorized_fn! {
+    /// [`interleave_phases_loops`] at the width of `set`.
+    fn interleave_phases = interleave_phases_loops(plane: &mut [f32], cols: &[f32], at: OutputPhases, accumulate: bool)
+}
+
+/// Writes (or, with `accumulate`, adds) an output plane's phases into it, interleaved: output
+/// row oh = s * u + a takes row u of phases (a, 0..s), element by element in turn. Rows of
+/// a known width become vector shuffles; a general loop per row was a third of the direct
+/// transposed product's time outside its kernel.
+#[inline(always)]
+fn interleave_phases_loops(plane: &mut [f32], cols: &[f32], at: OutputPhases, accumulate: bool) {
+    match (at.s, at.wp, accumulate) {
+        (1, _, false) => plane.copy_from_slice(&cols[at.base..][..plane.len()]),
+        (1, _, true) => plane.iter_mut().zip(&cols[at.base..]).for_each(|(d, v)| *d += v),
+        (2, 4, false) => interleave_rows::<4, false>(plane, cols, at),
+        (2, 4, true) => interleave_rows::<4, true>(plane, cols, at),
+        (2, 8, false) => interleave_rows::<8, false>(plane, cols, at),
+        (2, 8, true) => interleave_rows::<8, true>(plane, cols, at),
+        (2, 16, false) => interleave_rows::<16, false>(plane, cols, at),
+        (2, 16, true) => interleave_rows::<16, true>(plane, cols, at),
+        (2, 32, false) => interleave_rows::<32, false>(plane, cols, at),
+        (2, 32, true) => interleave_rows::<32, true>(plane, cols, at),
+        (s, wp, _) => {
+            for (oh, row) in plane.chunks_exact_mut(s * wp).enumerate() {
                 let (a, u) = (oh % s, oh / s);
-                let part = |b: usize| &cols[(((a * s + b) * cout + c) * m + i) * ppx + u * wp..][..wp];
-                match (s, accumulate) {
-                    (2, false) => {
-                        for ((pair, v0), v1) in row.chunks_exact_mut(2).zip(part(0)).zip(part(1)) {
-                            pair[0] = *v0;
-                            pair[1] = *v1;
-                        }
-                    }
-                    (2, true) => {
-                        for ((pair, v0), v1) in row.chunks_exact_mut(2).zip(part(0)).zip(part(1)) {
-                            pair[0] += v0;
-                            pair[1] += v1;
-                        }
-                    }
-                    _ => {
-                        for b in 0..s {
-                            let dst = row[b..].iter_mut().step_by(s).zip(part(b));
-                            if accumulate {
-                                dst.for_each(|(d, v)| *d += v);
-                            } else {
-                                dst.for_each(|(d, v)| *d = *v);
-                            }
-                        }
+                for b in 0..s {
+                    let part = &cols[(a * s + b) * at.phase_len + at.base + u * wp..][..wp];
+                    let dst = row[b..].iter_mut().step_by(s).zip(part);
+                    if accumulate {
+                        dst.for_each(|(d, v)| *d += v);
+                    } else {
+                        dst.for_each(|(d, v)| *d = *v);
                     }
                 }
             }
         }
     }
-    sc.padded = ph.data;
+}
+
+/// [`interleave_phases_loops`] for stride 2 and phase rows of `WP`.
+#[inline(always)]
+fn interleave_rows<const WP: usize, const ACCUMULATE: bool>(plane: &mut [f32], cols: &[f32], at: OutputPhases) {
+    for (oh, row) in plane.chunks_exact_mut(2 * WP).enumerate() {
+        let (a, u) = (oh % 2, oh / 2);
+        let part = |b: usize| -> &[f32; WP] {
+            cols[(a * 2 + b) * at.phase_len + at.base + u * WP..][..WP].try_into().unwrap()
+        };
+        let (p0, p1) = (part(0), part(1));
+        for ((pair, v0), v1) in row.chunks_exact_mut(2).zip(p0).zip(p1) {
+            if ACCUMULATE {
+                pair[0] += v0;
+                pair[1] += v1;
+            } else {
+                pair[0] = *v0;
+                pair[1] = *v1;
+            }
+        }
+    }
 }
 
 /// The adjoint of im2col for the images `imgs`, with `sc.cols` as cols:
