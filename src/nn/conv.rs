@@ -484,6 +484,15 @@ fn split_reusing(
 /// cols[(c, kh, kw), (b, oh, ow)] = x[c, b, oh*s + kh - p, ow*s + kw - p] (0 outside), for the
 /// images `imgs` only, into `sc.cols`.
 fn im2col(x: &[f32], e: Extents, g: ConvGeom, imgs: Range<usize>, sc: &mut Scratch) {
+    if covers_input(e, g) {
+        // Row (c, t), column i is x[c, i, t]: per channel, the chunk's planes transposed.
+        let (hw, m) = (e.h * e.w, imgs.len());
+        let cols = sc.cols(e.c * hw * m);
+        for c in 0..e.c {
+            transpose(&x[(c * e.n + imgs.start) * hw..], hw, m, hw, &mut cols[c * hw * m..], m);
+        }
+        return;
+    }
     let mut ph = split_in_scratch(x, e, g, imgs.clone(), sc);
     let (px, wq) = (e.ho * e.wo, ph.wq);
     let row = imgs.len() * px;
@@ -494,6 +503,14 @@ fn im2col(x: &[f32], e: Extents, g: ConvGeom, imgs: Range<usize>, sc: &mut Scrat
         window(WindowOp::Copy, e.wo, &mut cols[r * row + i * px..][..px], &mut data[src..src + span], wq);
     });
     sc.split = data;
+}
+
+/// Whether the kernel covers the whole unpadded input, so that each image has one output
+/// pixel and each input element is in one im2col row: the linear state's 4x4 maps to and
+/// from its vector. Its im2col is then a transpose per channel; by windows it was a copy call
+/// per element, 0.35 ms of a 0.5 ms forward.
+fn covers_input(e: Extents, g: ConvGeom) -> bool {
+    g.pad == 0 && g.k == e.h && g.k == e.w
 }
 
 /// offsets[i * terms + r]: where image i's window of im2col row r starts in the phases `ph`.
@@ -865,6 +882,20 @@ fn interleave_rows<const WP: usize, const ACCUMULATE: bool>(plane: &mut [f32], c
 /// The adjoint of im2col for the images `imgs`, with `sc.cols` as cols:
 /// x[c, b, ih, iw] += cols[(c, kh, kw), (b, oh, ow)].
 fn col2im(e: Extents, g: ConvGeom, imgs: Range<usize>, sc: &mut Scratch, x: SharedMut<'_>) {
+    if covers_input(e, g) {
+        // The transpose of im2col's, added; each element takes one term, added to zero first
+        // as the accumulating phases do (so that -0.0 arrives as +0.0, with the same bits).
+        let (hw, m) = (e.h * e.w, imgs.len());
+        sc.acc.resize(m * hw, 0.0);
+        for c in 0..e.c {
+            transpose(&sc.cols[c * hw * m..], m, hw, m, &mut sc.acc, hw);
+            // SAFETY: this task alone owns the images `imgs`, whose planes of channel c follow
+            // one another.
+            let planes = unsafe { x.part((c * e.n + imgs.start) * hw, m * hw) };
+            planes.iter_mut().zip(&sc.acc).for_each(|(d, v)| *d += 0.0 + v);
+        }
+        return;
+    }
     let mut ph = Phases::in_buffer(e, g, imgs.len(), std::mem::take(&mut sc.acc), true);
     let (px, wq) = (e.ho * e.wo, ph.wq);
     let row = imgs.len() * px;

@@ -238,6 +238,46 @@ fn conv_transpose2d_gradients() {
     }
 }
 
+/// A kernel that covers the whole input (the linear state's 4x4 map to its vector, and the
+/// transposed one back), whose im2col and col2im are transposes: values and gradients, with
+/// one image a chunk and all in one.
+#[test]
+fn convolutions_whose_kernel_covers_the_input() {
+    for budget in [usize::MAX, 1] {
+        conv::with_chunk_budget(budget, || {
+            let dev = Dev::default();
+            let mut rng = StdRng::seed_from_u64(7);
+            let g = ConvGeom::new(4, 1, 0);
+            let x = randn(&dev, [3, 3, 4, 4], 1.0, &mut rng);
+            let wt = randn(&dev, [5, 3, 4, 4], 0.5, &mut rng);
+            let b = randn(&dev, [5, 1, 1, 1], 0.5, &mut rng);
+            let y = conv2d(x.clone(), &wt, &b, g, Act::Identity, true);
+            let want = conv::reference::conv2d(data(&x), dims(&x), data(&wt), dims(&wt), data(&b), 1, 0);
+            assert_matches_reference(data(&y), &want, (4, 1, 0));
+            let v = randn(&dev, [3, 3, 1, 1], 1.0, &mut rng);
+            let wt_t = randn(&dev, [3, 5, 4, 4], 0.5, &mut rng);
+            let y = conv_transpose2d(v.clone(), &wt_t, &b, g, Act::Identity);
+            let want = conv::reference::conv_transpose2d(data(&v), dims(&v), data(&wt_t), dims(&wt_t), data(&b), 1, 0);
+            assert_matches_reference(data(&y), &want, (4, 1, 0));
+            check("conv2d covering its input", vec![x.clone(), wt.clone(), b.clone()], &|v| {
+                let (x, r) = first_and_rest(v);
+                Out::Map(conv2d(x, &r[0], &r[1], g, Act::Tanh, true))
+            });
+            // An input with a gradient from another use first: col2im adds to it.
+            check("conv2d covering an input used twice", vec![x, wt, b.clone()], &|v| {
+                let (x, r) = first_and_rest(v);
+                let t = ops::activation(x, Act::Tanh);
+                let first = conv2d(share(&t), &r[0], &r[1], g, Act::Identity, true);
+                Out::Map(ops::concat(vec![first, conv2d(t, &r[0], &r[1], g, Act::Tanh, true)]))
+            });
+            check("conv_transpose2d from a vector", vec![v, wt_t, b], &|v| {
+                let (x, r) = first_and_rest(v);
+                Out::Map(conv_transpose2d(x, &r[0], &r[1], g, Act::Tanh))
+            });
+        });
+    }
+}
+
 /// On 8x8 maps of 16 channels the weight gradient is summed straight from the input's
 /// phases, where the CPU has the kernels; with one image a chunk and both in one.
 #[test]
