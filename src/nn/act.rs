@@ -2,6 +2,7 @@
 //! Each derivative is written in terms of the activation's *output*, so backward passes keep
 //! only the output.
 
+use super::isa::Isa;
 use rayon::prelude::*;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -215,10 +216,11 @@ super::isa::vectorized_fn! {
 /// db[c] += sum of dz over channel c's plane.
 pub fn bias_grad(db: &mut [f32], dz: &[f32], plane: usize) {
     debug_assert_eq!(dz.len(), db.len() * plane, "bias_grad: {} values for {} planes of {plane}", dz.len(), db.len());
+    let set = super::isa::isa();
     let sums: Vec<f32> = if dz.len() >= PAR_MIN {
-        dz.par_chunks(SUM_LANES * plane).flat_map_iter(|g| plane_sums(g, plane)).collect()
+        dz.par_chunks(SUM_LANES * plane).flat_map_iter(|g| plane_sums(set, g, plane)).collect()
     } else {
-        plane_sums(dz, plane)
+        plane_sums(set, dz, plane)
     };
     for (d, s) in db.iter_mut().zip(sums) {
         *d += s;
@@ -230,14 +232,22 @@ const SUM_LANES: usize = 8;
 
 /// Each `plane`-long run of `xs` summed front to back from -0.0, as `iter().sum()` does, so
 /// with the same bits. A sum is a chain of dependent adds, each waiting for the one before;
-/// up to [`SUM_LANES`] channels at a time keep that many chains in flight.
-fn plane_sums(xs: &[f32], plane: usize) -> Vec<f32> {
+/// [`SUM_LANES`] channels at a time keep that many chains in flight, with AVX2 in the lanes
+/// of one vector ([`sums_of_eight_avx2`]).
+fn plane_sums(set: Isa, xs: &[f32], plane: usize) -> Vec<f32> {
     let mut out = Vec::with_capacity(xs.len() / plane.max(1));
     if plane == 0 {
         return out;
     }
     let mut groups = xs.chunks_exact(SUM_LANES * plane);
     for g in &mut groups {
+        #[cfg(target_arch = "x86_64")]
+        if set >= Isa::Avx2 {
+            // SAFETY: the CPU has AVX2 (no set beyond the CPU's is ever chosen).
+            out.extend_from_slice(&unsafe { sums_of_eight_avx2(g, plane) });
+            continue;
+        }
+        let _ = set;
         out.extend_from_slice(&sums_side_by_side::<SUM_LANES>(g, plane));
     }
     let rest = groups.remainder();
@@ -252,6 +262,57 @@ fn plane_sums(xs: &[f32], plane: usize) -> Vec<f32> {
         _ => out.extend_from_slice(&sums_side_by_side::<7>(rest, plane)),
     }
     out
+}
+
+/// The sums of the 8 runs of `plane` in `g`, each front to back from -0.0, with one vector
+/// holding all eight: each block of 8 terms a run is loaded a row per run, transposed (so
+/// that vector j holds every run's term j) and added in order. The scalar chains ran at
+/// about half a term per cycle.
+///
+/// # Safety
+/// The CPU must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn sums_of_eight_avx2(g: &[f32], plane: usize) -> [f32; 8] {
+    use std::arch::x86_64::*;
+    assert!(g.len() >= 8 * plane);
+    let whole = plane / 8 * 8;
+    let mut acc = _mm256_set1_ps(-0.0);
+    for i0 in (0..whole).step_by(8) {
+        // SAFETY: row c's terms i0..i0 + 8 lie inside g (asserted above).
+        let r: [__m256; 8] = std::array::from_fn(|c| unsafe { _mm256_loadu_ps(g.as_ptr().add(c * plane + i0)) });
+        let (t0, t1) = (_mm256_unpacklo_ps(r[0], r[1]), _mm256_unpackhi_ps(r[0], r[1]));
+        let (t2, t3) = (_mm256_unpacklo_ps(r[2], r[3]), _mm256_unpackhi_ps(r[2], r[3]));
+        let (t4, t5) = (_mm256_unpacklo_ps(r[4], r[5]), _mm256_unpackhi_ps(r[4], r[5]));
+        let (t6, t7) = (_mm256_unpacklo_ps(r[6], r[7]), _mm256_unpackhi_ps(r[6], r[7]));
+        let (u0, u1) = (_mm256_shuffle_ps::<0x44>(t0, t2), _mm256_shuffle_ps::<0xEE>(t0, t2));
+        let (u2, u3) = (_mm256_shuffle_ps::<0x44>(t1, t3), _mm256_shuffle_ps::<0xEE>(t1, t3));
+        let (u4, u5) = (_mm256_shuffle_ps::<0x44>(t4, t6), _mm256_shuffle_ps::<0xEE>(t4, t6));
+        let (u6, u7) = (_mm256_shuffle_ps::<0x44>(t5, t7), _mm256_shuffle_ps::<0xEE>(t5, t7));
+        // Term j of every run, j = 0..8 in order.
+        let columns = [
+            _mm256_permute2f128_ps::<0x20>(u0, u4),
+            _mm256_permute2f128_ps::<0x20>(u1, u5),
+            _mm256_permute2f128_ps::<0x20>(u2, u6),
+            _mm256_permute2f128_ps::<0x20>(u3, u7),
+            _mm256_permute2f128_ps::<0x31>(u0, u4),
+            _mm256_permute2f128_ps::<0x31>(u1, u5),
+            _mm256_permute2f128_ps::<0x31>(u2, u6),
+            _mm256_permute2f128_ps::<0x31>(u3, u7),
+        ];
+        for col in columns {
+            acc = _mm256_add_ps(acc, col);
+        }
+    }
+    let mut sums = [0f32; 8];
+    // SAFETY: sums holds 8 floats.
+    unsafe { _mm256_storeu_ps(sums.as_mut_ptr(), acc) };
+    for (c, s) in sums.iter_mut().enumerate() {
+        for v in &g[c * plane + whole..(c + 1) * plane] {
+            *s += v;
+        }
+    }
+    sums
 }
 
 /// The sums of the `L` runs of `plane` in `g`, each front to back from -0.0.
@@ -270,11 +331,13 @@ fn sums_side_by_side<const L: usize>(g: &[f32], plane: usize) -> [f32; L] {
 mod tests {
     use super::*;
 
-    /// The channel sums taken side by side are `iter().sum()`'s, bit for bit: whole groups
-    /// of channels, a remainder, the parallel path (17,000 values), a plane of
-    /// negative zeros (where the starting value shows).
+    /// The channel sums taken side by side are `iter().sum()`'s, bit for bit, at every width
+    /// the CPU has: one and several whole groups of 8 channels, a remainder, planes with and without
+    /// whole blocks of 8 terms, the parallel path (17,000 values), a plane of negative zeros
+    /// (where the starting value shows).
     #[test]
     fn side_by_side_channel_sums_are_the_plain_sums() {
+        use crate::nn::isa::{detected, Isa};
         let mut state = 0x9e37_79b9_u32;
         let mut next = || {
             state ^= state << 13;
@@ -282,12 +345,15 @@ mod tests {
             state ^= state << 5;
             (state as f32 / u32::MAX as f32 - 0.5) * 1e3
         };
-        for (channels, plane) in [(1, 5), (3, 40), (8, 64), (11, 33), (15, 7), (19, 1), (17, 1000)] {
+        let shapes = [(1, 5), (3, 40), (8, 64), (11, 33), (15, 7), (19, 1), (16, 64), (31, 20), (40, 9), (17, 1000)];
+        for (channels, plane) in shapes {
             let mut xs: Vec<f32> = (0..channels * plane).map(|_| next()).collect();
             xs[..plane].fill(-0.0);
             let want: Vec<u32> = xs.chunks(plane).map(|r| r.iter().sum::<f32>().to_bits()).collect();
-            let got: Vec<u32> = plane_sums(&xs, plane).iter().map(|s| s.to_bits()).collect();
-            assert_eq!(got, want, "{channels} channels of {plane}");
+            for set in [Isa::Portable, Isa::Avx2, Isa::Avx512].into_iter().filter(|&s| s <= detected()) {
+                let got: Vec<u32> = plane_sums(set, &xs, plane).iter().map(|s| s.to_bits()).collect();
+                assert_eq!(got, want, "{channels} channels of {plane} with {set:?}");
+            }
             let mut db = vec![0.0; channels];
             bias_grad(&mut db, &xs, plane);
             let plain: Vec<f32> = xs.chunks(plane).map(|r| 0.0 + r.iter().sum::<f32>()).collect();
