@@ -161,29 +161,37 @@ impl Phases {
         (((c * self.n + i) * self.s + a) * self.s + a2) * self.hq * self.wq
     }
 
-    /// Visits each input row (c, i, ih) of the chunk with its segments, one per column
-    /// phase: (first input column iw0 of that phase, count of such columns, offset in the
-    /// phases where they go). iw0 runs 0..s in phase order of the input columns.
-    fn for_each_row(&self, e: Extents, g: ConvGeom, mut f: impl FnMut(usize, usize, usize, &[(usize, usize, usize)])) {
+    /// Where each input element lies in its (c, i)'s block of s*s planes (which starts at
+    /// `plane_at(c, i, 0, 0)`): input row ih starts at `rows[ih]`, and per column phase, in
+    /// input-column order, (first input column iw0, count of such columns, offset in that row)
+    /// places columns iw0, iw0 + s, ... there. iw0 runs 0..s.
+    fn row_layout(&self, e: Extents, g: ConvGeom) -> (Vec<usize>, Vec<(usize, usize, usize)>) {
         let (s, p) = (g.stride, g.pad);
-        // Per column phase: (a2, first padded column v0, its input column iw0, count).
-        let mut col_phases: Vec<(usize, usize, usize, usize)> = (0..s)
+        let plane = self.hq * self.wq;
+        let rows = (0..e.h).map(|ih| ((ih + p) % s) * s * plane + (ih + p) / s * self.wq).collect();
+        let mut cols: Vec<(usize, usize, usize)> = (0..s)
             .filter_map(|a2| {
                 let v0 = p.saturating_sub(a2).div_ceil(s);
                 let iw0 = s * v0 + a2 - p;
-                (iw0 < e.w).then(|| (a2, v0, iw0, (e.w - iw0).div_ceil(s)))
+                (iw0 < e.w).then(|| (iw0, (e.w - iw0).div_ceil(s), a2 * plane + v0))
             })
             .collect();
-        col_phases.sort_by_key(|&(_, _, iw0, _)| iw0);
-        let rows: Vec<(usize, usize)> = (0..e.h).map(|ih| ((ih + p) % s, (ih + p) / s)).collect();
-        let mut segs = Vec::with_capacity(s);
+        cols.sort_unstable();
+        (rows, cols)
+    }
+
+    /// Visits each input row (c, i, ih) of the chunk with its segments, one per column
+    /// phase: (first input column iw0 of that phase, count of such columns, offset in the
+    /// phases where they go), as [`Phases::row_layout`] places them.
+    fn for_each_row(&self, e: Extents, g: ConvGeom, mut f: impl FnMut(usize, usize, usize, &[(usize, usize, usize)])) {
+        let (rows, cols) = self.row_layout(e, g);
+        let mut segs = Vec::with_capacity(cols.len());
         for c in 0..e.c {
             for i in 0..self.n {
-                for (ih, &(a, u)) in rows.iter().enumerate() {
+                let block = self.plane_at(c, i, 0, 0);
+                for (ih, &r) in rows.iter().enumerate() {
                     segs.clear();
-                    for &(a2, v0, iw0, count) in &col_phases {
-                        segs.push((iw0, count, self.plane_at(c, i, a, a2) + u * self.wq + v0));
-                    }
+                    segs.extend(cols.iter().map(|&(iw0, count, off)| (iw0, count, block + r + off)));
                     f(c, i, ih, &segs);
                 }
             }
@@ -193,19 +201,8 @@ impl Phases {
     /// The phases of x's images `imgs`, in `buf` (see [`Phases::in_buffer`]).
     fn split(x: &[f32], e: Extents, g: ConvGeom, imgs: Range<usize>, buf: Vec<f32>) -> Phases {
         let mut ph = Phases::in_buffer(e, g, imgs.len(), buf, false);
-        let (s, p) = (g.stride, g.pad);
-        let plane = ph.hq * ph.wq;
-        // Where each input row starts in its (c, i)'s block of s*s planes, and per column
-        // phase in input-column order: (first input column, count, offset in that row).
-        let rows: Vec<usize> = (0..e.h).map(|ih| ((ih + p) % s) * s * plane + (ih + p) / s * ph.wq).collect();
-        let mut cols: Vec<(usize, usize, usize)> = (0..s)
-            .filter_map(|a2| {
-                let v0 = p.saturating_sub(a2).div_ceil(s);
-                let iw0 = s * v0 + a2 - p;
-                (iw0 < e.w).then(|| (iw0, (e.w - iw0).div_ceil(s), a2 * plane + v0))
-            })
-            .collect();
-        cols.sort_unstable();
+        let s = g.stride;
+        let (rows, cols) = ph.row_layout(e, g);
         let src = &x[(imgs.start * e.h * e.w)..];
         let layout = SplitLayout {
             s,
@@ -214,7 +211,7 @@ impl Phases {
             stride_n: e.n * e.h * e.w,
             hw: e.h * e.w,
             w: e.w,
-            block: s * s * plane,
+            block: s * s * ph.hq * ph.wq,
         };
         split_planes(super::isa::isa(), src, &mut ph.data, layout, &rows, &cols);
         ph
